@@ -1,0 +1,17 @@
+"""Physical blocks of the curve-squeal model (Huang 2007), defined once.
+
+numpy/scipy only: no FMI here. The FMUs in ``fmus/`` wrap these blocks and the frequency-domain
+module in ``cosim/`` uses them directly.
+
+Sub-modules:
+    wheel      modal wheel (Eqs 5.1-5.6, Appendix J)
+    rail       rail from the equivalent systems of Table L-1 (Eqs 5.7-5.20, Appendix M)
+    modal      generic modal structure (used by the wheel and the twin-disc rail disc)
+    transform  rigid transformation to another contact position and angle (Eqs 5.21-5.26)
+    contact    Hertz, Kalker coefficients, FASTSIM, falling friction, Shen-Hedrick-Elkins
+    errors     the project's input error (file, field, message)
+"""
+
+from pathlib import Path
+
+DATA_DIR = Path(__file__).resolve().parent / "data"

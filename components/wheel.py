@@ -1,0 +1,40 @@
+"""The wheel block: a modal wheel at its contact with the rail (thesis Sections 5.2.1, 5.2.3, 7.3).
+
+A wheel is a :class:`components.modal.ModalStructure` read from a definition file (Table H-1 for
+the right-hand Class 158 wheel). For a contact case it is prepared in this order:
+1. mirrored if the contact is on the left-hand wheel (the definitions are right-hand wheels);
+2. moved to the contact position (lateral, vertical offsets) and rotated by the contact angle
+   (Eqs 5.21-5.25);
+3. given a damping treatment (flexible modes only, optional cap, Section 5.7.1.4).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from .definitions import load_structure
+from .errors import DefinitionError
+from .modal import ModalStructure
+
+
+def prepare_wheel(wheel: ModalStructure, *, side: str = "right", lateral_offset: float = 0.0,
+                  vertical_offset: float = 0.0, contact_angle_deg: float = 0.0,
+                  damping_factor: float = 1.0, damping_cap: float | None = None) -> ModalStructure:
+    """The wheel seen at the contact, in the contact frame."""
+    if side not in ("right", "left"):
+        raise ValueError(f"side must be 'right' or 'left' (got {side!r})")
+    w = wheel.mirrored() if side != wheel.side else wheel
+    if lateral_offset or vertical_offset or contact_angle_deg:
+        w = w.at_contact(lateral_offset, vertical_offset, math.radians(contact_angle_deg))
+    if damping_factor != 1.0 or damping_cap is not None:
+        w = w.with_damping_factor(damping_factor, damping_cap)
+    return w
+
+
+def load_wheel(path: str | Path, **prepare_kwargs) -> ModalStructure:
+    """Read a modal wheel definition and prepare it for a contact (see :func:`prepare_wheel`)."""
+    s = load_structure(path)
+    if not isinstance(s, ModalStructure):
+        raise DefinitionError("a wheel must be a modal definition (kind: modal)", file=str(path), field="kind")
+    return prepare_wheel(s, **prepare_kwargs)

@@ -1,0 +1,116 @@
+"""The ``cosim`` command.
+
+Exit status: 0 done, 1 the analysis failed (divergence, FMU error), 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import yaml
+
+from components.errors import InputError
+
+
+class AnalysisError(RuntimeError):
+    """The analysis could not be completed (exit status 1)."""
+
+
+def _parse_sets(items) -> dict:
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise InputError(f"--set needs PATH=VALUE (got {item!r})", field="--set")
+        k, v = item.split("=", 1)
+        try:
+            out[k.strip()] = yaml.safe_load(v)
+        except yaml.YAMLError:
+            raise InputError(f"--set value is not valid YAML: {v!r}", field=k) from None
+    return out
+
+
+def _load(args):
+    from .scenario import Scenario
+
+    return Scenario.load(args.scenario, overrides=_parse_sets(getattr(args, "set", None)))
+
+
+def _default_out(args, what: str) -> Path:
+    if getattr(args, "out", None):
+        return Path(args.out)
+    return Path("results") / f"{Path(args.scenario).stem}-{what}"
+
+
+def cmd_curve(args) -> int:
+    sc = _load(args)
+    out = _default_out(args, "curve")
+    summary = sc.curve(out, points=args.points)
+    if not args.quiet:
+        tp = summary["turning_point"]
+        sl = summary["steepest_falling_slope"]
+        print(f"{sc.title}")
+        print(f"  turning point: creepage {tp['creepage']:.5g}, |mu| = {tp['abs_mu']:.4f}")
+        print(f"  steepest falling slope: d|mu|/dgamma = {sl['d_abs_mu_d_creepage']:.4g} at {sl['creepage']:.5g}")
+        print(f"  results: {out}")
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from .bench import run_bench
+
+    res = run_bench(args.only)
+    text = json.dumps(res, indent=2)
+    if args.out:
+        Path(args.out).write_text(text + "\n")
+    print(text)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="cosim", description="Railway curve squeal: co-simulation of wheel, rail "
+                                "and contact (after Huang, ISVR 2007).")
+    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def scenario_cmd(name, help_, func):
+        sp = sub.add_parser(name, help=help_, description=help_)
+        sp.add_argument("scenario", help="scenario YAML file (see docs/scenarios.md)")
+        sp.add_argument("--out", help="results folder (default results/<scenario>-<command>)")
+        sp.add_argument("--set", action="append", metavar="PATH=VALUE",
+                        help="override a scenario field for this run, e.g. contact.friction.mu0=0.4")
+        sp.add_argument("--quiet", action="store_true", help="print nothing but errors")
+        sp.set_defaults(func=func)
+        return sp
+
+    c = scenario_cmd("curve", "draw the creep/friction curves of the scenario's contact", cmd_curve)
+    c.add_argument("--points", type=int, help="number of creepage points")
+
+    b = sub.add_parser("bench", help="speed figures as JSON", description="speed figures as JSON")
+    b.add_argument("--only", action="append", help="run only this benchmark (fastsim)")
+    b.add_argument("--out", help="also write the JSON here")
+    b.set_defaults(func=cmd_bench)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    args.quiet = getattr(args, "quiet", False)
+    try:
+        return int(args.func(args) or 0)
+    except InputError as exc:
+        print(f"cosim: error: {exc}", file=sys.stderr)
+        return 2
+    except AnalysisError as exc:
+        print(f"cosim: analysis failed: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("cosim: interrupted", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

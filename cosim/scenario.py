@@ -1,0 +1,256 @@
+"""Scenarios: YAML files that describe one wheel/rail contact case (docs/scenarios.md).
+
+``Scenario.load(path, overrides={"contact.friction.mu0": 0.4})`` reads, applies overrides and
+validates; errors name the file, the line and the field and exit the command with status 2.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from components.contact import ContactModel, FallingFriction
+from components.contact.hertz import ellipse_ratio  # noqa: F401  (re-exported for docs)
+from components.definitions import load_structure, resolve_definition_path
+from components.errors import DefinitionError, InputError
+from components.modal import ModalStructure
+from components.wheel import prepare_wheel
+from components.yamlio import YamlDocument, read_yaml, read_yaml_text
+
+from .schema import Field, ListOf, Section, set_path, validate
+
+POSITION = Section({
+    "lateral": Field("float", default=0.0, minimum=-0.2, maximum=0.2, unit="m",
+                     doc="lateral offset ly of the contact from the nominal point"),
+    "vertical": Field("float", default=0.0, minimum=-0.2, maximum=0.2, unit="m",
+                      doc="vertical offset lz of the contact from the nominal point"),
+}, doc="contact position relative to the body's nominal contact point")
+
+CONTACT_SCHEMA = Section({
+    "title": Field("str", required=True, doc="what the scenario is"),
+    "source": Field("str", required=True, doc="where its parameters come from (thesis table, section)"),
+    "description": Field("str", default="", doc="free text"),
+    "kind": Field("str", default="contact", choices=("contact",), doc="scenario kind"),
+    "wheel": Section({
+        "definition": Field("str", required=True,
+                            doc="modal wheel definition: a shipped file name (components/data) or a path "
+                                "relative to the scenario"),
+        "side": Field("str", default="right", choices=("right", "left"),
+                      doc="left mirrors the right-hand definition"),
+        "contact_position_m": POSITION,
+        "damping_factor": Field("float", default=1.0, minimum=0.0, exclusive_minimum=True,
+                                doc="damping treatment: factor on the flexible modes' damping ratios"),
+        "damping_cap": Field("float", nullable=True, minimum=0.0, maximum=1.0, exclusive_minimum=True,
+                             exclusive_maximum=True, doc="treated ratios are not raised above this"),
+    }, required=True, doc="the wheel"),
+    "rail": Section({
+        "definition": Field("str", nullable=True, default=None,
+                            doc="rail definition (kind rational or modal); null = rigid rail"),
+        "contact_position_m": POSITION,
+    }, doc="the rail"),
+    "contact": Section({
+        "normal_load_N": Field("float", required=True, minimum=0, exclusive_minimum=True, unit="N",
+                               doc="steady normal load N0"),
+        "rolling_speed_m_s": Field("float", required=True, minimum=0, exclusive_minimum=True, unit="m/s",
+                                   doc="rolling speed V0"),
+        "semi_axes_m": Section({
+            "a": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=0.1, unit="m",
+                       doc="along the rolling direction"),
+            "b": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=0.1, unit="m",
+                       doc="lateral"),
+        }, required=True, doc="contact ellipse at N0"),
+        "hertz_stiffness_N_m": Field("float", nullable=True, minimum=0, exclusive_minimum=True, unit="N/m",
+                                     doc="linearised contact stiffness k_H; null = from the ellipse (Hertz)"),
+        "contact_angle_deg": Field("float", default=0.0, minimum=-90, maximum=90, exclusive_minimum=True,
+                                   exclusive_maximum=True, unit="deg",
+                                   doc="rotation of the contact plane about the rolling direction"),
+        "creepages": Section({
+            "longitudinal": Field("float", default=0.0, minimum=-1, maximum=1, doc="gamma10 (rail - wheel)"),
+            "lateral": Field("float", default=0.0, minimum=-1, maximum=1, doc="gamma20 (rail - wheel)"),
+            "spin_per_m": Field("float", default=0.0, minimum=-100, maximum=100, unit="1/m", doc="gamma60"),
+        }, doc="steady creepages in the squeal-model convention (docs/conventions.md)"),
+        "friction": Section({
+            "mu0": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=2,
+                         doc="Coulomb coefficient"),
+            "falling_ratio": Field("float", default=0.0, minimum=0, maximum=1, exclusive_maximum=True,
+                                   doc="lambda of Eq 2.29"),
+            "saturation_coefficient": Field("float", default=0.005, minimum=0, exclusive_minimum=True,
+                                            doc="kappa of Eq 2.28"),
+            "variant": Field("str", default="weighting", choices=("weighting", "local", "none"),
+                             doc="how the falling law enters (docs/friction.md)"),
+            "spin_in_resultant": Field("bool", default=False,
+                                       doc="include sqrt(ab) gamma6 in |gamma| of the weighting"),
+        }, required=True, doc="falling friction law (Eqs 2.28-2.29)"),
+        "material": Section({
+            "shear_modulus_Pa": Field("float", default=7.9e10, minimum=0, exclusive_minimum=True, unit="Pa"),
+            "poisson_ratio": Field("float", default=0.27, minimum=0, maximum=0.5),
+            "youngs_modulus_Pa": Field("float", nullable=True, minimum=0, exclusive_minimum=True, unit="Pa",
+                                       doc="for the Hertz stiffness; null = 2 G (1 + nu)"),
+        }, doc="steel (defaults of Table C-1: G = 79 GPa, nu = 0.27)"),
+        "fastsim": Section({
+            "nx": Field("int", default=30, minimum=2, maximum=1000),
+            "ny": Field("int", default=20, minimum=2, maximum=1000),
+            "bound": Field("str", default="parabolic", choices=("parabolic", "elliptic")),
+        }, doc="FASTSIM grid and traction bound"),
+        "creep_model": Field("str", default="fastsim", choices=("fastsim", "shen_hedrick_elkins")),
+        "ellipse_scaling": Field("str", default="hertz", choices=("hertz", "fixed"),
+                                 doc="semi-axes follow the load as N^(1/3), or stay fixed"),
+    }, required=True, doc="the contact"),
+    "frequency": Section({
+        "range_hz": Field("floats", default=[0.0, 5000.0], length=2, minimum=0, unit="Hz"),
+    }, doc="frequency-domain settings"),
+    "curve": Section({
+        "direction": Field("str", default="lateral", choices=("longitudinal", "lateral", "spin")),
+        "max_creepage": Field("float", nullable=True, minimum=0, exclusive_minimum=True,
+                              doc="upper end of the creepage axis (default 0.03, 3/m for spin)"),
+        "points": Field("int", default=601, minimum=11, maximum=100000),
+    }, doc="settings of `cosim curve`"),
+    "variants": ListOf(Section({
+        "name": Field("str", required=True),
+        "set": Section({}, open=True, doc="overrides PATH: VALUE"),
+    }), doc="named variants (e.g. damping factors of Case 12), each a set of overrides"),
+})
+
+
+@dataclass
+class Scenario:
+    """A validated contact scenario."""
+
+    data: dict
+    path: Path | None
+    text: str
+
+    # ---- loading -----------------------------------------------------------------------
+    @classmethod
+    def load(cls, path: str | Path, overrides: dict | None = None) -> Scenario:
+        doc = read_yaml(path)
+        return cls._from_doc(doc, Path(path), overrides)
+
+    @classmethod
+    def from_text(cls, text: str, name: str = "<scenario>", base_dir: str | Path | None = None,
+                  overrides: dict | None = None) -> Scenario:
+        doc = read_yaml_text(text, name)
+        return cls._from_doc(doc, Path(base_dir or ".") / name, overrides)
+
+    @classmethod
+    def _from_doc(cls, doc: YamlDocument, path: Path, overrides: dict | None) -> Scenario:
+        if overrides:
+            if not isinstance(doc.data, dict):
+                raise InputError("a scenario must be a mapping of fields", file=doc.file)
+            data = copy.deepcopy(doc.data)
+            for k, v in overrides.items():
+                try:
+                    set_path(data, k, v)
+                except (KeyError, IndexError, ValueError, TypeError):
+                    raise InputError(f"cannot set {k}", file=doc.file, field=k) from None
+            doc = YamlDocument(data, doc.lines, doc.file)
+        if not isinstance(doc.data, dict):
+            raise InputError("a scenario must be a mapping of fields", file=doc.file)
+        data = validate(doc, CONTACT_SCHEMA)
+        fr = data["frequency"]["range_hz"]
+        if not fr[1] > fr[0]:
+            raise doc.error(("frequency", "range_hz"), f"must be an increasing pair (got {fr})")
+        sc = cls(data, path, yaml.safe_dump(doc.data, sort_keys=False))
+        sc._doc = doc
+        sc._check_definitions()
+        return sc
+
+    @property
+    def base_dir(self) -> Path:
+        return self.path.parent if self.path is not None else Path(".")
+
+    @property
+    def title(self) -> str:
+        return self.data["title"]
+
+    def _definition_error(self, field_path, exc):
+        if isinstance(exc, DefinitionError):
+            return exc
+        return self._doc.error(field_path, str(exc))
+
+    def _check_definitions(self):
+        """Definitions must exist and be valid: their errors name their own file and field."""
+        for body in ("wheel", "rail"):
+            name = self.data[body]["definition"]
+            if name is None:
+                continue
+            p = resolve_definition_path(name, self.base_dir)
+            if not p.exists():
+                raise self._doc.error((body, "definition"), f"definition file not found: {name}")
+            s = load_structure(p)
+            if body == "wheel" and not isinstance(s, ModalStructure):
+                raise self._doc.error(("wheel", "definition"), "a wheel must be a modal definition (kind: modal)")
+        self.contact_model()
+
+    def variant(self, name: str) -> Scenario:
+        """This scenario with the overrides of one named variant applied."""
+        for v in self.data["variants"]:
+            if v["name"] == name:
+                return Scenario._from_doc(self._doc, self.path, dict(v["set"]))
+        names = [v["name"] for v in self.data["variants"]]
+        raise InputError(f"no variant {name!r} (known: {', '.join(names) or 'none'})",
+                         file=str(self.path), field="variants")
+
+    # ---- building blocks ---------------------------------------------------------------
+    def contact_model(self) -> ContactModel:
+        c = self.data["contact"]
+        f = c["friction"]
+        try:
+            friction = FallingFriction(f["mu0"], f["falling_ratio"], f["saturation_coefficient"], f["variant"],
+                                       f["spin_in_resultant"])
+            return ContactModel((c["semi_axes_m"]["a"], c["semi_axes_m"]["b"]), c["normal_load_N"], friction,
+                                shear_modulus=c["material"]["shear_modulus_Pa"],
+                                poisson=c["material"]["poisson_ratio"], nx=c["fastsim"]["nx"],
+                                ny=c["fastsim"]["ny"], bound=c["fastsim"]["bound"],
+                                creep_model=c["creep_model"], ellipse_scaling=c["ellipse_scaling"])
+        except ValueError as exc:
+            raise self._doc.error(("contact",), str(exc)) from None
+
+    def steady_creepages(self) -> tuple[float, float, float]:
+        g = self.data["contact"]["creepages"]
+        return (g["longitudinal"], g["lateral"], g["spin_per_m"])
+
+    def wheel(self) -> ModalStructure:
+        w = self.data["wheel"]
+        path = resolve_definition_path(w["definition"], self.base_dir)
+        s = load_structure(path)
+        if not isinstance(s, ModalStructure):
+            raise self._doc.error(("wheel", "definition"), "a wheel must be a modal definition (kind: modal)")
+        return prepare_wheel(s, side=w["side"], lateral_offset=w["contact_position_m"]["lateral"],
+                             vertical_offset=w["contact_position_m"]["vertical"],
+                             contact_angle_deg=self.data["contact"]["contact_angle_deg"],
+                             damping_factor=w["damping_factor"], damping_cap=w["damping_cap"])
+
+    def rail(self):
+        """The rail at the contact, or None for a rigid rail."""
+        r = self.data["rail"]
+        if r["definition"] is None:
+            return None
+        s = load_structure(resolve_definition_path(r["definition"], self.base_dir))
+        ang = math.radians(self.data["contact"]["contact_angle_deg"])
+        pos = r["contact_position_m"]
+        if pos["lateral"] or pos["vertical"] or ang:
+            s = s.at_contact(pos["lateral"], pos["vertical"], ang)
+        return s
+
+    def hertz_stiffness(self) -> float:
+        """k_H from the scenario, or from the ellipse at N0 (Hertz, Appendix B)."""
+        c = self.data["contact"]
+        if c["hertz_stiffness_N_m"] is not None:
+            return c["hertz_stiffness_N_m"]
+        from components.contact.hertz import hertz_stiffness_from_ellipse
+
+        m = c["material"]
+        e = m["youngs_modulus_Pa"] or 2.0 * m["shear_modulus_Pa"] * (1.0 + m["poisson_ratio"])
+        return hertz_stiffness_from_ellipse(c["semi_axes_m"]["a"], c["semi_axes_m"]["b"], c["normal_load_N"],
+                                            e, m["poisson_ratio"])
+
+    # ---- analyses ----------------------------------------------------------------------
+    def curve(self, out_dir, **kwargs):
+        from .curve import run_curve
+
+        return run_curve(self, out_dir, **kwargs)

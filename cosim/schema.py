@@ -1,0 +1,213 @@
+"""A small declarative schema for YAML input, with errors that name file, line and field.
+
+A schema is a :class:`Section` of named :class:`Field`, nested :class:`Section` and
+:class:`ListOf`. :func:`validate` returns plain data with defaults filled in, or raises
+:class:`components.errors.InputError` for the first problem (unknown key, missing field, wrong
+type, value out of range), e.g. ``case01.yaml:14: contact.friction.mu0: must be positive``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from components.errors import InputError
+from components.yamlio import YamlDocument, format_path
+
+_MISSING = object()
+
+
+@dataclass
+class Field:
+    kind: str                       # "float", "int", "str", "bool", "floats" (list), "any"
+    required: bool = False
+    default: Any = None
+    minimum: float | None = None
+    maximum: float | None = None
+    exclusive_minimum: bool = False
+    exclusive_maximum: bool = False
+    choices: tuple | None = None
+    nullable: bool = False
+    length: int | None = None       # for "floats"
+    unit: str = ""
+    doc: str = ""
+
+
+@dataclass
+class Section:
+    fields: dict
+    required: bool = False
+    nullable: bool = False
+    doc: str = ""
+    open: bool = False              # allow unknown keys (free-form mapping)
+
+
+@dataclass
+class ListOf:
+    item: Any
+    required: bool = False
+    default: list = field(default_factory=list)
+    doc: str = ""
+
+
+def _fail(doc: YamlDocument, path, msg):
+    return doc.error(tuple(path), msg)
+
+
+def _check_number(doc, path, spec: Field, value):
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise _fail(doc, path, f"must be a number (got {value!r})")
+    v = float(value)
+    if not math.isfinite(v):
+        raise _fail(doc, path, f"must be finite (got {value!r})")
+    if spec.kind == "int":
+        if isinstance(value, float) and not value.is_integer():
+            raise _fail(doc, path, f"must be a whole number (got {value!r})")
+        v = int(value)
+    if spec.minimum is not None:
+        if spec.exclusive_minimum and not v > spec.minimum:
+            raise _fail(doc, path, f"must be greater than {spec.minimum:g} (got {v!r})")
+        if not spec.exclusive_minimum and v < spec.minimum:
+            raise _fail(doc, path, f"must be at least {spec.minimum:g} (got {v!r})")
+    if spec.maximum is not None:
+        if spec.exclusive_maximum and not v < spec.maximum:
+            raise _fail(doc, path, f"must be less than {spec.maximum:g} (got {v!r})")
+        if not spec.exclusive_maximum and v > spec.maximum:
+            raise _fail(doc, path, f"must be at most {spec.maximum:g} (got {v!r})")
+    return v
+
+
+def _validate_field(doc, path, spec: Field, value):
+    if value is None:
+        if spec.nullable:
+            return None
+        raise _fail(doc, path, "must not be empty (null)")
+    k = spec.kind
+    if k in ("float", "int"):
+        v = _check_number(doc, path, spec, value)
+    elif k == "str":
+        if not isinstance(value, str):
+            raise _fail(doc, path, f"must be text (got {value!r})")
+        v = value
+    elif k == "bool":
+        if not isinstance(value, bool):
+            raise _fail(doc, path, f"must be true or false (got {value!r})")
+        v = value
+    elif k == "floats":
+        if not isinstance(value, list):
+            raise _fail(doc, path, f"must be a list of numbers (got {value!r})")
+        if spec.length is not None and len(value) != spec.length:
+            raise _fail(doc, path, f"must have {spec.length} entries (got {len(value)})")
+        item = Field("float", minimum=spec.minimum, maximum=spec.maximum,
+                     exclusive_minimum=spec.exclusive_minimum, exclusive_maximum=spec.exclusive_maximum)
+        v = [_check_number(doc, tuple(path) + (i,), item, x) for i, x in enumerate(value)]
+    elif k == "any":
+        v = value
+    else:  # pragma: no cover - schema bug
+        raise AssertionError(k)
+    if spec.choices is not None and v not in spec.choices:
+        raise _fail(doc, path, f"must be one of {', '.join(map(str, spec.choices))} (got {v!r})")
+    return v
+
+
+def _validate(doc, path, spec, value):
+    if isinstance(spec, Field):
+        return _validate_field(doc, path, spec, value)
+    if isinstance(spec, ListOf):
+        if not isinstance(value, list):
+            raise _fail(doc, path, "must be a list")
+        return [_validate(doc, tuple(path) + (i,), spec.item, x) for i, x in enumerate(value)]
+    if isinstance(spec, Section):
+        if value is None and spec.nullable:
+            return None
+        if not isinstance(value, dict):
+            raise _fail(doc, path, f"must be a mapping of fields (got {value!r})")
+        if spec.open:
+            return dict(value)
+        out = {}
+        for key in value:
+            if key not in spec.fields:
+                close = difflib.get_close_matches(str(key), list(spec.fields), n=3)
+                hint = f"; did you mean {', '.join(close)}?" if close else \
+                    f"; known fields: {', '.join(spec.fields)}"
+                raise _fail(doc, tuple(path) + (key,), f"unknown field{hint}")
+        for name, sub in spec.fields.items():
+            p = tuple(path) + (name,)
+            if name in value:
+                out[name] = _validate(doc, p, sub, value[name])
+            else:
+                if getattr(sub, "required", False):
+                    raise _fail(doc, p, "missing field")
+                out[name] = _defaults(sub)
+        return out
+    raise AssertionError(spec)  # pragma: no cover
+
+
+def _defaults(spec):
+    if isinstance(spec, Field):
+        return spec.default
+    if isinstance(spec, ListOf):
+        return list(spec.default)
+    if isinstance(spec, Section):
+        if spec.nullable:
+            return None
+        if spec.open:
+            return {}
+        return {k: _defaults(s) for k, s in spec.fields.items()}
+    raise AssertionError(spec)  # pragma: no cover
+
+
+def validate(doc: YamlDocument, schema: Section) -> dict:
+    return _validate(doc, (), schema, doc.data)
+
+
+def set_path(data: dict, dotted: str, value) -> None:
+    """Apply an override ``a.b.c = value`` (lists by index: ``a.list.0.x``)."""
+    keys = dotted.split(".")
+    cur = data
+    for i, k in enumerate(keys[:-1]):
+        nxt_is_index = keys[i + 1].isdigit()
+        if isinstance(cur, list):
+            cur = cur[int(k)]
+            continue
+        if k not in cur or cur[k] is None:
+            cur[k] = [] if nxt_is_index else {}
+        cur = cur[k]
+    last = keys[-1]
+    if isinstance(cur, list):
+        cur[int(last)] = value
+    else:
+        cur[last] = value
+
+
+def describe(schema: Section, prefix: str = "") -> list[str]:
+    """Markdown-ish lines describing every field (for docs/scenarios.md)."""
+    lines = []
+    for name, spec in schema.fields.items():
+        p = f"{prefix}{name}"
+        if isinstance(spec, Section):
+            req = " (required)" if spec.required else ""
+            lines.append(f"- `{p}`{req}: {spec.doc}")
+            if not spec.open:
+                lines.extend(describe(spec, p + "."))
+        elif isinstance(spec, ListOf):
+            lines.append(f"- `{p}`: list. {spec.doc}")
+            if isinstance(spec.item, Section):
+                lines.extend(describe(spec.item, p + "[]."))
+        else:
+            bits = [spec.kind]
+            if spec.unit:
+                bits.append(spec.unit)
+            if spec.choices:
+                bits.append("one of " + "/".join(map(str, spec.choices)))
+            if spec.required:
+                bits.append("required")
+            elif spec.default is not None:
+                bits.append(f"default {spec.default}")
+            lines.append(f"- `{p}` ({', '.join(bits)}): {spec.doc}")
+    return lines
+
+
+__all__ = ["Field", "Section", "ListOf", "validate", "set_path", "describe", "format_path", "InputError"]

@@ -1,0 +1,77 @@
+"""The command line end to end: files written, exit codes, messages without tracebacks."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from .conftest import REPO, SCENARIOS
+
+
+def cosim(*args, cwd=REPO):
+    return subprocess.run([sys.executable, "-m", "cosim.cli", *map(str, args)], cwd=cwd, capture_output=True,
+                          text=True, timeout=600)
+
+
+def test_curve_command_writes_its_results(tmp_path):
+    out = tmp_path / "curve"
+    r = cosim("curve", SCENARIOS / "case01.yaml", "--out", out, "--points", 121)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["complete"] is True
+    for f in ("friction_curve.png", "friction_curve.csv", "scenario.yaml"):
+        assert (out / f).stat().st_size > 0
+    tp = s["turning_point"]
+    # physics: the turning point lies in the creepage range where the contact saturates and
+    # |mu| there is below mu0 because of the falling law
+    assert 0.001 < tp["creepage"] < 0.02
+    assert tp["abs_mu"] < 0.3
+    assert s["steepest_falling_slope"]["d_abs_mu_d_creepage"] < 0
+    assert s["steepest_falling_slope"]["creepage"] > tp["creepage"]
+
+
+def test_set_override_changes_the_analysis(tmp_path):
+    a = cosim("curve", SCENARIOS / "case01.yaml", "--out", tmp_path / "a", "--points", 61, "--quiet")
+    b = cosim("curve", SCENARIOS / "case01.yaml", "--out", tmp_path / "b", "--points", 61, "--quiet",
+              "--set", "contact.friction.mu0=0.4")
+    assert a.returncode == b.returncode == 0
+    ma = json.loads((tmp_path / "a" / "summary.json").read_text())["turning_point"]["abs_mu"]
+    mb = json.loads((tmp_path / "b" / "summary.json").read_text())["turning_point"]["abs_mu"]
+    assert mb == pytest.approx(ma * 0.4 / 0.3, rel=0.1)
+
+
+@pytest.mark.parametrize("edit,field", [
+    (("contact:", "contact:\n  speling: 1"), "contact.speling"),
+    (("mu0: 0.3", "mu0: -0.3"), "contact.friction.mu0"),
+    (("lateral: 0.02", "lateral: .nan"), "contact.creepages.lateral"),
+    (("contact_angle_deg: 0.0", "contact_angle_deg: 95.0"), "contact.contact_angle_deg"),
+    (("range_hz: [0.0, 5000.0]", "range_hz: [5000.0, 0.0]"), "frequency.range_hz"),
+    (("definition: class158_wheel_right.yaml", "definition: nowhere.yaml"), "wheel.definition"),
+])
+def test_bad_scenario_exits_2_and_names_the_field(tmp_path, edit, field):
+    text = (SCENARIOS / "case01.yaml").read_text()
+    assert edit[0] in text
+    p = tmp_path / "bad.yaml"
+    p.write_text(text.replace(edit[0], edit[1], 1))
+    r = cosim("curve", p, "--out", tmp_path / "o")
+    assert r.returncode == 2
+    assert field in r.stderr and "bad.yaml:" in r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_bad_definition_referenced_by_a_scenario_exits_2(tmp_path):
+    wheel = (REPO / "components" / "data" / "single_mode_wheel.yaml").read_text()
+    (tmp_path / "w.yaml").write_text(wheel.replace("modal_mass_kg: 298.3", "modal_mass_kg: 0.0"))
+    sc = (SCENARIOS / "single_mode_wheel_stable.yaml").read_text().replace("single_mode_wheel.yaml", "w.yaml")
+    (tmp_path / "s.yaml").write_text(sc)
+    r = cosim("curve", tmp_path / "s.yaml", "--out", tmp_path / "o")
+    assert r.returncode == 2
+    assert "w.yaml" in r.stderr and "modal_mass_kg" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_bench_prints_json():
+    r = cosim("bench", "--only", "fastsim")
+    assert r.returncode == 0, r.stderr
+    d = json.loads(r.stdout)
+    assert d["fastsim_us"] > 0
