@@ -37,7 +37,8 @@ def parametric_cases(tables: Path) -> dict[str, dict]:
         d = {
             "title": f"Case {n} of the parametric study: right-hand Class 158 wheel on a UIC 60 rail",
             "source": "Huang (2007) Section 5.7.1, Table 5-1 (parameters not listed there are the nominal ones)",
-            "description": (f"gamma10 = {case['gamma10']}, gamma20 = {case['gamma20']}, gamma60 = {case['gamma60']} 1/m; "
+            "description": (f"gamma10 = {case['gamma10']}, gamma20 = {case['gamma20']}, "
+                            f"gamma60 = {case['gamma60']} 1/m; "
                             f"wheel ly = {wheel_ly} m, rail ly = {rail_ly} m, contact angle "
                             f"{case.get('contact_angle_deg', nom['contact_angle_deg'])} deg. Material (G = 79 GPa, "
                             "nu = 0.27) as Table C-1: Table 5-1 does not give it."

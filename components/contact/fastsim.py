@@ -14,9 +14,10 @@ are integrated from the leading edge (half an element to the first centre, Eq C.
 elements, Eq C.11) to a hypothetical traction q_H; unlike Eq C.11, which takes g at the element
 centre (a first-order rule: about 10 % error in the spin-induced lateral force at 30 x 20), g is
 taken at the middle of each integration interval, which integrates the linear rigid slip exactly.
-Where |q_H| exceeds the traction bound mu p (Eq C.12) the element slips and q = q_H mu p / |q_H| (Eqs C.14-C.15). Forces and spin moment are
-the sums of Eqs C.18-C.19. The traction bound is Kalker's parabolic p = 2N/(pi a b)(1 - x^2/a^2 -
-y^2/b^2) (Eq C.13) or, as an option, the Hertzian (elliptic) 3N/(2 pi a b) sqrt(...).
+Where |q_H| exceeds the traction bound mu p (Eq C.12) the element slips and
+q = q_H mu p / |q_H| (Eqs C.14-C.15). Forces and spin moment are the sums of Eqs C.18-C.19.
+The traction bound is Kalker's parabolic p = 2N/(pi a b)(1 - x^2/a^2 - y^2/b^2) (Eq C.13) or,
+as an option, the Hertzian (elliptic) 3N/(2 pi a b) sqrt(...).
 
 Slip rule. Eqs C.14-C.15 (the default, as in the thesis) scale q_H back to the bound, so the
 traction of a slipping element keeps the direction of q_H ~ (gamma1/L1, gamma2/L2): with L1 != L2
