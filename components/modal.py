@@ -139,17 +139,19 @@ class ModalStructure:
         side = {"right": "left", "left": "right"}.get(self.side, self.side)
         return replace(self, modeshape=mirror_matrix() @ self.modeshape, side=side)
 
-    def with_damping_factor(self, factor: float, cap: float | None = None) -> ModalStructure:
-        """Damping treatment: flexible modes' damping ratios times ``factor``.
+    def with_damping_factor(self, factor: float, cap: float | None = None,
+                            kinds: tuple = ("flexible",)) -> ModalStructure:
+        """Damping treatment: the damping ratios of the modes of ``kinds`` times ``factor``.
 
-        Rigid and axle modes are left alone. With ``cap`` (Case 12: 0.01) a treated ratio is not
+        By default only flexible modes are treated: rigid and axle modes are left alone (Section
+        5.7.5). With ``cap`` (Case 12: 0.01) a treated ratio is not
         raised above the cap; a ratio already above the cap is kept (a treatment never reduces
         damping).
         """
         if not factor > 0:
             raise ValueError("damping factor must be positive")
         zeta = np.array(self.damping_ratio, dtype=float)
-        flex = np.array([k == "flexible" for k in self.kinds], dtype=bool)
+        flex = np.array([k in kinds for k in self.kinds], dtype=bool)
         treated = zeta * factor
         if cap is not None:
             treated = np.maximum(zeta, np.minimum(treated, cap))

@@ -5,7 +5,8 @@ the right-hand Class 158 wheel). For a contact case it is prepared in this order
 1. mirrored if the contact is on the left-hand wheel (the definitions are right-hand wheels);
 2. moved to the contact position (lateral, vertical offsets) and rotated by the contact angle
    (Eqs 5.21-5.25);
-3. given a damping treatment (flexible modes only, optional cap, Section 5.7.1.4).
+3. given a damping treatment (flexible modes only unless told otherwise, optional cap,
+   Section 5.7.5.1).
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ from .modal import ModalStructure
 
 def prepare_wheel(wheel: ModalStructure, *, side: str = "right", lateral_offset: float = 0.0,
                   vertical_offset: float = 0.0, contact_angle_deg: float = 0.0,
-                  damping_factor: float = 1.0, damping_cap: float | None = None) -> ModalStructure:
+                  damping_factor: float = 1.0, damping_cap: float | None = None,
+                  damping_applies_to: str = "flexible") -> ModalStructure:
     """The wheel seen at the contact, in the contact frame."""
     if side not in ("right", "left"):
         raise ValueError(f"side must be 'right' or 'left' (got {side!r})")
@@ -28,7 +30,8 @@ def prepare_wheel(wheel: ModalStructure, *, side: str = "right", lateral_offset:
     if lateral_offset or vertical_offset or contact_angle_deg:
         w = w.at_contact(lateral_offset, vertical_offset, math.radians(contact_angle_deg))
     if damping_factor != 1.0 or damping_cap is not None:
-        w = w.with_damping_factor(damping_factor, damping_cap)
+        kinds = ("flexible",) if damping_applies_to == "flexible" else ("rigid", "axle", "flexible")
+        w = w.with_damping_factor(damping_factor, damping_cap, kinds)
     return w
 
 

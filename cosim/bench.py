@@ -25,7 +25,28 @@ def bench_fastsim() -> dict:
     return {"fastsim_us": t * 1e6, "fastsim_adhesion_us": t_adh * 1e6, "fastsim_grid": [30, 20]}
 
 
-BENCHES = {"fastsim": bench_fastsim}
+def bench_stability() -> dict:
+    from pathlib import Path
+
+    from .scenario import Scenario
+    from .stability import analyse, blocks_from_scenario
+
+    sc = Scenario.load(Path(__file__).resolve().parent.parent / "scenarios" / "case01.yaml")
+
+    def run():
+        blocks = blocks_from_scenario(sc)
+        return analyse(blocks, sc.data["frequency"]["range_hz"])
+
+    r = run()  # compile / warm caches
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        r = run()
+        best = min(best, time.perf_counter() - t0)
+    return {"stability_case1_s": best, "stability_case1_frequencies": r.timings["n_frequencies"]}
+
+
+BENCHES = {"fastsim": bench_fastsim, "stability": bench_stability}
 
 
 def run_bench(only=None) -> dict:

@@ -58,6 +58,25 @@ def cmd_curve(args) -> int:
     return 0
 
 
+def cmd_stability(args) -> int:
+    from .stability_run import run_stability
+
+    sc = _load(args)
+    out = _default_out(args, "stability")
+    s = run_stability(sc, out, plots=not args.no_plots, density=args.density)
+    if not args.quiet:
+        print(sc.title)
+        if s["unstable"]:
+            for u in s["unstable"]:
+                print(f"  unstable {u['frequency_hz']:9.1f} Hz  loop gain {u['loop_gain']:8.2f}  mode {u['mode']}")
+        else:
+            print("  no eigenlocus crosses the positive real axis beyond 1: stable")
+        print(f"  generalised Nyquist: {s['nyquist_unstable_count']} unstable closed-loop poles "
+              f"(full linearised model: {s['unstable_root_count']['full']})")
+        print(f"  results: {out}")
+    return 0
+
+
 def cmd_bench(args) -> int:
     from .bench import run_bench
 
@@ -88,8 +107,13 @@ def build_parser() -> argparse.ArgumentParser:
     c = scenario_cmd("curve", "draw the creep/friction curves of the scenario's contact", cmd_curve)
     c.add_argument("--points", type=int, help="number of creepage points")
 
+    st = scenario_cmd("stability", "frequency-domain stability: unstable frequencies, Nyquist count, roots",
+                      cmd_stability)
+    st.add_argument("--no-plots", action="store_true", help="write no PNG plots")
+    st.add_argument("--density", type=float, default=1.0, help="multiply the frequency-grid density")
+
     b = sub.add_parser("bench", help="speed figures as JSON", description="speed figures as JSON")
-    b.add_argument("--only", action="append", help="run only this benchmark (fastsim)")
+    b.add_argument("--only", action="append", help="run only this benchmark (fastsim, stability)")
     b.add_argument("--out", help="also write the JSON here")
     b.set_defaults(func=cmd_bench)
     return p

@@ -46,6 +46,8 @@ CONTACT_SCHEMA = Section({
                                 doc="damping treatment: factor on the flexible modes' damping ratios"),
         "damping_cap": Field("float", nullable=True, minimum=0.0, maximum=1.0, exclusive_minimum=True,
                              exclusive_maximum=True, doc="treated ratios are not raised above this"),
+        "damping_applies_to": Field("str", default="flexible", choices=("flexible", "all"),
+                                    doc="modes the damping factor acts on (flexible: not rigid, not axle)"),
     }, required=True, doc="the wheel"),
     "rail": Section({
         "definition": Field("str", nullable=True, default=None,
@@ -97,6 +99,15 @@ CONTACT_SCHEMA = Section({
             "bound": Field("str", default="parabolic", choices=("parabolic", "elliptic")),
         }, doc="FASTSIM grid and traction bound"),
         "creep_model": Field("str", default="fastsim", choices=("fastsim", "shen_hedrick_elkins")),
+        "creep_coefficients": Section({
+            "C11": Field("float", required=True, minimum=0, exclusive_minimum=True),
+            "C22": Field("float", required=True, minimum=0, exclusive_minimum=True),
+            "C23": Field("float", required=True, minimum=0, exclusive_minimum=True),
+            "C33": Field("float", nullable=True, minimum=0, exclusive_minimum=True),
+        }, nullable=True, doc="Kalker's coefficients to use instead of the table (e.g. those of Table C-1); "
+                              "null = Kalker's table for the ellipse and Poisson's ratio"),
+        "slip_rule": Field("str", default="bound_scaling", choices=("bound_scaling", "directional"),
+                           doc="FASTSIM slip rule (docs/friction.md)"),
         "ellipse_scaling": Field("str", default="hertz", choices=("hertz", "fixed"),
                                  doc="semi-axes follow the load as N^(1/3), or stay fixed"),
     }, required=True, doc="the contact"),
@@ -199,6 +210,10 @@ class Scenario:
     def contact_model(self) -> ContactModel:
         c = self.data["contact"]
         f = c["friction"]
+        cc = c["creep_coefficients"]
+        override = None
+        if cc is not None:
+            override = (cc["C11"], cc["C22"], cc["C23"]) + ((cc["C33"],) if cc["C33"] is not None else ())
         try:
             friction = FallingFriction(f["mu0"], f["falling_ratio"], f["saturation_coefficient"], f["variant"],
                                        f["spin_in_resultant"])
@@ -206,7 +221,8 @@ class Scenario:
                                 shear_modulus=c["material"]["shear_modulus_Pa"],
                                 poisson=c["material"]["poisson_ratio"], nx=c["fastsim"]["nx"],
                                 ny=c["fastsim"]["ny"], bound=c["fastsim"]["bound"],
-                                creep_model=c["creep_model"], ellipse_scaling=c["ellipse_scaling"])
+                                creep_model=c["creep_model"], ellipse_scaling=c["ellipse_scaling"],
+                                slip_rule=c["slip_rule"], creep_coefficients_override=override)
         except ValueError as exc:
             raise self._doc.error(("contact",), str(exc)) from None
 
@@ -223,7 +239,8 @@ class Scenario:
         return prepare_wheel(s, side=w["side"], lateral_offset=w["contact_position_m"]["lateral"],
                              vertical_offset=w["contact_position_m"]["vertical"],
                              contact_angle_deg=self.data["contact"]["contact_angle_deg"],
-                             damping_factor=w["damping_factor"], damping_cap=w["damping_cap"])
+                             damping_factor=w["damping_factor"], damping_cap=w["damping_cap"],
+                             damping_applies_to=w["damping_applies_to"])
 
     def rail(self):
         """The rail at the contact, or None for a rigid rail."""

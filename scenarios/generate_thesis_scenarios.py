@@ -146,6 +146,7 @@ def single_mode(tables: Path) -> dict[str, dict]:
         }
         if damping is not None:
             d["wheel"]["damping_factor"] = damping / 0.01
+            d["wheel"]["damping_applies_to"] = "all"
             d["description"] += f" Damping treatment: damping ratio {damping} (factor {damping / 0.01:g})."
         return d
 

@@ -5,7 +5,7 @@ description: 'One lateral mode (90.2 Hz, 298.3 kg, damping ratio 0.01) of a UIC 
   lateral creepage only. Chapter 4 gives N0, V0 and the friction law; the contact ellipse (a = 10 mm, b = 5 mm)
   and the material are those of Table C-1, used for the FASTSIM curves of the same chapter. Damping treatment: damping
   ratio 0.15 (factor 15).'
-wheel: {definition: single_mode_wheel.yaml, damping_factor: 15.0}
+wheel: {definition: single_mode_wheel.yaml, damping_factor: 15.0, damping_applies_to: all}
 rail: {definition: null}
 contact:
   normal_load_N: 42000.0

@@ -75,3 +75,30 @@ def test_bench_prints_json():
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
     assert d["fastsim_us"] > 0
+
+
+def test_stability_command_writes_summary_and_plots(tmp_path):
+    out = tmp_path / "st"
+    r = cosim("stability", SCENARIOS / "single_mode_wheel_unstable.yaml", "--out", out)
+    assert r.returncode == 0, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("unstable", "max_gain", "nyquist_unstable_count", "roots"):
+        assert key in s
+    assert s["nyquist_unstable_count"] == 2
+    assert s["unstable"][0]["mode"] == "axle"
+    assert s["roots"]["full"][0]["real_per_s"] > 0
+    for f in ("eigenloci_modulus.png", "nyquist.png", "roots.png", "mobilities.png", "eigenloci.npz",
+              "eigenloci.csv", "eigenloci.mat"):
+        assert (out / f).stat().st_size > 0
+
+
+@pytest.mark.parametrize("setting,field", [
+    ("frequency.range_hz=[100, 100]", "frequency.range_hz"),
+    ("frequency.range_hz=[-10, 100]", "frequency.range_hz"),
+    ("contact.contact_angle_deg=-90", "contact.contact_angle_deg"),
+    ("contact.creepages.spin_per_m=.nan", "contact.creepages.spin_per_m"),
+])
+def test_stability_bad_input_exits_2(tmp_path, setting, field):
+    r = cosim("stability", SCENARIOS / "case01.yaml", "--out", tmp_path / "o", "--set", setting)
+    assert r.returncode == 2
+    assert field in r.stderr and "Traceback" not in r.stderr
