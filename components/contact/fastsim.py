@@ -77,7 +77,82 @@ def _slip_step(qh1, qh2, il1, il2, lim):
     return t
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _fastsim_strips(g1, g2, g6, a, b, normal_load, mu0, shear_modulus, c11, c22, c23, nx, ny, bound):
+    """The default path (Eqs C.14-C.15, constant mu0): all strips advance together element by
+    element, so that the recurrences of the strips interleave (and vectorise) instead of waiting
+    on each other. Same arithmetic as the scalar path of :func:`fastsim_kernel`."""
+    l1 = 8.0 * a / (3.0 * shear_modulus * c11)
+    l2 = 8.0 * a / (3.0 * shear_modulus * c22)
+    l3 = math.pi * a * math.sqrt(a / b) / (4.0 * shear_modulus * c23)
+    e1 = g1 / l1
+    e2 = g2 / l2
+    e6 = g6 / l3
+    dy = 2.0 * b / ny
+    if bound == 0:
+        p0 = 2.0 * normal_load / (math.pi * a * b)
+    else:
+        p0 = 3.0 * normal_load / (2.0 * math.pi * a * b)
+    ys = np.empty(ny)
+    ays = np.empty(ny)
+    dxs = np.empty(ny)
+    s1 = np.empty(ny)
+    ry = np.empty(ny)
+    q1 = np.zeros(ny)
+    q2 = np.zeros(ny)
+    sf1 = np.zeros(ny)
+    sf2 = np.zeros(ny)
+    sm = np.zeros(ny)
+    for j in range(ny):
+        y = -b + (j + 0.5) * dy
+        ys[j] = y
+        ry[j] = 1.0 - (y / b) ** 2
+        ays[j] = a * math.sqrt(ry[j])
+        dxs[j] = 2.0 * ays[j] / nx
+        s1[j] = e1 - e6 * y
+    for i in range(nx):
+        if i == 0:
+            hf = 0.5
+            xo = 0.25
+        else:
+            hf = 1.0
+            xo = 0.5
+        for j in range(ny):
+            dx = dxs[j]
+            x = ays[j] - (i + 0.5) * dx
+            h = hf * dx
+            s2 = e2 + e6 * (x + xo * dx)
+            qh1 = q1[j] - s1[j] * h
+            qh2 = q2[j] - s2 * h
+            r = ry[j] - (x / a) ** 2
+            if r < 0.0:
+                r = 0.0
+            if bound == 0:
+                p = p0 * r
+            else:
+                p = p0 * math.sqrt(r)
+            lim = mu0 * p
+            qq = qh1 * qh1 + qh2 * qh2
+            k = 1.0
+            if qq > lim * lim:
+                k = lim / math.sqrt(qq)
+            q1[j] = qh1 * k
+            q2[j] = qh2 * k
+            sf1[j] += q1[j]
+            sf2[j] += q2[j]
+            sm[j] += x * q2[j] - ys[j] * q1[j]
+    f1 = 0.0
+    f2 = 0.0
+    mz = 0.0
+    for j in range(ny):
+        area = dxs[j] * dy
+        f1 += sf1[j] * area
+        f2 += sf2[j] * area
+        mz += sm[j] * area
+    return f1, f2, mz
+
+
+@njit(cache=True, error_model="numpy")
 def fastsim_kernel(g1, g2, g6, a, b, normal_load, mu0, shear_modulus, c11, c22, c23, nx, ny, bound,
                    local_lambda, local_kappa, slip_rule):
     """Forces (F1, F2, Mz) on the rail; ``local_lambda > 0`` switches on local falling friction.
@@ -86,6 +161,16 @@ def fastsim_kernel(g1, g2, g6, a, b, normal_load, mu0, shear_modulus, c11, c22, 
     opposes its traction with the directional flexibilities L1, L2 (q_k = q_H,k + s_k h / L_k,
     |q| = mu p, q = -mu p s/|s|). Both are the same when L1 = L2.
     """
+    if slip_rule == 0 and local_lambda == 0.0:
+        return _fastsim_strips(g1, g2, g6, a, b, normal_load, mu0, shear_modulus, c11, c22, c23, nx, ny, bound)
+    return _fastsim_scalar(g1, g2, g6, a, b, normal_load, mu0, shear_modulus, c11, c22, c23, nx, ny, bound,
+                           local_lambda, local_kappa, slip_rule)
+
+
+@njit(cache=True, error_model="numpy")
+def _fastsim_scalar(g1, g2, g6, a, b, normal_load, mu0, shear_modulus, c11, c22, c23, nx, ny, bound,
+                    local_lambda, local_kappa, slip_rule):
+    """Strip by strip, element by element: the other slip rule and the local falling coefficient."""
     l1 = 8.0 * a / (3.0 * shear_modulus * c11)
     l2 = 8.0 * a / (3.0 * shear_modulus * c22)
     l3 = math.pi * a * math.sqrt(a / b) / (4.0 * shear_modulus * c23)

@@ -61,7 +61,7 @@ class FallingFriction:
             return 1.0 - self.falling_ratio * np.exp(-self.saturation_coefficient / g)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _she_kernel(g1, g2, g6, a, b, normal_load, mu0, shear_modulus, c11, c22, c23, c33):
     gab = shear_modulus * a * b
     sab = math.sqrt(a * b)
@@ -80,7 +80,7 @@ def _she_kernel(g1, g2, g6, a, b, normal_load, mu0, shear_modulus, c11, c22, c23
     return eps * f1l, eps * f2l, eps * mzl
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def contact_forces_kernel(g1, g2, g6, a, b, normal_load, mu0, lam, kappa, variant, spin_in_res,
                           shear_modulus, c11, c22, c23, c33, nx, ny, bound, creep_model, slip_rule):
     """(F1, F2, Mz) on the rail for one contact; variant 0 weighting, 1 local, 2 none."""
