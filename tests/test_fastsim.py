@@ -119,3 +119,15 @@ def test_bad_input_raises(bad):
         fastsim(0.001, 0.0, 0.0, **{**KW, **bad})
     with pytest.raises(ValueError):
         fastsim(float("nan"), 0.0, 0.0, **KW)
+
+
+def test_interleaved_default_path_equals_the_scalar_path():
+    """The fast strip-interleaved kernel and the element-by-element one are the same algorithm."""
+    from components.contact.fastsim import _fastsim_scalar, _fastsim_strips
+
+    c = coeffs()
+    for g in [(0.0, 1e-4, 0.0), (0.001, 0.02, 0.1), (-0.004, 0.002, -1.3), (0.02, 0.0, 0.0)]:
+        for bound in (0, 1):
+            args = (*g, A, B, N, MU, G, c.c11, c.c22, c.c23, 30, 20, bound)
+            np.testing.assert_allclose(_fastsim_strips(*args), _fastsim_scalar(*args, 0.0, 0.0, 0), rtol=1e-12,
+                                       atol=1e-9)

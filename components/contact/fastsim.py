@@ -81,7 +81,8 @@ def _slip_step(qh1, qh2, il1, il2, lim):
 def _fastsim_strips(g1, g2, g6, a, b, normal_load, mu0, shear_modulus, c11, c22, c23, nx, ny, bound):
     """The default path (Eqs C.14-C.15, constant mu0): all strips advance together element by
     element, so that the recurrences of the strips interleave (and vectorise) instead of waiting
-    on each other. Same arithmetic as the scalar path of :func:`fastsim_kernel`."""
+    on each other; the slip scaling is branch-free, min(1, mu p/|q_H|). Same algorithm as the
+    scalar path of :func:`fastsim_kernel` (tests/test_fastsim.py compares them)."""
     l1 = 8.0 * a / (3.0 * shear_modulus * c11)
     l2 = 8.0 * a / (3.0 * shear_modulus * c22)
     l3 = math.pi * a * math.sqrt(a / b) / (4.0 * shear_modulus * c23)
@@ -93,23 +94,27 @@ def _fastsim_strips(g1, g2, g6, a, b, normal_load, mu0, shear_modulus, c11, c22,
         p0 = 2.0 * normal_load / (math.pi * a * b)
     else:
         p0 = 3.0 * normal_load / (2.0 * math.pi * a * b)
-    ys = np.empty(ny)
-    ays = np.empty(ny)
-    dxs = np.empty(ny)
-    s1 = np.empty(ny)
-    ry = np.empty(ny)
-    q1 = np.zeros(ny)
-    q2 = np.zeros(ny)
-    sf1 = np.zeros(ny)
-    sf2 = np.zeros(ny)
-    sm = np.zeros(ny)
+    mp = mu0 * p0
+    ws = np.zeros((10, ny))          # one allocation for the strip arrays
+    ys = ws[0]
+    dxs = ws[1]
+    s1 = ws[2]
+    ry = ws[3]
+    q1 = ws[4]
+    q2 = ws[5]
+    sf1 = ws[6]
+    sf2 = ws[7]
+    sxq2 = ws[8]
+    xs = ws[9]
+    ia2 = 1.0 / (a * a)
     for j in range(ny):
         y = -b + (j + 0.5) * dy
         ys[j] = y
         ry[j] = 1.0 - (y / b) ** 2
-        ays[j] = a * math.sqrt(ry[j])
-        dxs[j] = 2.0 * ays[j] / nx
+        ay = a * math.sqrt(ry[j])
+        dxs[j] = 2.0 * ay / nx
         s1[j] = e1 - e6 * y
+        xs[j] = ay - 0.5 * dxs[j]
     for i in range(nx):
         if i == 0:
             hf = 0.5
@@ -119,28 +124,25 @@ def _fastsim_strips(g1, g2, g6, a, b, normal_load, mu0, shear_modulus, c11, c22,
             xo = 0.5
         for j in range(ny):
             dx = dxs[j]
-            x = ays[j] - (i + 0.5) * dx
+            x = xs[j]
             h = hf * dx
             s2 = e2 + e6 * (x + xo * dx)
             qh1 = q1[j] - s1[j] * h
             qh2 = q2[j] - s2 * h
-            r = ry[j] - (x / a) ** 2
-            if r < 0.0:
-                r = 0.0
+            r = max(ry[j] - x * x * ia2, 0.0)
             if bound == 0:
-                p = p0 * r
+                lim = mp * r
             else:
-                p = p0 * math.sqrt(r)
-            lim = mu0 * p
-            qq = qh1 * qh1 + qh2 * qh2
-            k = 1.0
-            if qq > lim * lim:
-                k = lim / math.sqrt(qq)
-            q1[j] = qh1 * k
-            q2[j] = qh2 * k
-            sf1[j] += q1[j]
-            sf2[j] += q2[j]
-            sm[j] += x * q2[j] - ys[j] * q1[j]
+                lim = mp * math.sqrt(r)
+            k = min(lim / math.sqrt(qh1 * qh1 + qh2 * qh2 + 1e-300), 1.0)
+            t1 = qh1 * k
+            t2 = qh2 * k
+            q1[j] = t1
+            q2[j] = t2
+            sf1[j] += t1
+            sf2[j] += t2
+            sxq2[j] += x * t2
+            xs[j] = x - dx
     f1 = 0.0
     f2 = 0.0
     mz = 0.0
@@ -148,7 +150,7 @@ def _fastsim_strips(g1, g2, g6, a, b, normal_load, mu0, shear_modulus, c11, c22,
         area = dxs[j] * dy
         f1 += sf1[j] * area
         f2 += sf2[j] * area
-        mz += sm[j] * area
+        mz += (sxq2[j] - ys[j] * sf1[j]) * area
     return f1, f2, mz
 
 

@@ -1,0 +1,150 @@
+"""Integration of the global state vector (after libcosim's algorithms).
+
+* ``rk4``: fixed-step classical Runge-Kutta, the reproducible default. Couplings are resolved in
+  every stage (no hidden one-step delay). Output samples at multiples of the output interval
+  (a multiple of the step) reuse the first-stage evaluation.
+* ``RK45``, ``DOP853`` (adaptive explicit) and ``Radau``, ``BDF``, ``LSODA`` (stiff) through
+  scipy's ``solve_ivp``; outputs are evaluated at the sample times afterwards.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
+
+
+@dataclass
+class RunStats:
+    method: str
+    time_step: float | None
+    n_steps: int = 0
+    n_rhs: int = 0
+    wall_s: float = 0.0
+    complete: bool = True
+    reason: str | None = None
+    t_end_reached: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+
+class _Sink:
+    """Dispatches samples to observers; remembers why a run stopped."""
+
+    def __init__(self, observers):
+        self.observers = observers
+        self.reason = None
+
+    def sample(self, t, x, y):
+        for ob in self.observers:
+            r = ob.on_sample(t, x, y)
+            if r is not None and self.reason is None:
+                self.reason = r
+        return self.reason is None
+
+
+def _apply(manipulators, system, t):
+    for m in manipulators:
+        m.apply(system, t)
+
+
+def run_rk4(system, x0, t0, t_end, h, output_interval, observers=(), manipulators=()):
+    every = max(int(round(output_interval / h)), 1)
+    n_steps = int(math.ceil((t_end - t0) / h - 1e-9))
+    sink = _Sink(observers)
+    for ob in observers:
+        ob.on_start(system, t0, t_end, n_samples=n_steps // every + 2) if _takes_n(ob) else ob.on_start(
+            system, t0, t_end)
+    stats = RunStats("rk4", h)
+    w0 = time.perf_counter()
+    x = np.array(x0, dtype=float)
+    t = t0
+    try:
+        for n in range(n_steps + 1):
+            t = t0 + n * h
+            _apply(manipulators, system, t)
+            k1 = system.rhs(t, x)
+            stats.n_rhs += 1
+            if n % every == 0 and not sink.sample(t, x, system._y):
+                break
+            if n == n_steps:
+                break
+            _apply(manipulators, system, t + 0.5 * h)
+            k2 = system.rhs(t + 0.5 * h, x + 0.5 * h * k1)
+            k3 = system.rhs(t + 0.5 * h, x + 0.5 * h * k2)
+            _apply(manipulators, system, t + h)
+            k4 = system.rhs(t + h, x + h * k3)
+            stats.n_rhs += 3
+            x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            stats.n_steps += 1
+    except KeyboardInterrupt:
+        sink.reason = "interrupted (Ctrl-C)"
+    finally:
+        for ob in observers:
+            ob.on_end()
+    stats.wall_s = time.perf_counter() - w0
+    stats.t_end_reached = t
+    stats.complete = sink.reason is None
+    stats.reason = sink.reason
+    return x, stats
+
+
+def _takes_n(ob):
+    import inspect
+
+    return "n_samples" in inspect.signature(ob.on_start).parameters
+
+
+def run_scipy(system, x0, t0, t_end, method, output_interval, observers=(), manipulators=(), rtol=1e-8,
+              atol=1e-12, max_step=None):
+    from scipy.integrate import solve_ivp
+
+    if method not in SCIPY_METHODS:
+        raise ValueError(f"integrator must be rk4 or one of {SCIPY_METHODS}")
+    n = int(math.floor((t_end - t0) / output_interval + 1e-9))
+    t_eval = t0 + output_interval * np.arange(n + 1)
+    stats = RunStats(method, None)
+    counter = {"n": 0}
+
+    def f(t, x):
+        _apply(manipulators, system, t)
+        counter["n"] += 1
+        return system.rhs(t, x)
+
+    w0 = time.perf_counter()
+    kw = {}
+    pulse = [m for m in manipulators if hasattr(m, "end")]
+    if max_step is not None:
+        kw["max_step"] = max_step
+    elif pulse:
+        kw["max_step"] = min((m.end - m.start) / 2 for m in pulse)
+    sink = _Sink(observers)
+    for ob in observers:
+        ob.on_start(system, t0, t_end, n_samples=n + 1) if _takes_n(ob) else ob.on_start(system, t0, t_end)
+    try:
+        sol = solve_ivp(f, (t0, t_end), np.asarray(x0, float), method=method, t_eval=t_eval, rtol=rtol, atol=atol,
+                        **kw)
+        ok, msg = sol.success, sol.message
+        ts, xs = sol.t, sol.y.T
+    except KeyboardInterrupt:
+        ok, msg, ts, xs = False, "interrupted (Ctrl-C)", np.zeros(0), np.zeros((0, system.n_states))
+    x = np.asarray(x0, float)
+    for tk, xk in zip(ts, xs, strict=True):
+        _apply(manipulators, system, tk)
+        y = system.evaluate(tk, xk)
+        x = xk
+        if not sink.sample(tk, xk, y):
+            break
+    for ob in observers:
+        ob.on_end()
+    stats.wall_s = time.perf_counter() - w0
+    stats.n_rhs = counter["n"]
+    stats.t_end_reached = float(ts[-1]) if len(ts) else t0
+    if not ok and sink.reason is None:
+        sink.reason = f"integrator failed: {msg}"
+    stats.complete = sink.reason is None
+    stats.reason = sink.reason
+    return x, stats

@@ -1,0 +1,43 @@
+"""Manipulators (after libcosim): disturbances that start the self-excited vibration."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class Manipulator:
+    def apply(self, system, t: float) -> None:
+        pass
+
+    def initial_states(self, system, x0: np.ndarray) -> np.ndarray:
+        return x0
+
+
+class ForcePulse(Manipulator):
+    """A rectangular force pulse added to a block input, e.g. ``wheel.force_lateral``.
+
+    ``value`` in the input's unit, on for ``start_s <= t < start_s + duration_s``; impulse = value
+    x duration.
+    """
+
+    def __init__(self, target: str, value: float, start_s: float = 0.0, duration_s: float = 1e-4):
+        self.target = target
+        self.value = float(value)
+        self.start = float(start_s)
+        self.end = float(start_s) + float(duration_s)
+
+    def apply(self, system, t):
+        system.set_extra_input(self.target, self.value if self.start <= t < self.end else 0.0)
+
+
+class InitialState(Manipulator):
+    """Initial values of states (by global index), e.g. a modal velocity of the wheel."""
+
+    def __init__(self, values: dict):
+        self.values = dict(values)
+
+    def initial_states(self, system, x0):
+        x = x0.copy()
+        for k, v in self.values.items():
+            x[int(k)] = v
+        return x

@@ -1,0 +1,165 @@
+"""Observers of a run (after libcosim): recorder, progress, limit-cycle detector, divergence guard.
+
+Each observer sees every output sample ``(t, x, y)``; returning a text from ``on_sample`` stops the
+run with that reason, keeping what was computed.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+
+class Observer:
+    def on_start(self, system, t0: float, t_end: float) -> None:
+        pass
+
+    def on_sample(self, t: float, x: np.ndarray, y: np.ndarray) -> str | None:
+        return None
+
+    def on_end(self) -> None:
+        pass
+
+
+class Recorder(Observer):
+    """Keeps every output sample of all signals (and optionally the states) in preallocated arrays."""
+
+    def __init__(self, record_states: bool = False):
+        self.record_states = record_states
+        self.n = 0
+
+    def on_start(self, system, t0, t_end, n_samples=None):
+        self.names = system.signal_names()
+        cap = n_samples or 1024
+        self.t = np.empty(cap)
+        self.y = np.empty((cap, system.n_signals))
+        self.x = np.empty((cap, system.n_states)) if self.record_states else None
+        self.n = 0
+
+    def _grow(self):
+        cap = 2 * len(self.t)
+        self.t = np.resize(self.t, cap)
+        self.y = np.resize(self.y, (cap, self.y.shape[1]))
+        if self.x is not None:
+            self.x = np.resize(self.x, (cap, self.x.shape[1]))
+
+    def on_sample(self, t, x, y):
+        if self.n >= len(self.t):
+            self._grow()
+        self.t[self.n] = t
+        self.y[self.n] = y
+        if self.x is not None and x is not None:
+            self.x[self.n] = x
+        self.n += 1
+        return None
+
+    def result(self):
+        return self.t[:self.n], self.y[:self.n], (self.x[:self.n] if self.x is not None else None)
+
+
+class Progress(Observer):
+    """Prints simulated time, elapsed and remaining wall time to stderr every few seconds."""
+
+    def __init__(self, every_s: float = 2.0, stream=None, enabled: bool = True):
+        self.every = every_s
+        self.stream = stream or sys.stderr
+        self.enabled = enabled
+
+    def on_start(self, system, t0, t_end, n_samples=None):
+        self.t0, self.t_end = t0, t_end
+        self.w0 = self.last = time.perf_counter()
+        self.printed = False
+
+    def on_sample(self, t, x, y):
+        if not self.enabled:
+            return None
+        now = time.perf_counter()
+        if now - self.last >= self.every:
+            self.last = now
+            frac = (t - self.t0) / max(self.t_end - self.t0, 1e-300)
+            el = now - self.w0
+            rem = el * (1 - frac) / max(frac, 1e-9)
+            self.stream.write(f"\r  simulated {t:.4f} s of {self.t_end:.4f} s ({100 * frac:4.1f} %), "
+                              f"{el:6.1f} s elapsed, {rem:6.1f} s remaining ")
+            self.stream.flush()
+            self.printed = True
+        return None
+
+    def on_end(self):
+        if self.enabled and self.printed:
+            self.stream.write("\n")
+
+
+class DivergenceGuard(Observer):
+    """Stops the run on NaN/inf, or when a signal exceeds its physical bound."""
+
+    def __init__(self, bounds: dict | None = None):
+        self.bounds = bounds or {}
+
+    def on_start(self, system, t0, t_end, n_samples=None):
+        self.idx = [(system.signal_index(k), v, k) for k, v in self.bounds.items()]
+
+    def on_sample(self, t, x, y):
+        if not ((x is None or np.all(np.isfinite(x))) and np.all(np.isfinite(y))):
+            return f"divergence: a state or output is not finite at t = {t:.6g} s"
+        for i, bound, name in self.idx:
+            if abs(y[i]) > bound:
+                return f"divergence: |{name}| = {abs(y[i]):.3g} exceeds {bound:.3g} at t = {t:.6g} s"
+        return None
+
+
+class LimitCycleDetector(Observer):
+    """Steady amplitude of a signal: RMS over consecutive windows changes by less than ``tolerance``.
+
+    ``onset_s`` is the start of the first of ``windows`` steady windows; ``amplitude`` the peak
+    absolute value in the last window. Amplitudes below ``min_rms`` do not count (a decaying or
+    not yet grown response).
+    """
+
+    def __init__(self, signal: str, window_s: float = 0.02, windows: int = 5, tolerance: float = 0.02,
+                 min_rms: float = 1e-6, stop: bool = False):
+        self.signal = signal
+        self.window = window_s
+        self.windows = windows
+        self.tolerance = tolerance
+        self.min_rms = min_rms
+        self.stop = stop
+        self.onset_s = None
+        self.amplitude = None
+        self.rms = None
+
+    def on_start(self, system, t0, t_end, n_samples=None):
+        self.i = system.signal_index(self.signal)
+        self.win_start = t0
+        self.acc = []
+        self.history = []          # (start time, rms, peak)
+        self.onset_s = None
+
+    def on_sample(self, t, x, y):
+        self.acc.append(y[self.i])
+        if t - self.win_start >= self.window:
+            a = np.asarray(self.acc)
+            a = a - a.mean()
+            self.history.append((self.win_start, float(np.sqrt(np.mean(a * a))), float(np.max(np.abs(a)))))
+            self.acc = []
+            self.win_start = t
+            if len(self.history) >= self.windows and self.onset_s is None:
+                last = self.history[-self.windows:]
+                rms = np.array([h[1] for h in last])
+                if rms.min() > self.min_rms and (rms.max() - rms.min()) <= self.tolerance * rms.mean():
+                    self.onset_s = last[0][0]
+                    self.amplitude = last[-1][2]
+                    self.rms = last[-1][1]
+                    if self.stop:
+                        return "limit cycle reached"
+        return None
+
+    def summary(self) -> dict:
+        if self.history:
+            last = self.history[-1]
+        return {"signal": self.signal, "reached": self.onset_s is not None, "onset_s": self.onset_s,
+                "amplitude": self.amplitude if self.onset_s is not None else (self.history[-1][2] if self.history
+                                                                              else None),
+                "rms": self.rms if self.onset_s is not None else (last[1] if self.history else None)}
