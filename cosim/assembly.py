@@ -46,3 +46,51 @@ def native_system(scenario) -> InterconnectedSystem:
     blocks.append(ContactBlock("contact", contact_dynamics(scenario)))
     conns, fixed = standard_connections(rail is not None)
     return InterconnectedSystem(blocks, conns, fixed, name=scenario.title)
+
+
+def wheel_fmu_parameters(scenario) -> dict:
+    w = scenario.data["wheel"]
+    return {"lateral_offset": w["contact_position_m"]["lateral"], "vertical_offset": w["contact_position_m"]["vertical"],
+            "contact_angle": scenario.data["contact"]["contact_angle_deg"], "left_hand_wheel": w["side"] == "left",
+            "damping_factor": w["damping_factor"], "damping_cap": w["damping_cap"] or 0.0,
+            "damping_all_modes": w["damping_applies_to"] == "all"}
+
+
+def rail_fmu_parameters(scenario) -> dict:
+    r = scenario.data["rail"]
+    return {"lateral_offset": r["contact_position_m"]["lateral"], "vertical_offset": r["contact_position_m"]["vertical"],
+            "contact_angle": scenario.data["contact"]["contact_angle_deg"]}
+
+
+def contact_fmu_parameters(scenario) -> dict:
+    from components.contact.fastsim import BOUNDS, SLIP_RULES
+    from components.contact.friction import CREEP_MODELS, VARIANTS
+
+    m = scenario.contact_model()
+    g = scenario.steady_creepages()
+    c = scenario.data["contact"]
+    if c["creep_coefficients"] is not None:
+        raise ValueError("the contact FMU takes Kalker's coefficients from its table; a scenario that overrides "
+                         "them runs natively only")
+    return {"steady_creepage_longitudinal": g[0], "steady_creepage_lateral": g[1], "steady_creepage_spin": g[2],
+            "steady_normal_load": m.nominal_normal_load, "rolling_speed": c["rolling_speed_m_s"],
+            "hertz_stiffness": scenario.hertz_stiffness(), "semi_axis_a": m.semi_axes[0], "semi_axis_b": m.semi_axes[1],
+            "mu0": m.friction.mu0, "falling_ratio": m.friction.falling_ratio,
+            "saturation_coefficient": m.friction.saturation_coefficient, "shear_modulus": m.shear_modulus,
+            "poisson_ratio": m.poisson, "friction_variant": VARIANTS.index(m.friction.variant), "fastsim_nx": m.nx,
+            "fastsim_ny": m.ny, "traction_bound": BOUNDS[m.bound], "creep_model": CREEP_MODELS.index(m.creep_model),
+            "slip_rule": SLIP_RULES[m.slip_rule], "ellipse_follows_load": m.ellipse_scaling == "hertz",
+            "spin_in_resultant": m.friction.spin_in_resultant}
+
+
+def fmu_system(scenario, fmu_paths: dict) -> InterconnectedSystem:
+    """The same topology with FMU blocks: ``fmu_paths`` {role: path} for wheel, rail (if any), contact."""
+    from .fmu_block import FmuBlock
+
+    blocks = [FmuBlock("wheel", fmu_paths["wheel"], wheel_fmu_parameters(scenario))]
+    has_rail = "rail" in fmu_paths and scenario.data["rail"]["definition"] is not None
+    if has_rail:
+        blocks.append(FmuBlock("rail", fmu_paths["rail"], rail_fmu_parameters(scenario)))
+    blocks.append(FmuBlock("contact", fmu_paths["contact"], contact_fmu_parameters(scenario)))
+    conns, fixed = standard_connections(has_rail)
+    return InterconnectedSystem(blocks, conns, fixed, name=scenario.title)

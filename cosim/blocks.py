@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from components.contact.dynamics import ContactDynamics, contact_dynamics_kernel
+from components.contact.dynamics import ContactDynamics, contact_outputs_kernel
 from components.modal import StateSpace
 
 #: the interface of a structure (wheel or rail) at the contact (docs/fmu-interface.md)
@@ -111,7 +111,6 @@ class ContactBlock(Block):
         self.dynamics = dynamics
         self.p = dynamics.parameters()
         self._u = np.zeros(10)
-        self._f = np.zeros(4)
 
     def feedthrough(self):
         ft = np.zeros((8, 10), dtype=bool)
@@ -125,10 +124,6 @@ class ContactBlock(Block):
         self._u = u
 
     def outputs(self):
-        u = self._u
-        n = contact_dynamics_kernel(u[0:4], u[4], u[5:9], u[9], self.p, self._f)
-        v0 = self.p[4]
-        g1 = self.p[0] + (u[5] - u[0]) / v0
-        g2 = self.p[1] + (u[6] - u[1]) / v0
-        g6 = self.p[2] + (u[8] - u[3]) / v0
-        return np.array([self._f[0], self._f[1], self._f[2], self._f[3], g1, g2, g6, n])
+        y = np.empty(8)
+        contact_outputs_kernel(np.ascontiguousarray(self._u, dtype=float), self.p, y)
+        return y

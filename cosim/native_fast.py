@@ -16,7 +16,7 @@ import time
 import numpy as np
 from numba import njit
 
-from components.contact.dynamics import contact_dynamics_kernel
+from components.contact.dynamics import contact_outputs_kernel
 
 from .integrators import RunStats, _Sink, _takes_n
 
@@ -45,18 +45,17 @@ def _csr_matvec(indptr, indices, data, x, out):
 def _rhs(t, x, nw, aw, bw, cw, nr, ar, br, cr, p, pulses, dx, y, w):
     """Derivatives into dx and the signal vector into y (wheel 5, [rail 5], contact 8).
 
-    aw, ar: (indptr, indices, data) of the state matrices; w: work array (5, 5)."""
-    yw = w[0]
-    yr = w[1]
-    f = w[2, :4]
+    aw, ar: (indptr, indices, data) of the state matrices; w: work array (5, 10)."""
+    u = w[0]
+    yc = w[1, :8]
     uw = w[3, :4]
     ur = w[4, :4]
-    yw[:] = 0.0
-    yr[:] = 0.0
-    _matvec_add(cw, x[:nw], yw)
+    u[:] = 0.0
+    _matvec_add(cw, x[:nw], u[:5])
     if nr > 0:
-        _matvec_add(cr, x[nw:nw + nr], yr)
-    n = contact_dynamics_kernel(yw[:4], yw[4], yr[:4], yr[4], p, f)
+        _matvec_add(cr, x[nw:nw + nr], u[5:10])
+    contact_outputs_kernel(u, p, yc)
+    f = yc[:4]
     for k in range(4):
         uw[k] = -f[k]
         ur[k] = f[k]
@@ -74,19 +73,14 @@ def _rhs(t, x, nw, aw, bw, cw, nr, ar, br, cr, p, pulses, dx, y, w):
     # signals in the order of the interconnected system
     j = 0
     for k in range(5):
-        y[j] = yw[k]
+        y[j] = u[k]
         j += 1
     if nr > 0:
         for k in range(5):
-            y[j] = yr[k]
+            y[j] = u[5 + k]
             j += 1
-    for k in range(4):
-        y[j + k] = f[k]
-    v0 = p[4]
-    y[j + 4] = p[0] + (yr[0] - yw[0]) / v0
-    y[j + 5] = p[1] + (yr[1] - yw[1]) / v0
-    y[j + 6] = p[2] + (yr[3] - yw[3]) / v0
-    y[j + 7] = n
+    for k in range(8):
+        y[j + k] = yc[k]
 
 
 @njit(cache=True, error_model="numpy")
@@ -101,7 +95,7 @@ def _rk4_chunk(x, n0, n1, t0, h, every, nw, aw, bw, cw, nr, ar, br, cr, p, pulse
     xt = np.empty(ns)
     y = np.empty(n_sig)
     yt = np.empty(n_sig)
-    w = np.zeros((5, 5))
+    w = np.zeros((5, 10))
     m = 0
     for n in range(n0, n1):
         t = t0 + n * h
@@ -197,7 +191,7 @@ def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses
                 # the final sample at t_end (no step after it)
                 y = np.empty(len(names))
                 dx = np.empty(nw + nr)
-                _rhs(t0 + n_steps * h, x, nw, aw, bw, cw, nr, ar, br, cr, p, pulses_arr, dx, y, np.zeros((5, 5)))
+                _rhs(t0 + n_steps * h, x, nw, aw, bw, cw, nr, ar, br, cr, p, pulses_arr, dx, y, np.zeros((5, 10)))
                 t_rec[m], y_rec[m] = t0 + n_steps * h, y
                 m += 1
             for i in range(m):

@@ -127,7 +127,22 @@ class InterconnectedSystem:
         self._needs_inputs = {b.name: bool(b.feedthrough().any()) and len(b.input_names) > 0
                               for b in self.order_blocks}
         self._extra_inputs = {b.name: np.zeros(len(b.input_names)) for b in self.order_blocks}
+        self._extra_active = {b.name: False for b in self.order_blocks}
         self._y = np.zeros(self.n_signals)
+        self._make_plan()
+
+    def _make_plan(self):
+        """Precomputed per-block call lists for the hot path (rhs, evaluate)."""
+        def gather(b):
+            idx, gain, off = self._gather[b.name]
+            unit = bool(np.all(gain == 1.0) and np.all(off == 0.0))
+            return idx, gain, off, unit, b.name
+        self._plan_states = [(b.set_states, self.state_slices[b.name]) for b in self.order_blocks if b.n_states]
+        self._plan_time = [b.set_time for b in self.order_blocks]
+        self._plan_out = [(b.set_inputs if self._needs_inputs[b.name] else None, gather(b), b.outputs,
+                           self.output_slices[b.name]) for b in self.output_order]
+        self._plan_der = [(b.set_inputs, gather(b), b.derivatives, self.state_slices[b.name])
+                          for b in self.order_blocks if b.n_states]
 
     def _evaluation_order(self):
         """Order in which block outputs can be evaluated, from the feedthrough structure."""
@@ -199,23 +214,34 @@ class InterconnectedSystem:
         """Add ``value`` to an input on top of its connection (used by manipulators)."""
         bname, k = self._resolve(ref, "input")
         self._extra_inputs[bname][k] = value
+        self._extra_active[bname] = bool(np.any(self._extra_inputs[bname] != 0.0))
+
+    def _gathered(self, g, y: np.ndarray) -> np.ndarray:
+        idx, gain, off, unit, name = g
+        u = y[idx]
+        if not unit:
+            u *= gain
+            u += off
+        if self._extra_active[name]:
+            u += self._extra_inputs[name]
+        return u
 
     def _inputs_of(self, b: Block, y: np.ndarray) -> np.ndarray:
         idx, gain, off = self._gather[b.name]
-        return gain * y[idx] + off + self._extra_inputs[b.name]
+        return self._gathered((idx, gain, off, False, b.name), y)
 
     def evaluate(self, t: float, x: np.ndarray) -> np.ndarray:
         """Set time and states, evaluate every output; returns the global signal vector."""
         y = self._y
-        for b in self.order_blocks:
-            b.set_time(t)
-            if b.n_states:
-                b.set_states(x[self.state_slices[b.name]])
+        for set_time in self._plan_time:
+            set_time(t)
+        for set_states, sl in self._plan_states:
+            set_states(x[sl])
         if not self.has_loop:
-            for b in self.output_order:
-                if self._needs_inputs[b.name]:
-                    b.set_inputs(self._inputs_of(b, y))
-                y[self.output_slices[b.name]] = b.outputs()
+            for set_inputs, g, outputs, sl in self._plan_out:
+                if set_inputs is not None:
+                    set_inputs(self._gathered(g, y))
+                y[sl] = outputs()
         else:
             self._solve_loop(y)
         return y
@@ -234,10 +260,9 @@ class InterconnectedSystem:
     def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
         y = self.evaluate(t, x)
         dx = np.empty(self.n_states)
-        for b in self.order_blocks:
-            if b.n_states:
-                b.set_inputs(self._inputs_of(b, y))
-                dx[self.state_slices[b.name]] = b.derivatives()
+        for set_inputs, g, derivatives, sl in self._plan_der:
+            set_inputs(self._gathered(g, y))
+            dx[sl] = derivatives()
         return dx
 
     def linearize(self, x0: np.ndarray | None = None, t: float = 0.0, steps=None) -> np.ndarray:

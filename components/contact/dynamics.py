@@ -69,6 +69,20 @@ def contact_dynamics_kernel(v_wheel, x3_wheel, v_rail, x3_rail, p, out):
     return n
 
 
+@njit(cache=True, error_model="numpy")
+def contact_outputs_kernel(u, p, y):
+    """All outputs of the contact block into ``y`` (8): forces f1, f2, f3, f6 on the rail, total
+    creepages gamma1, gamma2, gamma6 and the total normal load, from the inputs ``u`` (10): wheel
+    velocities (1, 2, 3, 6), wheel normal displacement, rail velocities, rail normal displacement."""
+    f = y[:4]
+    n = contact_dynamics_kernel(u[0:4], u[4], u[5:9], u[9], p, f)
+    v0 = p[4]
+    y[4] = p[0] + (u[5] - u[0]) / v0
+    y[5] = p[1] + (u[6] - u[1]) / v0
+    y[6] = p[2] + (u[8] - u[3]) / v0
+    y[7] = n
+
+
 @dataclass(frozen=True)
 class ContactDynamics:
     """The contact block: a friction law at a steady state with rolling speed and contact spring."""
