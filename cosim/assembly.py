@@ -50,7 +50,8 @@ def native_system(scenario) -> InterconnectedSystem:
 
 def wheel_fmu_parameters(scenario) -> dict:
     w = scenario.data["wheel"]
-    return {"lateral_offset": w["contact_position_m"]["lateral"], "vertical_offset": w["contact_position_m"]["vertical"],
+    pos = w["contact_position_m"]
+    return {"lateral_offset": pos["lateral"], "vertical_offset": pos["vertical"],
             "contact_angle": scenario.data["contact"]["contact_angle_deg"], "left_hand_wheel": w["side"] == "left",
             "damping_factor": w["damping_factor"], "damping_cap": w["damping_cap"] or 0.0,
             "damping_all_modes": w["damping_applies_to"] == "all"}
@@ -58,7 +59,8 @@ def wheel_fmu_parameters(scenario) -> dict:
 
 def rail_fmu_parameters(scenario) -> dict:
     r = scenario.data["rail"]
-    return {"lateral_offset": r["contact_position_m"]["lateral"], "vertical_offset": r["contact_position_m"]["vertical"],
+    pos = r["contact_position_m"]
+    return {"lateral_offset": pos["lateral"], "vertical_offset": pos["vertical"],
             "contact_angle": scenario.data["contact"]["contact_angle_deg"]}
 
 

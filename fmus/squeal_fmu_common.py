@@ -193,5 +193,6 @@ class StructureSlave(FastScalarIO, Fmi3SlaveBase, ModelExchange):
         return self.der_x.tolist()
 
 
-__all__ = ["FastScalarIO", "StructureSlave", "parameter", "scalar_input", "scalar_output", "register_units", "Boolean", "Int32",
-           "Float64", "Fmi3Causality", "Fmi3Variability", "Fmi3Initial", "Fmi3SlaveBase", "ModelExchange"]
+__all__ = ["FastScalarIO", "StructureSlave", "parameter", "scalar_input", "scalar_output", "register_units",
+           "Boolean", "Int32", "Float64", "Fmi3Causality", "Fmi3Variability", "Fmi3Initial", "Fmi3SlaveBase",
+           "ModelExchange"]
