@@ -89,7 +89,9 @@ def fmu_system(scenario, fmu_paths: dict) -> InterconnectedSystem:
     """The same topology with FMU blocks: ``fmu_paths`` {role: path} for wheel, rail (if any), contact."""
     from .fmu_block import FmuBlock
 
-    blocks = [FmuBlock("wheel", fmu_paths["wheel"], wheel_fmu_parameters(scenario))]
+    own_wheel = scenario.data["wheel"]["fmu"] is not None
+    blocks = [FmuBlock("wheel", fmu_paths["wheel"], dict(scenario.data["wheel"]["fmu_parameters"]) if own_wheel
+                       else wheel_fmu_parameters(scenario))]
     has_rail = "rail" in fmu_paths and scenario.data["rail"]["definition"] is not None
     if has_rail:
         blocks.append(FmuBlock("rail", fmu_paths["rail"], rail_fmu_parameters(scenario)))

@@ -77,6 +77,54 @@ def cmd_stability(args) -> int:
     return 0
 
 
+def cmd_run(args) -> int:
+    from .timedomain import RunFailed
+
+    sc = _load(args)
+    out = _default_out(args, "run")
+    blocks = "native" if args.native else ("fmu" if args.fmu else None)
+    try:
+        s = sc.run(out, duration=args.duration, blocks=blocks, quiet=args.quiet, plots=not args.no_plots)
+    except RunFailed as exc:
+        raise AnalysisError(str(exc)) from None
+    if not args.quiet:
+        print(sc.title)
+        if s.get("dominant_frequency_hz") is not None:
+            print(f"  dominant {s['dominant_frequency_hz']:.1f} Hz, mode {s['dominant_mode']}, "
+                  f"{s['dominant_direction']}; limit cycle: {s['limit_cycle']['reached']}; stable: {s['stable']}")
+        print(f"  {s['simulated_s']:.3f} s simulated with {s['blocks']} blocks in {s['integration']['wall_s']:.1f} s")
+        print(f"  results: {out}")
+    return 0
+
+
+def cmd_fmus(args) -> int:
+    from components import DATA_DIR
+    from fmus.builder import build_fmu
+
+    if args.action == "build":
+        paths = []
+        if args.scenario:
+            from fmus.builder import build_scenario_fmus
+
+            from .scenario import Scenario
+
+            paths = list(build_scenario_fmus(Scenario.load(args.scenario)).values())
+        else:
+            wheels = ["class158_wheel_right", "single_mode_wheel", "twin_disc_wheel_adjusted",
+                      "twin_disc_wheel_original"]
+            for w in (args.wheel or [DATA_DIR / f"{n}.yaml" for n in wheels]):
+                paths.append(build_fmu("wheel", w))
+            for r in (args.rail or [DATA_DIR / "uic60_rail.yaml", DATA_DIR / "twin_disc_rail_adjusted.yaml",
+                                    DATA_DIR / "twin_disc_rail_original.yaml"]):
+                paths.append(build_fmu("rail", r))
+            paths.append(build_fmu("contact"))
+        if not args.quiet:
+            for p in paths:
+                print(p)
+        return 0
+    raise InputError(f"unknown fmus action {args.action!r}")
+
+
 def cmd_bench(args) -> int:
     from .bench import run_bench
 
@@ -111,6 +159,21 @@ def build_parser() -> argparse.ArgumentParser:
                       cmd_stability)
     st.add_argument("--no-plots", action="store_true", help="write no PNG plots")
     st.add_argument("--density", type=float, default=1.0, help="multiply the frequency-grid density")
+
+    r = scenario_cmd("run", "time-domain co-simulation of the self-excited loop (limit cycle, spectra)", cmd_run)
+    r.add_argument("--duration", type=float, help="simulated time [s] (default: the scenario's)")
+    g = r.add_mutually_exclusive_group()
+    g.add_argument("--native", action="store_true", help="native blocks (the compiled fast path), not FMUs")
+    g.add_argument("--fmu", action="store_true", help="the FMUs (default unless the scenario says native)")
+    r.add_argument("--no-plots", action="store_true")
+
+    fm = sub.add_parser("fmus", help="build (or check) the FMUs", description="build (or check) the FMUs")
+    fm.add_argument("action", choices=["build"], help="build: write the FMUs to fmus/build/")
+    fm.add_argument("--scenario", help="build only what this scenario needs")
+    fm.add_argument("--wheel", action="append", help="wheel definition file(s)")
+    fm.add_argument("--rail", action="append", help="rail definition file(s)")
+    fm.add_argument("--quiet", action="store_true")
+    fm.set_defaults(func=cmd_fmus)
 
     b = sub.add_parser("bench", help="speed figures as JSON", description="speed figures as JSON")
     b.add_argument("--only", action="append", help="run only this benchmark (fastsim, stability)")

@@ -111,11 +111,13 @@ class DivergenceGuard(Observer):
 
 
 class LimitCycleDetector(Observer):
-    """Steady amplitude of a signal: RMS over consecutive windows changes by less than ``tolerance``.
+    """Steady amplitude of a signal: the amplitude (half the peak-to-peak value) of consecutive
+    windows changes by less than ``tolerance`` (unlike RMS values it does not depend on how many
+    periods a window holds, as long as it holds one).
 
     ``onset_s`` is the start of the first of ``windows`` steady windows; ``amplitude`` the peak
-    absolute value in the last window. Amplitudes below ``min_rms`` do not count (a decaying or
-    not yet grown response).
+    amplitude in the last window. RMS values below ``min_rms`` do not count (a decaying or not yet
+    grown response).
     """
 
     def __init__(self, signal: str, window_s: float = 0.02, windows: int = 5, tolerance: float = 0.02,
@@ -142,13 +144,16 @@ class LimitCycleDetector(Observer):
         if t - self.win_start >= self.window:
             a = np.asarray(self.acc)
             a = a - a.mean()
-            self.history.append((self.win_start, float(np.sqrt(np.mean(a * a))), float(np.max(np.abs(a)))))
+            # amplitude = half the peak-to-peak value (independent of the window's mean, which
+            # depends on how many periods of a non-symmetric stick-slip cycle the window holds)
+            self.history.append((self.win_start, float(np.sqrt(np.mean(a * a))), 0.5 * float(np.ptp(a))))
             self.acc = []
             self.win_start = t
             if len(self.history) >= self.windows and self.onset_s is None:
                 last = self.history[-self.windows:]
                 rms = np.array([h[1] for h in last])
-                if rms.min() > self.min_rms and (rms.max() - rms.min()) <= self.tolerance * rms.mean():
+                peak = np.array([h[2] for h in last])
+                if rms.min() > self.min_rms and (peak.max() - peak.min()) <= self.tolerance * peak.mean():
                     self.onset_s = last[0][0]
                     self.amplitude = last[-1][2]
                     self.rms = last[-1][1]

@@ -48,11 +48,17 @@ CONTACT_SCHEMA = Section({
                              exclusive_maximum=True, doc="treated ratios are not raised above this"),
         "damping_applies_to": Field("str", default="flexible", choices=("flexible", "all"),
                                     doc="modes the damping factor acts on (flexible: not rigid, not axle)"),
+        "fmu": Field("str", nullable=True, default=None,
+                     doc="an FMU file to use as the wheel block instead of the one built from the definition "
+                         "(relative to the scenario)"),
+        "fmu_parameters": Section({}, open=True, doc="parameter values for that FMU, by its variable names"),
     }, required=True, doc="the wheel"),
     "rail": Section({
         "definition": Field("str", nullable=True, default=None,
                             doc="rail definition (kind rational or modal); null = rigid rail"),
         "contact_position_m": POSITION,
+        "fmu": Field("str", nullable=True, default=None,
+                     doc="an FMU file to use as the rail block instead of the one built from the definition"),
     }, doc="the rail"),
     "contact": Section({
         "normal_load_N": Field("float", required=True, minimum=0, exclusive_minimum=True, unit="N",
@@ -114,6 +120,39 @@ CONTACT_SCHEMA = Section({
     "frequency": Section({
         "range_hz": Field("floats", default=[0.0, 5000.0], length=2, minimum=0, unit="Hz"),
     }, doc="frequency-domain settings"),
+    "time_domain": Section({
+        "duration_s": Field("float", default=1.0, minimum=0, exclusive_minimum=True, maximum=100.0, unit="s"),
+        "time_step_s": Field("float", default=1.0e-5, minimum=1e-8, maximum=1e-3, unit="s",
+                             doc="RK4 step (h = 2e-5 gives a wrong limit cycle for Case 1; 1e-5 converged)"),
+        "output_interval_s": Field("float", default=5.0e-5, minimum=1e-8, maximum=0.1, unit="s",
+                                   doc="recording interval (a multiple of the step for RK4)"),
+        "integrator": Field("str", default="rk4", choices=("rk4", "RK45", "DOP853", "Radau", "BDF", "LSODA")),
+        "rtol": Field("float", default=1e-7, minimum=1e-14, maximum=1e-2, doc="adaptive integrators only"),
+        "atol": Field("float", default=1e-12, minimum=1e-20, maximum=1.0, doc="adaptive integrators only"),
+        "blocks": Field("str", default="fmu", choices=("fmu", "native"),
+                        doc="run the FMUs (built into fmus/build) or the native blocks (the fast path)"),
+        "disturbance": Section({
+            "target": Field("str", default="wheel.force_lateral", doc="input that receives the force pulse"),
+            "value": Field("float", default=100.0, unit="N", doc="pulse height"),
+            "start_s": Field("float", default=0.0, minimum=0.0, unit="s"),
+            "duration_s": Field("float", default=1.0e-4, minimum=0.0, exclusive_minimum=True, unit="s"),
+        }, doc="a short force pulse that starts the self-excited vibration from the steady state"),
+        "initial_conditions": ListOf(Section({
+            "lateral_displacement_m": Field("float", default=0.0, unit="m"),
+            "lateral_creepage": Field("float", required=True, doc="total lateral creepage at t = 0"),
+        }), doc="phase-plane runs from given initial states (single-mode wheel, Figures 4-5 to 4-8)"),
+        "limit_cycle": Section({
+            "window_s": Field("float", default=0.02, minimum=0, exclusive_minimum=True, unit="s"),
+            "windows": Field("int", default=5, minimum=2, maximum=1000),
+            "tolerance": Field("float", default=0.02, minimum=0, exclusive_minimum=True, maximum=1.0),
+        }, doc="steady amplitude: RMS of consecutive windows within the tolerance"),
+        "max_velocity_m_s": Field("float", default=50.0, minimum=0, exclusive_minimum=True, unit="m/s",
+                                  doc="divergence guard: a structure velocity beyond this stops the run"),
+        "spectrum": Section({
+            "last_s": Field("float", default=0.5, minimum=0, exclusive_minimum=True, unit="s"),
+            "window_s": Field("float", default=0.25, minimum=0, exclusive_minimum=True, unit="s"),
+        }, doc="spectra of the last part of the run, rectangular windows (Section 5.7.2.1)"),
+    }, doc="time-domain settings of `cosim run`"),
     "curve": Section({
         "direction": Field("str", default="lateral", choices=("longitudinal", "lateral", "spin")),
         "max_creepage": Field("float", nullable=True, minimum=0, exclusive_minimum=True,
@@ -254,6 +293,16 @@ class Scenario:
             s = s.at_contact(pos["lateral"], pos["vertical"], ang)
         return s
 
+    def fmu_file(self, body: str):
+        """The FMU file a scenario names for the wheel or rail, or None (then it is built)."""
+        p = self.data[body]["fmu"]
+        if p is None:
+            return None
+        path = Path(p) if Path(p).is_absolute() else self.base_dir / p
+        if not path.exists():
+            raise self._doc.error((body, "fmu"), f"FMU file not found: {p}")
+        return path
+
     def hertz_stiffness(self) -> float:
         """k_H from the scenario, or from the ellipse at N0 (Hertz, Appendix B)."""
         c = self.data["contact"]
@@ -267,6 +316,16 @@ class Scenario:
                                             e, m["poisson_ratio"])
 
     # ---- analyses ----------------------------------------------------------------------
+    def run(self, out_dir, **kwargs):
+        from .timedomain import run_time_domain
+
+        return run_time_domain(self, out_dir, **kwargs)
+
+    def stability(self, out_dir, **kwargs):
+        from .stability_run import run_stability
+
+        return run_stability(self, out_dir, **kwargs)
+
     def curve(self, out_dir, **kwargs):
         from .curve import run_curve
 

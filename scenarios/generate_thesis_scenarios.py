@@ -123,7 +123,7 @@ def single_mode(tables: Path) -> dict[str, dict]:
     t = yaml.safe_load((tables / "parametric_cases.yaml").read_text())["single_mode_wheel"]
     c1 = yaml.safe_load((tables / "fastsim_reference.yaml").read_text())
 
-    def case(title, gamma20, damping=None):
+    def case(title, gamma20, damping=None, initial=()):
         d = {
             "title": f"Single-mode wheel on a rigid rail (mass on moving belt), {title}",
             "source": "Huang (2007) Chapter 4, Section 4.3; contact ellipse and material of Table C-1",
@@ -144,6 +144,10 @@ def single_mode(tables: Path) -> dict[str, dict]:
             "frequency": {"range_hz": [0.0, 500.0]},
             "curve": {"direction": "lateral", "max_creepage": 0.03},
         }
+        if initial:
+            d["time_domain"] = {"initial_conditions": [{"lateral_displacement_m": _f(ic["y_m"]),
+                                                        "lateral_creepage": _f(ic["gamma2"])} for ic in initial]}
+            d["description"] += " Phase-plane initial conditions of Figures 4-5/4-6."
         if damping is not None:
             d["wheel"]["damping_factor"] = damping / 0.01
             d["wheel"]["damping_applies_to"] = "all"
@@ -152,8 +156,10 @@ def single_mode(tables: Path) -> dict[str, dict]:
 
     dt = t["damping_treatment"]
     return {
-        "single_mode_wheel_stable.yaml": case("lateral creepage 1.5e-3", t["cases"][0]["gamma20"]),
-        "single_mode_wheel_unstable.yaml": case("lateral creepage 5e-3", t["cases"][1]["gamma20"]),
+        "single_mode_wheel_stable.yaml": case("lateral creepage 1.5e-3", t["cases"][0]["gamma20"],
+                                              initial=t["cases"][0]["initial"]),
+        "single_mode_wheel_unstable.yaml": case("lateral creepage 5e-3", t["cases"][1]["gamma20"],
+                                                initial=t["cases"][1]["initial"]),
         "single_mode_wheel_damped.yaml": case(f"lateral creepage 5e-3, damping ratio {dt['damping_ratio']}",
                                               dt["gamma20"], damping=_f(dt["damping_ratio"])),
     }

@@ -3,7 +3,8 @@ title: Single-mode wheel on a rigid rail (mass on moving belt), lateral creepage
 source: Huang (2007) Chapter 4, Section 4.3; contact ellipse and material of Table C-1
 description: One lateral mode (90.2 Hz, 298.3 kg, damping ratio 0.01) of a UIC 920 mm freight wheel; rigid rail;
   lateral creepage only. Chapter 4 gives N0, V0 and the friction law; the contact ellipse (a = 10 mm, b = 5 mm)
-  and the material are those of Table C-1, used for the FASTSIM curves of the same chapter.
+  and the material are those of Table C-1, used for the FASTSIM curves of the same chapter. Phase-plane initial
+  conditions of Figures 4-5/4-6.
 wheel: {definition: single_mode_wheel.yaml}
 rail: {definition: null}
 contact:
@@ -16,3 +17,9 @@ contact:
 frequency:
   range_hz: [0.0, 500.0]
 curve: {direction: lateral, max_creepage: 0.03}
+time_domain:
+  initial_conditions:
+  - {lateral_displacement_m: 5.0e-06, lateral_creepage: 0.005}
+  - {lateral_displacement_m: 5.0e-05, lateral_creepage: 0.005}
+  - {lateral_displacement_m: 0.0, lateral_creepage: 0.015}
+  - {lateral_displacement_m: -0.00015, lateral_creepage: 0.025}
