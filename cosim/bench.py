@@ -46,7 +46,53 @@ def bench_stability() -> dict:
     return {"stability_case1_s": best, "stability_case1_frequencies": r.timings["n_frequencies"]}
 
 
-BENCHES = {"fastsim": bench_fastsim, "stability": bench_stability}
+def bench_timedomain(fmu_seconds: float = 0.05) -> dict:
+    """Case 1 with the default RK4 step: native compiled path (1 s) and three FMUs (a short run)."""
+    import tracemalloc
+    from pathlib import Path
+
+    from fmus.builder import build_scenario_fmus
+
+    from .assembly import fmu_system, native_system
+    from .integrators import run_rk4
+    from .manipulators import ForcePulse
+    from .native_fast import run_fast_rk4
+    from .observers import Recorder
+    from .scenario import Scenario
+
+    sc = Scenario.load(Path(__file__).resolve().parent.parent / "scenarios" / "case01.yaml")
+    td = sc.data["time_domain"]
+    h, dt_out = td["time_step_s"], td["output_interval_s"]
+    pulse = [ForcePulse("wheel.force_lateral", 100.0, 0.0, 1e-4)]
+    ns = native_system(sc)
+    run_fast_rk4(ns, ns.initial_states(), 0.0, 0.01, h, dt_out, [Recorder()], pulse)   # compile
+    wall_native = float("inf")
+    for _ in range(2):
+        t0 = time.perf_counter()
+        run_fast_rk4(ns, ns.initial_states(), 0.0, 1.0, h, dt_out, [Recorder()], pulse)
+        wall_native = min(wall_native, time.perf_counter() - t0)
+    tracemalloc.start()                          # memory of recording 1 s of every output at 20 kHz
+    rec = Recorder()
+    run_fast_rk4(ns, ns.initial_states(), 0.0, 1.0, h, 5e-5, [rec], pulse)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    fs = fmu_system(sc, build_scenario_fmus(sc))
+    try:
+        run_rk4(fs, fs.initial_states(), 0.0, 1e-3, h, dt_out, [Recorder()], pulse)      # warm up
+        calls0 = sum(b.call_count for b in fs.blocks.values())
+        t0 = time.perf_counter()
+        _, st = run_rk4(fs, fs.initial_states(), 0.0, fmu_seconds, h, dt_out, [Recorder()], pulse)
+        wall_fmu = time.perf_counter() - t0
+        calls = sum(b.call_count for b in fs.blocks.values()) - calls0
+    finally:
+        fs.terminate()
+    rt_native, rt_fmu = 1.0 / wall_native, fmu_seconds / wall_fmu
+    return {"td_native_case1_rt": rt_native, "td_fmu_case1_rt": rt_fmu, "td_fmu_native_ratio": rt_fmu / rt_native,
+            "td_fmi_calls_per_rhs": calls / st.n_rhs, "td_time_step_s": h,
+            "td_recording_1s_20khz_peak_mb": peak / 2 ** 20}
+
+
+BENCHES = {"fastsim": bench_fastsim, "stability": bench_stability, "timedomain": bench_timedomain}
 
 
 def run_bench(only=None) -> dict:

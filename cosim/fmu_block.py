@@ -207,18 +207,28 @@ class FmuBlock(Block):
         self._yp = self._y.ctypes.data_as(P(ctypes.c_double))
         self._vr_in = (ctypes.c_uint32 * len(self.input_vars))(*[v.valueReference for v in self.input_vars])
         self._vr_out = (ctypes.c_uint32 * len(self.output_vars))(*[v.valueReference for v in self.output_vars])
-        if self._v3:
-            self._set_time = f["fmi3SetTime"]
-            self._set_x = f["fmi3SetContinuousStates"]
-            self._get_dx = f["fmi3GetContinuousStateDerivatives"]
-            self._set_u = f["fmi3SetFloat64"]
-            self._get_y = f["fmi3GetFloat64"]
-        else:
-            self._set_time = f["fmi2SetTime"]
-            self._set_x = f["fmi2SetContinuousStates"]
-            self._get_dx = f["fmi2GetDerivatives"]
-            self._set_u = f["fmi2SetReal"]
-            self._get_y = f["fmi2GetReal"]
+        # the same C functions without ctypes argument conversion (argtypes): every argument is
+        # passed as a prepared ctypes object, which saves about 0.8 us a call
+        proto = ctypes.CFUNCTYPE(ctypes.c_int)
+
+        def raw(name):
+            return proto(ctypes.cast(f[name], ctypes.c_void_p).value)
+
+        names = (("fmi3SetTime", "fmi3SetContinuousStates", "fmi3GetContinuousStateDerivatives", "fmi3SetFloat64",
+                  "fmi3GetFloat64") if self._v3 else
+                 ("fmi2SetTime", "fmi2SetContinuousStates", "fmi2GetDerivatives", "fmi2SetReal", "fmi2GetReal"))
+        set_time, set_x, get_dx, set_u, get_y = (raw(n) for n in names)
+        comp = ctypes.c_void_p(c.value if isinstance(c, ctypes.c_void_p) else c)
+        nx = ctypes.c_size_t(self._n)
+        nu = ctypes.c_size_t(len(self.input_vars))
+        ny = ctypes.c_size_t(len(self.output_vars))
+        self._set_x, self._ax = set_x, (comp, self._xp, nx)
+        self._get_dx, self._adx = get_dx, (comp, self._dxp, nx)
+        self._set_u = set_u
+        self._au = (comp, self._vr_in, nu, self._up, nu) if self._v3 else (comp, self._vr_in, nu, self._up)
+        self._get_y = get_y
+        self._ay = (comp, self._vr_out, ny, self._yp, ny) if self._v3 else (comp, self._vr_out, ny, self._yp)
+        self._set_time, self._comp = set_time, comp
         self._t = 0.0
         # initial states from the FMU
         if self._n:
@@ -242,7 +252,7 @@ class FmuBlock(Block):
     def set_time(self, t):
         if t != self._t or self.call_count == 0:
             self._t = t
-            st = self._set_time(self._c, t)
+            st = self._set_time(self._comp, ctypes.c_double(t))
             self.call_count += 1
             if st > 1:
                 self._check(st, "SetTime")
@@ -250,7 +260,7 @@ class FmuBlock(Block):
     def set_states(self, x):
         if self._n:
             self._x[:] = x
-            st = self._set_x(self._c, self._xp, self._n)
+            st = self._set_x(*self._ax)
             self.call_count += 1
             if st > 1:
                 self._check(st, "SetContinuousStates")
@@ -259,8 +269,7 @@ class FmuBlock(Block):
         n = len(self._u)
         if n:
             self._u[:] = u
-            st = self._set_u(self._c, self._vr_in, n, self._up, n) if self._v3 else \
-                self._set_u(self._c, self._vr_in, n, self._up)
+            st = self._set_u(*self._au)
             self.call_count += 1
             if st > 1:
                 self._check(st, "SetFloat64 (inputs)" if self._v3 else "SetReal (inputs)")
@@ -268,12 +277,11 @@ class FmuBlock(Block):
     def outputs(self):
         """The output buffer (valid until the next call; the master copies it)."""
         n = len(self._y)
-        st = self._get_y(self._c, self._vr_out, n, self._yp, n) if self._v3 else \
-            self._get_y(self._c, self._vr_out, n, self._yp)
+        st = self._get_y(*self._ay)
         self.call_count += 1
         if st > 1:
             self._check(st, "GetFloat64 (outputs)" if self._v3 else "GetReal (outputs)")
-        if not math.isfinite(self._y.sum()):
+        if not math.isfinite(sum(self._y.tolist())):
             bad = [self.output_names[i] for i in range(n) if not math.isfinite(self._y[i])]
             raise FmuError(f"FMU {self.path.name} ({self.name}): {'GetFloat64' if self._v3 else 'GetReal'} "
                            f"returned non-finite outputs {', '.join(bad)} at t = {self._t:.6g} s")
@@ -282,12 +290,12 @@ class FmuBlock(Block):
     def derivatives(self):
         if not self._n:
             return self._dx
-        st = self._get_dx(self._c, self._dxp, self._n)
+        st = self._get_dx(*self._adx)
         self.call_count += 1
         call = "GetContinuousStateDerivatives" if self._v3 else "GetDerivatives"
         if st > 1:
             self._check(st, call)
-        if not math.isfinite(self._dx.sum()):
+        if not math.isfinite(sum(self._dx.tolist())):
             raise FmuError(f"FMU {self.path.name} ({self.name}): {call} returned non-finite derivatives at "
                            f"t = {self._t:.6g} s")
         return self._dx

@@ -25,9 +25,13 @@ class ForcePulse(Manipulator):
         self.value = float(value)
         self.start = float(start_s)
         self.end = float(start_s) + float(duration_s)
+        self._last = {}
 
     def apply(self, system, t):
-        system.set_extra_input(self.target, self.value if self.start <= t < self.end else 0.0)
+        v = self.value if self.start <= t < self.end else 0.0
+        if self._last.get(id(system)) != v:
+            system.set_extra_input(self.target, v)
+            self._last[id(system)] = v
 
 
 class InitialState(Manipulator):
