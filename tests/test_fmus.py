@@ -219,3 +219,30 @@ def test_unconnected_inputs_warn():
 
 
 del textwrap
+
+
+def test_loop_solver_resolves_an_algebraic_loop():
+    """y = 0.5 u + 1 fed back on itself: with the fixed-point loop solver y -> 2."""
+    from cosim.blocks import Block
+    from cosim.system import Connection
+
+    class Half(Block):
+        input_names = ("u",)
+        output_names = ("y",)
+
+        def __init__(self, name):
+            self.name = name
+            self.u = np.zeros(1)
+
+        def feedthrough(self):
+            return np.ones((1, 1), dtype=bool)
+
+        def set_inputs(self, u):
+            self.u = np.array(u)
+
+        def outputs(self):
+            return 0.5 * self.u + 1.0
+
+    s = InterconnectedSystem([Half("a")], [Connection("a.y", "a.u")], loop_solver={"tolerance": 1e-14})
+    y = s.evaluate(0.0, np.zeros(0))
+    assert y[0] == pytest.approx(2.0, rel=1e-12)
