@@ -261,8 +261,15 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
         fr, fa = (spectra.get("wheel.velocity_lateral") or next(iter(spectra.values())))
         res.write_csv("spectra.csv", ["frequency_hz"] + [k for k in spectra],
                       np.column_stack([fr] + [spectra[k][1] for k in spectra]))
+        from .acoustics import band_plot, wheel_sound
+
+        sound = wheel_sound(scenario, t, _signal(names, y, "wheel.velocity_lateral"),
+                            _signal(names, y, "wheel.velocity_normal"))
+        summary["spl_db"], summary["spl_dba"] = sound["spl_db"], sound["spl_dba"]
+        summary["sound"] = sound
         if plots:
             _plots(res, scenario, names, t, y, spectra, summary)
+            band_plot(res, scenario, sound)
     if plots and reason is None and td["initial_conditions"]:
         summary["phase_plane"] = _phase_plane(res, scenario, blocks, quiet)
     wall = time.perf_counter() - w0

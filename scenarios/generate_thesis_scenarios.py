@@ -91,7 +91,9 @@ def twin_disc(tables: Path) -> dict[str, dict]:
                             f"(r = {geo['rail_disc']['radius_m']} m, transverse radius "
                             f"{geo['rail_disc']['transverse_radius_m']} m), lateral modes only. Contact ellipse "
                             f"and stiffness from Hertz at {n0:g} N (a = {hz.a * 1e3:.3f} mm, b = {hz.b * 1e3:.3f} mm). "
-                            f"{masses} modal masses. Lateral creepage {creepage} from the yaw angle (Eq 6.3)."
+                            f"{masses} modal masses. Lateral creepage {creepage} from the yaw angle (Eq 6.3). "
+                            "Acoustic radiator: radius of the disc, hub radius 0.03 m and tyre width 0.03 m (assumed: "
+                            "the thesis does not give them); receiver at 1 m."
                             + (f" Note: {fr['note']}" if "note" in fr else "")),
             "wheel": {"definition": f"twin_disc_wheel_{masses}.yaml"},
             "rail": {"definition": f"twin_disc_rail_{masses}.yaml"},
@@ -106,6 +108,8 @@ def twin_disc(tables: Path) -> dict[str, dict]:
                 "material": {"shear_modulus_Pa": g, "poisson_ratio": nu},
             },
             "frequency": {"range_hz": [0.0, 10000.0]},
+            "acoustics": {"distance_m": 1.0, "wheel_radius_m": _f(geo["wheel_disc"]["radius_m"]), "hub_radius_m": 0.03,
+                          "tyre_width_m": 0.03},
         }
 
     return {
@@ -143,6 +147,7 @@ def single_mode(tables: Path) -> dict[str, dict]:
             },
             "frequency": {"range_hz": [0.0, 500.0]},
             "curve": {"direction": "lateral", "max_creepage": 0.03},
+            "acoustics": {"wheel_radius_m": 0.46},
         }
         if initial:
             d["time_domain"] = {"initial_conditions": [{"lateral_displacement_m": _f(ic["y_m"]),

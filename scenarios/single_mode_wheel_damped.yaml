@@ -17,3 +17,4 @@ contact:
 frequency:
   range_hz: [0.0, 500.0]
 curve: {direction: lateral, max_creepage: 0.03}
+acoustics: {wheel_radius_m: 0.46}

@@ -17,6 +17,7 @@ contact:
 frequency:
   range_hz: [0.0, 500.0]
 curve: {direction: lateral, max_creepage: 0.03}
+acoustics: {wheel_radius_m: 0.46}
 time_domain:
   initial_conditions:
   - {lateral_displacement_m: 5.0e-06, lateral_creepage: 0.005}

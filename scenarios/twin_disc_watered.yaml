@@ -3,7 +3,8 @@ title: Twin-disc rig, watered contact, lateral creepage 0.02
 source: 'Huang (2007) Chapter 6: Tables 6-1/6-2, rigid modes of Section 6.4.2, friction fits of Section 6.4.1'
 description: 'Wheel disc (r = 0.155 m, flat) on rail disc (r = 0.145 m, transverse radius 0.1 m), lateral modes
   only. Contact ellipse and stiffness from Hertz at 2200 N (a = 0.995 mm, b = 1.206 mm). adjusted modal masses.
-  Lateral creepage 0.02 from the yaw angle (Eq 6.3). Note: fits positive creepages only'
+  Lateral creepage 0.02 from the yaw angle (Eq 6.3). Acoustic radiator: radius of the disc, hub radius 0.03 m and
+  tyre width 0.03 m (assumed: the thesis does not give them); receiver at 1 m. Note: fits positive creepages only'
 wheel: {definition: twin_disc_wheel_adjusted.yaml}
 rail: {definition: twin_disc_rail_adjusted.yaml}
 contact:
@@ -16,3 +17,4 @@ contact:
   material: {shear_modulus_Pa: 79000000000.0, poisson_ratio: 0.27}
 frequency:
   range_hz: [0.0, 10000.0]
+acoustics: {distance_m: 1.0, wheel_radius_m: 0.155, hub_radius_m: 0.03, tyre_width_m: 0.03}
