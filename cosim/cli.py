@@ -125,6 +125,34 @@ def cmd_fmus(args) -> int:
     raise InputError(f"unknown fmus action {args.action!r}")
 
 
+def cmd_sweep(args) -> int:
+    from .sweep import run_sweep
+
+    out = Path(args.out) if args.out else Path("results") / f"{Path(args.sweep).stem}-sweep"
+    s = run_sweep(args.sweep, out, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
+    if not args.quiet:
+        print(f"{s['title']}: {s['n_complete']} of {s['n_cases']} cases complete ({s['n_skipped']} skipped, "
+              f"{s['n_failed']} failed); table: {out / 'table.csv'}")
+    if s["n_failed"]:
+        for f in s["failed"]:
+            print(f"  failed {f['id']}: {f['reason']}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_report(args) -> int:
+    from .report import render
+    from .results import ResultsFolder
+
+    folder = Path(args.folder)
+    if not (folder / "summary.json").exists():
+        raise InputError("no summary.json here: not a results folder", file=str(folder))
+    p = ResultsFolder(folder).write_text("report.html", render(folder))
+    if not args.quiet:
+        print(p)
+    return 0
+
+
 def cmd_bench(args) -> int:
     from .bench import run_bench
 
@@ -174,6 +202,21 @@ def build_parser() -> argparse.ArgumentParser:
     fm.add_argument("--rail", action="append", help="rail definition file(s)")
     fm.add_argument("--quiet", action="store_true")
     fm.set_defaults(func=cmd_fmus)
+
+    sw = sub.add_parser("sweep", help="run many cases of a base scenario in parallel on Dask",
+                        description="run the cases of a sweep file (docs/scenarios.md) on Dask; re-running resumes")
+    sw.add_argument("sweep", help="sweep YAML file")
+    sw.add_argument("--out", help="results folder (default results/<sweep>-sweep)")
+    sw.add_argument("--scheduler", help="address of an existing Dask scheduler (default: a local cluster)")
+    sw.add_argument("--workers", type=int, help="workers of the local cluster (default: one per core)")
+    sw.add_argument("--quiet", action="store_true")
+    sw.set_defaults(func=cmd_sweep)
+
+    rp = sub.add_parser("report", help="(re)write the one-page HTML report of a results folder",
+                        description="(re)write report.html of a results folder from its summary.json and plots")
+    rp.add_argument("folder", help="a results folder written by run, stability, curve or sweep")
+    rp.add_argument("--quiet", action="store_true")
+    rp.set_defaults(func=cmd_report)
 
     b = sub.add_parser("bench", help="speed figures as JSON", description="speed figures as JSON")
     b.add_argument("--only", action="append", help="run only this benchmark (fastsim, stability, timedomain)")

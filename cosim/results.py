@@ -15,12 +15,22 @@ from pathlib import Path
 import numpy as np
 
 
+def _umask() -> int:
+    m = os.umask(0)
+    os.umask(m)
+    return m
+
+
+_MODE = 0o666 & ~_umask()
+
+
 def _atomic_write_bytes(path: Path, data: bytes) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
+        os.chmod(tmp, _MODE)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
@@ -129,5 +139,9 @@ class ResultsFolder:
             s["reason"] = reason
         s["versions"] = versions(fmu_files)
         s["wall_time_s"] = time.time() - self.started
-        s["files"] = sorted(set(self.files) | {"summary.json"})
-        return self.write_json("summary.json", s)
+        s["files"] = sorted(set(self.files) | {"summary.json", "report.html"})
+        path = self.write_json("summary.json", s)
+        from .report import write_report
+
+        write_report(self)
+        return path

@@ -200,6 +200,14 @@ def describe(schema: Section, prefix: str = "") -> list[str]:
             bits = [spec.kind]
             if spec.unit:
                 bits.append(spec.unit)
+            if spec.minimum is not None or spec.maximum is not None:
+                lo = "(" if spec.exclusive_minimum else "["
+                hi = ")" if spec.exclusive_maximum else "]"
+                lo_v = f"{spec.minimum:g}" if spec.minimum is not None else "-inf"
+                hi_v = f"{spec.maximum:g}" if spec.maximum is not None else "inf"
+                bits.append(f"range {lo}{lo_v}, {hi_v}{hi}")
+            if spec.nullable:
+                bits.append("may be null")
             if spec.choices:
                 bits.append("one of " + "/".join(map(str, spec.choices)))
             if spec.required:

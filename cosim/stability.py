@@ -192,8 +192,9 @@ def analyse(blocks: LoopBlocks, frequency_range_hz=(0.0, 5000.0), density: float
     else:
         i = int(np.argmax(np.where(in_range[:, None], np.abs(loci), -1).max(axis=1)))
         label, mid = _mode_of(blocks, f[i])
-        max_gain = {"frequency_hz": float(f[i]), "loop_gain": float(np.abs(loci[i]).max()), "mode": label,
-                    "wheel_mode_id": mid, "note": "no crossing of the positive real axis: largest modulus"}
+        max_gain = {"frequency_hz": float(f[i]), "loop_gain": 0.0, "max_modulus": float(np.abs(loci[i]).max()),
+                    "mode": label, "wheel_mode_id": mid,
+                    "note": "no eigenlocus crosses the positive real axis; frequency of the largest modulus"}
     count, raw = nyquist_unstable_count(f, det)
     t2 = time.perf_counter()
     a_full, nw = full_closed_loop(blocks)

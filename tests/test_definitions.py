@@ -83,3 +83,9 @@ def test_all_shipped_definitions_load():
         if kind in ("modal", "rational"):
             s = load_structure(p)
             assert s.state_space().n_states > 0
+
+
+def test_scenario_docs_are_generated_from_the_schema():
+    r = subprocess.run([sys.executable, "-m", "cosim.schema_doc", "--check"], cwd=REPO, capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stdout

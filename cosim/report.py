@@ -1,0 +1,83 @@
+"""One-page HTML reports that open offline: plots embedded as data URIs, tables of the results."""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from pathlib import Path
+
+STYLE = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
+h1{font-size:1.4em}h2{font-size:1.1em;border-bottom:1px solid #ccc;margin-top:1.6em}
+table{border-collapse:collapse;font-size:.85em}td,th{border:1px solid #ddd;padding:3px 8px;text-align:left}
+th{background:#f4f4f4}img{max-width:100%;border:1px solid #eee;margin:.5em 0}.bad{color:#b00}"""
+
+
+def _fmt(v):
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    if isinstance(v, list | dict):
+        return html.escape(json.dumps(v)[:300])
+    return html.escape(str(v))
+
+
+def table(rows, header=None) -> str:
+    out = ["<table>"]
+    if header:
+        out.append("<tr>" + "".join(f"<th>{html.escape(str(h))}</th>" for h in header) + "</tr>")
+    for r in rows:
+        out.append("<tr>" + "".join(f"<td>{_fmt(c)}</td>" for c in r) + "</tr>")
+    out.append("</table>")
+    return "\n".join(out)
+
+
+def image(path: Path) -> str:
+    data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
+    return f'<img src="data:image/png;base64,{data}" alt="{html.escape(Path(path).name)}">'
+
+
+KEY_FIELDS = {
+    "run": ["complete", "reason", "blocks", "simulated_s", "dominant_frequency_hz", "dominant_mode",
+            "dominant_direction", "stable", "growth_rate_per_s", "limit_cycle_amplitude", "spl_db", "spl_dba",
+            "friction_power_W"],
+    "stability": ["complete", "nyquist_unstable_count", "max_gain", "unstable_root_count"],
+    "curve": ["complete", "turning_point", "steepest_falling_slope", "sliding_limit", "steady_state"],
+    "sweep": ["complete", "n_cases", "n_complete", "n_failed", "n_skipped"],
+}
+
+
+def render(folder: Path) -> str:
+    folder = Path(folder)
+    s = json.loads((folder / "summary.json").read_text())
+    kind = s.get("analysis", "")
+    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(s.get('title', ''))}</title>"
+             f"<style>{STYLE}</style></head><body>",
+             f"<h1>{html.escape(s.get('title', ''))}</h1><p>analysis: <b>{html.escape(kind)}</b>"
+             + ("" if s.get("complete", True) else f" &mdash; <span class='bad'>incomplete: "
+                f"{html.escape(str(s.get('reason')))}</span>") + "</p>",
+             "<h2>Results</h2>", table([(k, s[k]) for k in KEY_FIELDS.get(kind, []) if k in s], ["quantity", "value"])]
+    if kind == "stability":
+        if s.get("unstable"):
+            parts += ["<h2>Unstable frequencies</h2>",
+                      table([(u["frequency_hz"], u["loop_gain"], u["mode"]) for u in s["unstable"]],
+                            ["frequency [Hz]", "loop gain", "wheel mode"])]
+        if s.get("roots", {}).get("full"):
+            parts += ["<h2>Unstable closed-loop roots (full model)</h2>",
+                      table([(r["frequency_hz"], r["real_per_s"], r["mode"]) for r in s["roots"]["full"]],
+                            ["frequency [Hz]", "real part [1/s]", "nearest wheel mode"])]
+    if kind == "run" and "rms_velocity_m_s" in s:
+        parts += ["<h2>RMS velocities over the last part of the run [m/s]</h2>",
+                  table(list(s["rms_velocity_m_s"].items()), ["signal", "RMS"])]
+    if kind == "sweep" and (folder / "table.html").exists():
+        parts += ["<h2>Cases</h2>", (folder / "table.html").read_text()]
+    for png in sorted(folder.glob("*.png")):
+        parts += [f"<h2>{html.escape(png.stem.replace('_', ' '))}</h2>", image(png)]
+    v = s.get("versions", {})
+    parts += ["<h2>Versions</h2>", table([(k, val) for k, val in v.items()], ["component", "version / hash"]),
+              "</body></html>"]
+    return "\n".join(parts)
+
+
+def write_report(res) -> Path:
+    """Write report.html into a results folder (after its summary.json and plots)."""
+    return res.write_text("report.html", render(res.dir))

@@ -1,0 +1,48 @@
+"""Sweeps on a local 2-worker Dask cluster: a failing case is recorded, a re-run resumes."""
+
+import json
+import subprocess
+import sys
+
+from .conftest import REPO, SCENARIOS
+
+
+def test_sweep_with_a_failing_case_and_resume(tmp_path):
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(f"""title: single-mode wheel, creepage x damping ratio
+base: {SCENARIOS / 'single_mode_wheel_unstable.yaml'}
+analyses: [stability]
+grid:
+  contact.creepages.lateral: [0.0015, 0.005]
+  wheel.damping_factor: [1.0, 15.0]
+set: {{wheel.damping_applies_to: all}}
+cases:
+  - {{name: broken, set: {{contact.friction.mu0: -1.0}}}}
+""")
+    out = tmp_path / "out"
+
+    def run():
+        return subprocess.run([sys.executable, "-m", "cosim.cli", "sweep", str(sweep), "--out", str(out),
+                               "--workers", "2", "--quiet"], cwd=REPO, capture_output=True, text=True, timeout=600)
+
+    r = run()
+    assert r.returncode == 1                      # one case failed ...
+    assert "broken" in r.stderr and "mu0" in r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["n_cases"] == 5 and s["n_complete"] == 4 and s["n_failed"] == 1   # ... and the sweep went on
+    rows = {row.split(",")[0]: row for row in (out / "table.csv").read_text().splitlines()[1:]}
+    assert len(rows) == 5
+    # physics in the table: unstable only at the creepage beyond the turning point, and the
+    # damping ratio of 0.15 (factor 15) stabilises it, as Chapter 4 says
+    done = {p.parent.name: json.loads(p.read_text()) for p in (out / "cases").glob("*/done.json")}
+    count = {k: v.get("stability.nyquist_unstable_count") for k, v in done.items()}
+    assert count["002_lateral=0.005_damping_factor=1.0"] == 2
+    assert count["003_lateral=0.005_damping_factor=15.0"] == 0
+    assert count["000_lateral=0.0015_damping_factor=1.0"] == 0
+    assert (out / "squeal_map.png").stat().st_size > 0 and (out / "table.html").exists()
+    stamp = (out / "cases" / "002_lateral=0.005_damping_factor=1.0" / "done.json").stat().st_mtime_ns
+    r2 = run()                                   # resume: the complete cases are skipped
+    s2 = json.loads((out / "summary.json").read_text())
+    assert s2["n_skipped"] == 4 and s2["n_failed"] == 1
+    assert (out / "cases" / "002_lateral=0.005_damping_factor=1.0" / "done.json").stat().st_mtime_ns == stamp
+    assert r2.returncode == 1
