@@ -99,6 +99,10 @@ def run_curve(scenario, out_dir, *, points: int | None = None, quiet: bool = Tru
     names = list(curves)
     res.write_csv("friction_curve.csv", ["creepage"] + [f"mu[{nm}]" for nm in names] + ["d_mu_d_creepage"],
                   np.column_stack([creep] + [curves[nm] for nm in names] + [deriv]))
+    arrays = {"creepage": creep, "d_mu_d_creepage": deriv,
+              **{f"mu_{i}": curves[nm] for i, nm in enumerate(names)}}
+    res.write_npz("friction_curve.npz", names=np.array(names), **arrays)
+    res.write_mat("friction_curve.mat", names=np.array(names, dtype=object), **arrays)
     # plots
     unit = "1/m" if direction == 6 else "-"
     fig, (ax1, ax2) = figure(2, 1, figsize=(7, 6.5), sharex=True)
