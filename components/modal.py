@@ -158,5 +158,13 @@ class ModalStructure:
         zeta[flex] = treated[flex]
         return replace(self, damping_ratio=zeta)
 
+    def with_modeshape_factor(self, factor: float, kinds: tuple = ("flexible",)) -> ModalStructure:
+        """Modeshapes of the modes of ``kinds`` times ``factor`` (a sensitivity study: Section 5.7.3.5
+        reports that 5 % on the flexible modeshapes can move the dominant squeal frequency)."""
+        sel = np.array([k in kinds for k in self.kinds], dtype=bool)
+        phi = np.array(self.modeshape, dtype=float)
+        phi[:, sel] *= factor
+        return replace(self, modeshape=phi)
+
     def nearest_mode(self, frequency_hz: float) -> int:
         return int(np.argmin(np.abs(self.frequency_hz - frequency_hz)))

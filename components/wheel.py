@@ -22,13 +22,15 @@ from .modal import ModalStructure
 def prepare_wheel(wheel: ModalStructure, *, side: str = "right", lateral_offset: float = 0.0,
                   vertical_offset: float = 0.0, contact_angle_deg: float = 0.0,
                   damping_factor: float = 1.0, damping_cap: float | None = None,
-                  damping_applies_to: str = "flexible") -> ModalStructure:
+                  damping_applies_to: str = "flexible", flexible_modeshape_factor: float = 1.0) -> ModalStructure:
     """The wheel seen at the contact, in the contact frame."""
     if side not in ("right", "left"):
         raise ValueError(f"side must be 'right' or 'left' (got {side!r})")
     w = wheel.mirrored() if side != wheel.side else wheel
     if lateral_offset or vertical_offset or contact_angle_deg:
         w = w.at_contact(lateral_offset, vertical_offset, math.radians(contact_angle_deg))
+    if flexible_modeshape_factor != 1.0:
+        w = w.with_modeshape_factor(flexible_modeshape_factor)
     if damping_factor != 1.0 or damping_cap is not None:
         kinds = ("flexible",) if damping_applies_to == "flexible" else ("rigid", "axle", "flexible")
         w = w.with_damping_factor(damping_factor, damping_cap, kinds)

@@ -54,7 +54,8 @@ def wheel_fmu_parameters(scenario) -> dict:
     return {"lateral_offset": pos["lateral"], "vertical_offset": pos["vertical"],
             "contact_angle": scenario.data["contact"]["contact_angle_deg"], "left_hand_wheel": w["side"] == "left",
             "damping_factor": w["damping_factor"], "damping_cap": w["damping_cap"] or 0.0,
-            "damping_all_modes": w["damping_applies_to"] == "all"}
+            "damping_all_modes": w["damping_applies_to"] == "all",
+            "flexible_modeshape_factor": w["flexible_modeshape_factor"]}
 
 
 def rail_fmu_parameters(scenario) -> dict:

@@ -26,9 +26,15 @@ def _parse_sets(items) -> dict:
             raise InputError(f"--set needs PATH=VALUE (got {item!r})", field="--set")
         k, v = item.split("=", 1)
         try:
-            out[k.strip()] = yaml.safe_load(v)
+            val = yaml.safe_load(v)
         except yaml.YAMLError:
             raise InputError(f"--set value is not valid YAML: {v!r}", field=k) from None
+        if isinstance(val, str):          # PyYAML reads 1e-5 as text: a number is meant
+            try:
+                val = float(val)
+            except ValueError:
+                pass
+        out[k.strip()] = val
     return out
 
 
@@ -144,6 +150,15 @@ def cmd_report(args) -> int:
     from .report import render
     from .results import ResultsFolder
 
+    if args.folder == "validation":
+        from .validation import write_validation
+
+        out = Path(args.out or "results/validation")
+        p = write_validation(out, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet,
+                             with_sensitivity=not args.no_sensitivity)
+        if not args.quiet:
+            print(p)
+        return 0
     folder = Path(args.folder)
     if not (folder / "summary.json").exists():
         raise InputError("no summary.json here: not a results folder", file=str(folder))
@@ -214,7 +229,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     rp = sub.add_parser("report", help="(re)write the one-page HTML report of a results folder",
                         description="(re)write report.html of a results folder from its summary.json and plots")
-    rp.add_argument("folder", help="a results folder written by run, stability, curve or sweep")
+    rp.add_argument("folder", help="a results folder written by run, stability, curve or sweep; or 'validation': "
+                    "run the thesis' cases and write docs/validation.md")
+    rp.add_argument("--out", help="validation: where the case results go (default results/validation)")
+    rp.add_argument("--scheduler", help="validation: an existing Dask scheduler")
+    rp.add_argument("--workers", type=int, help="validation: workers of the local Dask cluster")
+    rp.add_argument("--no-sensitivity", action="store_true", help="validation: skip the sensitivity study")
     rp.add_argument("--quiet", action="store_true")
     rp.set_defaults(func=cmd_report)
 

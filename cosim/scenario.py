@@ -48,6 +48,8 @@ CONTACT_SCHEMA = Section({
                              exclusive_maximum=True, doc="treated ratios are not raised above this"),
         "damping_applies_to": Field("str", default="flexible", choices=("flexible", "all"),
                                     doc="modes the damping factor acts on (flexible: not rigid, not axle)"),
+        "flexible_modeshape_factor": Field("float", default=1.0, minimum=0, exclusive_minimum=True, maximum=10,
+                                           doc="sensitivity studies: flexible modes' modeshapes times this"),
         "fmu": Field("str", nullable=True, default=None,
                      doc="an FMU file to use as the wheel block instead of the one built from the definition "
                          "(relative to the scenario)"),
@@ -123,7 +125,7 @@ CONTACT_SCHEMA = Section({
     "time_domain": Section({
         "duration_s": Field("float", default=1.0, minimum=0, exclusive_minimum=True, maximum=100.0, unit="s"),
         "time_step_s": Field("float", default=1.0e-5, minimum=1e-8, maximum=1e-3, unit="s",
-                             doc="RK4 step (h = 2e-5 gives a wrong limit cycle for Case 1; 1e-5 converged)"),
+                             doc="RK4 step (Case 1: the amplitude is 5 % low at 2e-5 s, converged to 1e-5 at 1e-5 s)"),
         "output_interval_s": Field("float", default=5.0e-5, minimum=1e-8, maximum=0.1, unit="s",
                                    doc="recording interval (a multiple of the step for RK4)"),
         "integrator": Field("str", default="rk4", choices=("rk4", "RK45", "DOP853", "Radau", "BDF", "LSODA")),
@@ -293,7 +295,8 @@ class Scenario:
                              vertical_offset=w["contact_position_m"]["vertical"],
                              contact_angle_deg=self.data["contact"]["contact_angle_deg"],
                              damping_factor=w["damping_factor"], damping_cap=w["damping_cap"],
-                             damping_applies_to=w["damping_applies_to"])
+                             damping_applies_to=w["damping_applies_to"],
+                             flexible_modeshape_factor=w["flexible_modeshape_factor"])
 
     def rail(self):
         """The rail at the contact, or None for a rigid rail."""

@@ -58,7 +58,14 @@ def _fail(doc: YamlDocument, path, msg):
 
 def _check_number(doc, path, spec: Field, value):
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise _fail(doc, path, f"must be a number (got {value!r})")
+        hint = ""
+        if isinstance(value, str):
+            try:
+                float(value)
+                hint = f"; write it as {float(value):.1e} with a dot in the mantissa (YAML reads {value} as text)"
+            except ValueError:
+                pass
+        raise _fail(doc, path, f"must be a number (got {value!r}){hint}")
     v = float(value)
     if not math.isfinite(v):
         raise _fail(doc, path, f"must be finite (got {value!r})")

@@ -122,6 +122,51 @@ def run_case(base_path: str, overrides: dict, out_dir: str, analyses: list) -> d
     return row
 
 
+def execute(cases: list, base_path: str | None, out_dir, analyses: list, scheduler: str | None = None,
+            workers: int | None = None, quiet: bool = False) -> dict:
+    """Run cases {id, set[, base]} on Dask (local cluster or ``scheduler``), skipping complete ones.
+
+    Returns {id: row}; every case writes ``out_dir/cases/<id>/done.json``."""
+    todo, rows = [], {}
+    for c in cases:
+        done = Path(out_dir) / "cases" / c["id"] / "done.json"
+        if done.exists():
+            prev = json.loads(done.read_text())
+            if prev.get("status") == "complete":
+                rows[c["id"]] = {**prev, "skipped": True}
+                continue
+        todo.append(c)
+    if not todo:
+        return rows
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    cluster = None
+    if scheduler:
+        client = Client(scheduler)
+    else:
+        import os
+
+        n = workers or max(1, min(os.cpu_count() or 1, len(todo)))
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    try:
+        futs = {client.submit(run_case, c.get("base", base_path), c["set"], str(Path(out_dir) / "cases" / c["id"]),
+                              c.get("analyses", analyses), key=f"case-{c['id']}", pure=False): c for c in todo}
+        for k, fut in enumerate(as_completed(futs), start=1):
+            c = futs[fut]
+            try:
+                rows[c["id"]] = fut.result()
+            except Exception as exc:  # noqa: BLE001 - a worker lost is a failed case
+                rows[c["id"]] = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+            if not quiet:
+                print(f"  [{k}/{len(todo)}] {c['id']}: {rows[c['id']]['status']}", flush=True)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return rows
+
+
 def squeal(row: dict) -> bool | None:
     if row.get("status") != "complete":
         return None
@@ -139,42 +184,7 @@ def run_sweep(path, out_dir, scheduler: str | None = None, workers: int | None =
     cases = expand(sweep)
     res = ResultsFolder(out_dir)
     res.write_text("sweep.yaml", Path(path).read_text())
-    todo, rows = [], {}
-    for c in cases:
-        done = Path(out_dir) / "cases" / c["id"] / "done.json"
-        if done.exists():
-            prev = json.loads(done.read_text())
-            if prev.get("status") == "complete":
-                rows[c["id"]] = {**prev, "skipped": True}
-                continue
-        todo.append(c)
-    if todo:
-        from dask.distributed import Client, LocalCluster, as_completed
-
-        cluster = None
-        if scheduler:
-            client = Client(scheduler)
-        else:
-            import os
-
-            n = workers or max(1, min(os.cpu_count() or 1, len(todo)))
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
-            client = Client(cluster)
-        try:
-            futs = {client.submit(run_case, sweep["base_path"], c["set"], str(Path(out_dir) / "cases" / c["id"]),
-                                  sweep["analyses"], key=f"case-{c['id']}", pure=False): c for c in todo}
-            for k, fut in enumerate(as_completed(futs), start=1):
-                c = futs[fut]
-                try:
-                    rows[c["id"]] = fut.result()
-                except Exception as exc:  # noqa: BLE001 - a worker lost is a failed case
-                    rows[c["id"]] = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
-                if not quiet:
-                    print(f"  [{k}/{len(todo)}] {c['id']}: {rows[c['id']]['status']}", flush=True)
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+    rows = execute(cases, sweep["base_path"], out_dir, sweep["analyses"], scheduler, workers, quiet)
     table = []
     for c in cases:
         r = rows.get(c["id"], {"status": "failed", "reason": "not run"})

@@ -98,7 +98,10 @@ def analyse_run(scenario, names, t, y, detectors) -> dict:
             f, a = amplitude_spectrum(t, _signal(names, y, ref), last, win)
             spectra[ref] = (f, a)
             if body == "wheel":
-                k = int(np.argmax(a[1:])) + 1 if len(a) > 1 else 0
+                # the dominant line above 20 Hz: below lie the rigid-body (suspension) modes and the
+                # slow wander of an intermittent response, not squeal
+                band = f >= 20.0
+                k = int(np.flatnonzero(band)[np.argmax(a[band])]) if band.any() else 0
                 peaks[d] = (float(f[k]), float(a[k]))
     dom_dir = max(peaks, key=lambda d: peaks[d][1]) if peaks else None
     dom_f = peaks[dom_dir][0] if dom_dir else None
@@ -125,12 +128,30 @@ def analyse_run(scenario, names, t, y, detectors) -> dict:
     hist = np.array([h[1] for h in lat.history]) if lat.history else np.zeros(0)
     growth = None
     if len(hist) >= 4:
+        # growth rate of the RMS envelope over the second half of the run (the first half holds the
+        # response to the pulse, often dominated by well-damped low modes)
         k = len(hist)
         tt = np.arange(k) * lat.window
-        good = hist > 0
-        growth = float(np.polyfit(tt[good], np.log(hist[good]), 1)[0]) if good.sum() >= 2 else None
+        sel = (np.arange(k) >= k // 2) & (hist > 0)
+        growth = float(np.polyfit(tt[sel], np.log(hist[sel]), 1)[0]) if sel.sum() >= 2 else None
     reached = any(d.onset_s is not None for d in detectors)
-    stable = (not reached) and (growth is not None and growth < 0)
+    # decaying: over the last 30 % of the run the lateral response stays below a tenth of its early
+    # response to the pulse
+    vlat = _signal(names, y, "wheel.velocity_lateral")
+    t_pulse = td["disturbance"]["start_s"] + td["disturbance"]["duration_s"]
+    early = (t >= t_pulse) & (t <= t_pulse + 0.02)
+    late = t >= t[-1] - 0.3 * (t[-1] - t[0])
+    a_early = float(np.ptp(vlat[early])) if early.any() else 0.0
+    a_late = float(np.ptp(vlat[late])) if late.any() else 0.0
+    if reached:
+        response = "limit cycle"
+    elif a_late < 0.1 * a_early:
+        response = "decaying"
+    elif growth is not None and growth > 0:
+        response = "growing"
+    else:
+        response = "intermittent"
+    stable = response == "decaying"
     amp = None
     if dom_dir is not None:
         det = next((d for d in detectors if d.signal == f"wheel.{VEL[dom_dir]}"), None)
@@ -140,7 +161,7 @@ def analyse_run(scenario, names, t, y, detectors) -> dict:
             "dominant_mode": wheel.labels[i_mode] if i_mode is not None else None,
             "dominant_wheel_mode_id": wheel.mode_ids[i_mode] if i_mode is not None else None,
             "dominant_amplitude_m_s": peaks[dom_dir][1] if dom_dir else None,
-            "stable": bool(stable), "growth_rate_per_s": growth,
+            "stable": bool(stable), "response": response, "growth_rate_per_s": growth,
             "limit_cycle": {"reached": reached, "per_signal": lc}, "limit_cycle_amplitude": amp,
             "rms_velocity_m_s": rms, "friction_power_W": float(np.mean(p[seg])) if len(p) else None,
             "spectral_peaks": {d: {"frequency_hz": peaks[d][0], "amplitude_m_s": peaks[d][1]} for d in peaks}}, spectra

@@ -14,6 +14,7 @@ class SquealWheel(StructureSlave, Fmi3SlaveBase):  # (pythonfmu3 looks for Fmi3S
         self.damping_factor = 1.0
         self.damping_cap = 0.0
         self.damping_all_modes = False
+        self.flexible_modeshape_factor = 1.0
         super().__init__(**kwargs)
         self.description = f"Curve-squeal wheel: {self.base.name}"
 
@@ -24,6 +25,7 @@ class SquealWheel(StructureSlave, Fmi3SlaveBase):  # (pythonfmu3 looks for Fmi3S
         parameter(self, "damping_cap", "1", "treated damping ratios are not raised above this (0: no cap)")
         parameter(self, "damping_all_modes", None, "true: the damping factor acts on all modes, not only flexible",
                   kind=Boolean)
+        parameter(self, "flexible_modeshape_factor", "1", "sensitivity studies: flexible modeshapes times this")
 
     def _prepared(self):
         from components.wheel import prepare_wheel
@@ -32,4 +34,5 @@ class SquealWheel(StructureSlave, Fmi3SlaveBase):  # (pythonfmu3 looks for Fmi3S
                              lateral_offset=self.lateral_offset, vertical_offset=self.vertical_offset,
                              contact_angle_deg=self.contact_angle, damping_factor=self.damping_factor,
                              damping_cap=self.damping_cap if self.damping_cap > 0 else None,
-                             damping_applies_to="all" if self.damping_all_modes else "flexible")
+                             damping_applies_to="all" if self.damping_all_modes else "flexible",
+                             flexible_modeshape_factor=self.flexible_modeshape_factor)

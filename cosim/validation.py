@@ -1,0 +1,194 @@
+"""`cosim report validation`: the thesis' parametric study and twin-disc rig, side by side with ours.
+
+Runs every case (stability and 1 s of time domain, native blocks, on a local Dask cluster; complete
+cases are reused) and writes ``docs/validation.md`` with, per case, what the thesis text states
+(section and figure numbers; outcomes withheld from our copy are marked so and ours reported
+without comment) next to our unstable modes, closed-loop roots, time-domain dominant frequency,
+mode and direction, and sound pressure level; and a sensitivity study of what moves the answer.
+Plots are copied next to the document (``docs/validation/``).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+from .sweep import execute
+
+REPO = Path(__file__).resolve().parent.parent
+SCEN = REPO / "scenarios"
+W = "withheld from our copy"
+C1 = {"C11": 5.2, "C22": 5.0, "C23": 2.7, "C33": 0.82}
+
+# what the thesis text says (Section 5.7, Chapter 6), quoted in short; None = not stated
+THESIS = {
+    "case01": ("5.7.2, Fig. 5-18 to 5-23", W, W, W),
+    "case02": ("5.7.3.1, Fig. 5-24 to 5-26", "unstable modes; the largest gain at (2,0), greater than in Case 1",
+               "stick-slip, fundamental 140 Hz (1,0), harmonics near (0,0) and (2,0)", W + " (lower than Case 1)"),
+    "case03": ("5.7.3.2, Fig. 5-27", "two unstable circumferential modes, (0,c) and (2,c)", "(2,c), 4924 Hz",
+               "about 87 dB(A)"),
+    "case04": ("5.7.3.2, Fig. 5-28, 5-29", "(0,c) and (2,c) unstable, also in the wheel-only roots",
+               "stick-slip at (0,c), 70 Hz", "70 dB(A), dominated by (2,c)"),
+    "case05": ("5.7.3.3, Fig. 5-30, 5-31", "Nyquist: unstable modes; wheel-only roots: none unstable",
+               "unstable, develops very slowly", None),
+    "case06": ("5.7.3.3, Fig. 5-32, 5-33", "stable (Nyquist)", "unstable at (0,c), 70 Hz, longitudinal and lateral",
+               "very low"),
+    "case07": ("5.7.3.4, Fig. 5-34", "fewer unstable modes than Case 1", "(3,0), develops more slowly than Case 1",
+               "92 dB(A)"),
+    "case08": ("5.7.4.1, Fig. 5-36", None, "(6,0), 3977 Hz", None),
+    "case09": ("5.7.4.1, Fig. 5-37", None, "(2,0), 418 Hz", None),
+    "case10": ("5.7.4.2, Fig. 5-38, 5-39", "three unstable modes just over 1", "squeal, develops very slowly", None),
+    "case11": ("5.7.4.3, Fig. 5-40", "all modes stable", "stable", None),
+    "case12": ("5.7.5.1, Fig. 5-41, 5-42", "the more damping, the fewer unstable modes", W, W),
+    "case12_x10": ("5.7.5.1", "fewer unstable modes", W, W),
+    "case12_x50": ("5.7.5.1", "fewer unstable modes", W, W),
+    "case12_x100": ("5.7.5.1", "fewer unstable modes", W, W),
+    "case13": ("5.7.5.2, Fig. 5-43, 5-44", "less damping needed than Case 12", "(3,0)", None),
+    "case13_x10": ("5.7.5.2", None, "(3,0)", "95 dB(A)"),
+    "case13_x50": ("5.7.5.2", "almost stable", "amplitude increases very slowly", None),
+    "twin_dry_0.005": ("6.3, 6.4.5, Fig. 6-25, 6-26", None, "not a typical squeal case (measured)",
+                       "adhering zone: below 70 dB(A) (measured)"),
+    "twin_dry_0.01": ("6.3", None, None, "falling zone: 70 to 85 dB(A) (measured)"),
+    "twin_dry_0.015": ("6.3", None, None, "sliding zone: about 90 dB(A) (measured)"),
+    "twin_dry_0.02": ("6.4, Fig. 6-21 to 6-24", W, W, "about 90 dB(A) measured; simulated " + W),
+    "twin_dry_0.025": ("6.3", None, None, "about 90 dB(A) (measured)"),
+    "twin_watered": ("6.4.1", None, None, None),
+    "twin_lubricated": ("6.4.1", "no falling friction: no squeal expected", None, "no squeal (measured)"),
+    "twin_dry_original_masses": ("6.2, Tables 6-1, 6-2", None, None, None),
+}
+
+
+def validation_cases() -> list[dict]:
+    cases = []
+    for n in range(1, 14):
+        cases.append({"id": f"case{n:02d}", "base": str(SCEN / f"case{n:02d}.yaml"), "set": {}})
+    for f in (10, 50, 100):
+        cases.append({"id": f"case12_x{f}", "base": str(SCEN / "case12.yaml"),
+                      "set": {"wheel.damping_factor": float(f), "wheel.damping_cap": 0.01}})
+    for f in (10, 50):
+        cases.append({"id": f"case13_x{f}", "base": str(SCEN / "case13.yaml"),
+                      "set": {"wheel.damping_factor": float(f), "wheel.damping_cap": 0.01}})
+    for g in (0.005, 0.01, 0.015, 0.02, 0.025):
+        cases.append({"id": f"twin_dry_{g}", "base": str(SCEN / "twin_disc_dry.yaml"),
+                      "set": {"contact.creepages.lateral": g}})
+    for name in ("watered", "lubricated", "dry_original_masses"):
+        cases.append({"id": f"twin_{name}", "base": str(SCEN / f"twin_disc_{name}.yaml"), "set": {}})
+    for c in cases:
+        c["set"].setdefault("time_domain.blocks", "native")
+    return cases
+
+
+SENSITIVITY = {
+    "time step 2e-5 s": {"time_domain.time_step_s": 2e-5},
+    "time step 5e-6 s": {"time_domain.time_step_s": 5e-6},
+    "flexible modeshapes -5 %": {"wheel.flexible_modeshape_factor": 0.95},
+    "flexible modeshapes +5 %": {"wheel.flexible_modeshape_factor": 1.05},
+    "falling law inside FASTSIM (local)": {"contact.friction.variant": "local"},
+    "rigid rail": {"rail.definition": None},
+    "contact stiffness x 0.1": {"contact.hertz_stiffness_N_m": 1.5e8},
+    "contact stiffness x 10": {"contact.hertz_stiffness_N_m": 1.5e10},
+    "Kalker coefficients of Table C-1": {"contact.creep_coefficients": C1},
+    "FASTSIM directional slip rule": {"contact.slip_rule": "directional"},
+}
+
+
+def sensitivity_cases(bases=("case01", "case02")) -> list[dict]:
+    out = []
+    for b in bases:
+        for k, (name, s) in enumerate(SENSITIVITY.items()):
+            out.append({"id": f"sens_{b}_{k:02d}", "base": str(SCEN / f"{b}.yaml"), "label": name, "of": b,
+                        "set": {"time_domain.blocks": "native", **s}})
+    return out
+
+
+def _load(out, cid, analysis):
+    p = Path(out) / "cases" / cid / analysis / "summary.json"
+    return json.loads(p.read_text()) if p.exists() else None
+
+
+def _stab_text(s):
+    if s is None:
+        return "failed"
+    u = s["unstable"]
+    modes = ", ".join(f"{x['mode']} {x['frequency_hz']:.0f} Hz ({x['loop_gain']:.3g})" for x in u[:8])
+    more = f" +{len(u) - 8} more" if len(u) > 8 else ""
+    return (f"{len(u)} unstable: {modes}{more}; Nyquist {s['nyquist_unstable_count']}, full roots "
+            f"{s['unstable_root_count']['full']}, wheel-only roots {s['unstable_root_count']['wheel_only']}"
+            if u else f"stable (Nyquist {s['nyquist_unstable_count']}, full roots {s['unstable_root_count']['full']},"
+                      f" wheel-only roots {s['unstable_root_count']['wheel_only']})")
+
+
+def _run_text(r):
+    if r is None:
+        return "failed"
+    if not r.get("complete", True):
+        return f"incomplete: {r.get('reason')}"
+    state = r.get("response", "limit cycle" if r["limit_cycle"]["reached"] else "")
+    if state == "growing":
+        state = f"growing ({r['growth_rate_per_s']:.3g} 1/s)"
+    return (f"{r['dominant_frequency_hz']:.0f} Hz {r['dominant_mode']} ({r['dominant_direction']}), {state}, "
+            f"amplitude {r['limit_cycle_amplitude']:.3g} m/s" if r.get("dominant_frequency_hz") else state)
+
+
+def _spl_text(r):
+    if r is None or r.get("spl_dba") is None:
+        return "-"
+    return f"{r['spl_dba']:.1f} dB(A) at {r['sound']['distance_m']:g} m"
+
+
+def write_validation(out_dir, doc_path=REPO / "docs" / "validation.md", scheduler=None, workers=None,
+                     quiet=False, with_sensitivity=True) -> Path:
+    cases = validation_cases()
+    sens = sensitivity_cases() if with_sensitivity else []
+    rows = execute(cases + sens, None, out_dir, ["stability", "run"], scheduler, workers, quiet)
+    figs = Path(doc_path).parent / "validation"
+    figs.mkdir(parents=True, exist_ok=True)
+    lines = ["# Validation against the thesis", "",
+             "Generated by `cosim report validation` (native blocks, RK4 at the default step, 1 s simulated per case; "
+             "the FMU runs give the same results to round-off, tests/test_fmus.py). For each case: what the thesis "
+             "text states, with its section and figures, and what this model gives. Outcomes the thesis reports but "
+             "our copy withholds are marked \"withheld\": ours is reported there without comment. Plots of each case "
+             "are in `docs/validation/` (`<case>_eigenloci.png` next to the thesis' modulus-of-eigenloci figure, "
+             "`<case>_spectra.png` next to its spectra, `<case>_sound.png` next to its band levels).", "",
+             "| case | thesis (section, figures) | thesis: stability | ours: stability (Nyquist; gain) | "
+             "thesis: time domain | ours: time domain (dominant, state) | thesis: SPL | ours: SPL |",
+             "|---|---|---|---|---|---|---|---|"]
+    for c in cases:
+        cid = c["id"]
+        sec, t_stab, t_td, t_spl = THESIS.get(cid, ("", None, None, None))
+        s, r = _load(out_dir, cid, "stability"), _load(out_dir, cid, "run")
+        if rows.get(cid, {}).get("status") != "complete" and r is None:
+            r = {"complete": False, "reason": rows.get(cid, {}).get("reason")}
+        lines.append(f"| {cid} | {sec} | {t_stab or '-'} | {_stab_text(s)} | {t_td or '-'} | {_run_text(r)} | "
+                     f"{t_spl or '-'} | {_spl_text(r)} |")
+        for src, dst in (("stability/eigenloci_modulus.png", "eigenloci"), ("run/spectra.png", "spectra"),
+                         ("run/sound_bands.png", "sound")):
+            p = Path(out_dir) / "cases" / cid / src
+            if p.exists():
+                shutil.copy2(p, figs / f"{cid}_{dst}.png")
+    if sens:
+        lines += ["", "## What moves the answer", "",
+                  "Each line changes one thing in Case 1 or Case 2 (nothing is tuned to the thesis).", "",
+                  "| case | change | stability (Nyquist) | time domain | SPL |", "|---|---|---|---|---|"]
+        for b in ("case01", "case02"):
+            s, r = _load(out_dir, b, "stability"), _load(out_dir, b, "run")
+            lines.append(f"| {b} | (as shipped) | {_stab_text(s)} | {_run_text(r)} | {_spl_text(r)} |")
+            for c in [x for x in sens if x["of"] == b]:
+                s, r = _load(out_dir, c["id"], "stability"), _load(out_dir, c["id"], "run")
+                if r is None and rows.get(c["id"], {}).get("status") != "complete":
+                    r = {"complete": False, "reason": rows.get(c["id"], {}).get("reason")}
+                lines.append(f"| {b} | {c['label']} | {_stab_text(s)} | {_run_text(r)} | {_spl_text(r)} |")
+    lines += ["", "## Notes", "",
+              "- Material: Table 5-1 does not give G and nu; the scenarios use Table C-1's (79 GPa, 0.27) with Kalker's "
+              "coefficients from his table for the actual ellipse (a = b = 5 mm). Table C-1's coefficients belong to "
+              "a = 10 mm, b = 5 mm; with them the friction curve turns earlier and Case 2 changes from stable to "
+              "unstable (sensitivity table).",
+              "- Time step: the default 1e-5 s gives the same limit cycle as 5e-6 s (sensitivity table); 2e-5 s "
+              "keeps the dominant mode but lowers the amplitude by about 5 %.",
+              "- A time-domain run that has not reached its limit cycle within 1 s (slow growth) reports a low SPL: "
+              "the growth rate is given; longer runs (`--duration`) show the saturated level.",
+              "- Sound: radiation ratios are an approximation (components/radiation.py), not Thompson & Jones' "
+              "formulae; receiver on the axle axis with dipole directivity for axial modes.", ""]
+    Path(doc_path).write_text("\n".join(lines))
+    return Path(doc_path)
