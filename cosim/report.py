@@ -38,8 +38,8 @@ def image(path: Path) -> str:
 
 KEY_FIELDS = {
     "run": ["complete", "reason", "blocks", "simulated_s", "dominant_frequency_hz", "dominant_mode",
-            "dominant_direction", "stable", "response", "growth_rate_per_s", "limit_cycle_amplitude", "spl_db", "spl_dba",
-            "friction_power_W"],
+            "dominant_direction", "stable", "response", "growth_rate_per_s", "limit_cycle_amplitude", "spl_db",
+            "spl_dba", "friction_power_W"],
     "stability": ["complete", "nyquist_unstable_count", "max_gain", "unstable_root_count"],
     "curve": ["complete", "turning_point", "steepest_falling_slope", "sliding_limit", "steady_state"],
     "sweep": ["complete", "n_cases", "n_complete", "n_failed", "n_skipped"],

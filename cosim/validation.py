@@ -180,10 +180,10 @@ def write_validation(out_dir, doc_path=REPO / "docs" / "validation.md", schedule
                     r = {"complete": False, "reason": rows.get(c["id"], {}).get("reason")}
                 lines.append(f"| {b} | {c['label']} | {_stab_text(s)} | {_run_text(r)} | {_spl_text(r)} |")
     lines += ["", "## Notes", "",
-              "- Material: Table 5-1 does not give G and nu; the scenarios use Table C-1's (79 GPa, 0.27) with Kalker's "
-              "coefficients from his table for the actual ellipse (a = b = 5 mm). Table C-1's coefficients belong to "
-              "a = 10 mm, b = 5 mm; with them the friction curve turns earlier and Case 2 changes from stable to "
-              "unstable (sensitivity table).",
+              "- Material: Table 5-1 does not give G and nu; the scenarios use Table C-1's (79 GPa, 0.27) with "
+              "Kalker's coefficients from his table for the actual ellipse (a = b = 5 mm). Table C-1's coefficients "
+              "belong to a = 10 mm, b = 5 mm; with them the friction curve turns earlier and Case 2 changes from "
+              "stable to unstable (sensitivity table).",
               "- Time step: the default 1e-5 s gives the same limit cycle as 5e-6 s (sensitivity table); 2e-5 s "
               "keeps the dominant mode but lowers the amplitude by about 5 %.",
               "- A time-domain run that has not reached its limit cycle within 1 s (slow growth) reports a low SPL: "
