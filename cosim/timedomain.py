@@ -135,19 +135,15 @@ def analyse_run(scenario, names, t, y, detectors) -> dict:
         sel = (np.arange(k) >= k // 2) & (hist > 0)
         growth = float(np.polyfit(tt[sel], np.log(hist[sel]), 1)[0]) if sel.sum() >= 2 else None
     reached = any(d.onset_s is not None for d in detectors)
-    # decaying: over the last 30 % of the run the lateral response stays below a tenth of its early
-    # response to the pulse
-    vlat = _signal(names, y, "wheel.velocity_lateral")
-    t_pulse = td["disturbance"]["start_s"] + td["disturbance"]["duration_s"]
-    early = (t >= t_pulse) & (t <= t_pulse + 0.02)
-    late = t >= t[-1] - 0.3 * (t[-1] - t[0])
-    a_early = float(np.ptp(vlat[early])) if early.any() else 0.0
-    a_late = float(np.ptp(vlat[late])) if late.any() else 0.0
+    # decaying: the RMS envelope of the lateral response falls through the second half of the run
+    # (negative growth rate, no window above the one at mid-run: no bursts); a limit cycle when
+    # steady; growing when rising; otherwise intermittent (bursts, beating)
+    half = hist[len(hist) // 2:] if len(hist) >= 4 else hist
     if reached:
         response = "limit cycle"
-    elif a_late < 0.1 * a_early:
+    elif growth is not None and growth < 0 and len(half) and half.max() <= 1.05 * half[0]:
         response = "decaying"
-    elif growth is not None and growth > 0:
+    elif growth is not None and growth > 0 and len(half) and half[-1] >= half.max() / 1.05:
         response = "growing"
     else:
         response = "intermittent"
