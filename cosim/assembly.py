@@ -86,16 +86,45 @@ def contact_fmu_parameters(scenario) -> dict:
             "spin_in_resultant": m.friction.spin_in_resultant}
 
 
+def convert_units(conns: list, blocks: dict) -> list:
+    """Put unit conversions on the connections (libcosim-style linear transformations): a block
+    whose signals carry other units (a third-party FMU) gets SI values converted on the way in and
+    gives SI values converted on the way out."""
+    out = []
+    for c in conns:
+        g, o = c.gain, c.offset
+        sb, sname = c.source.split(".", 1)
+        tb, tname = c.target.split(".", 1)
+        if hasattr(blocks[sb], "si_transform"):
+            f, off = blocks[sb].si_transform(sname)          # source SI = f y + off
+            g, o = g * f, g * off + o
+        if hasattr(blocks[tb], "si_transform"):
+            f, off = blocks[tb].si_transform(tname)          # target value = (SI - off) / f
+            g, o = g / f, (o - off) / f
+        out.append(Connection(c.source, c.target, g, o))
+    return out
+
+
 def fmu_system(scenario, fmu_paths: dict) -> InterconnectedSystem:
-    """The same topology with FMU blocks: ``fmu_paths`` {role: path} for wheel, rail (if any), contact."""
+    """The same topology with FMU blocks: ``fmu_paths`` {role: path} for wheel, rail (if any), contact.
+
+    A wheel or rail FMU named by the scenario (third-party) gets its own parameters and the mapping
+    from the roles of docs/fmu-interface.md to its variable names (``fmu_variables``); unit
+    conversions sit on the connections."""
     from .fmu_block import FmuBlock
 
-    own_wheel = scenario.data["wheel"]["fmu"] is not None
-    blocks = [FmuBlock("wheel", fmu_paths["wheel"], dict(scenario.data["wheel"]["fmu_parameters"]) if own_wheel
-                       else wheel_fmu_parameters(scenario))]
-    has_rail = "rail" in fmu_paths and scenario.data["rail"]["definition"] is not None
+    def structure(role, params):
+        d = scenario.data[role]
+        if d["fmu"] is not None:
+            return FmuBlock(role, fmu_paths[role], dict(d["fmu_parameters"]), names=dict(d["fmu_variables"]))
+        return FmuBlock(role, fmu_paths[role], params)
+
+    blocks = [structure("wheel", wheel_fmu_parameters(scenario))]
+    has_rail = "rail" in fmu_paths and (scenario.data["rail"]["definition"] is not None
+                                        or scenario.data["rail"]["fmu"] is not None)
     if has_rail:
-        blocks.append(FmuBlock("rail", fmu_paths["rail"], rail_fmu_parameters(scenario)))
+        blocks.append(structure("rail", rail_fmu_parameters(scenario)))
     blocks.append(FmuBlock("contact", fmu_paths["contact"], contact_fmu_parameters(scenario)))
     conns, fixed = standard_connections(has_rail)
+    conns = convert_units(conns, {b.name: b for b in blocks})
     return InterconnectedSystem(blocks, conns, fixed, name=scenario.title)

@@ -67,12 +67,38 @@ class FmuBlock(Block):
         self.units = {inv.get(v.name, v.name): (v.declaredType.unit if v.declaredType is not None and
                                                 getattr(v.declaredType, "unit", None) else v.unit)
                       for v in ins + outs}
+        self._units_si = self._unit_table()
         self._n = self._count_states()
         self.state_names = tuple(f"x[{i}]" for i in range(self._n))
         self._ft = self._feedthrough()
         self._instantiate(parameters or {})
 
     # ---- model description ------------------------------------------------------------------
+    def _unit_table(self) -> dict:
+        """unit name -> (factor, offset, base dimensions) from the FMU's UnitDefinitions."""
+        out = {}
+        for u in getattr(self.md, "unitDefinitions", None) or []:
+            b = u.baseUnit
+            if b is None:
+                out[u.name] = (1.0, 0.0, {})
+                continue
+            dims = {k: int(getattr(b, k) or 0) for k in ("kg", "m", "s", "A", "K", "mol", "cd", "rad")}
+            out[u.name] = (float(b.factor if b.factor is not None else 1.0),
+                           float(b.offset if b.offset is not None else 0.0), {k: v for k, v in dims.items() if v})
+        return out
+
+    def unit_of(self, name: str):
+        """The declared unit of a signal (by this block's name for it), or None."""
+        return self.units.get(name)
+
+    def si_transform(self, name: str) -> tuple[float, float]:
+        """(factor, offset) with value_SI = factor * value_FMU + offset for a signal (1, 0 if unknown)."""
+        u = self.units.get(name)
+        if u is None or u not in self._units_si:
+            return 1.0, 0.0
+        f, o, _ = self._units_si[u]
+        return f, o
+
     def _count_states(self) -> int:
         n = 0
         for d in self.md.derivatives:

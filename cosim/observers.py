@@ -32,6 +32,8 @@ class Recorder(Observer):
 
     def on_start(self, system, t0, t_end, n_samples=None):
         self.names = system.signal_names()
+        self.si_gain, self.si_offset = system.si_transforms()   # record in SI units
+        self._convert = bool(np.any(self.si_gain != 1.0) or np.any(self.si_offset != 0.0))
         cap = n_samples or 1024
         self.t = np.empty(cap)
         self.y = np.empty((cap, system.n_signals))
@@ -49,7 +51,7 @@ class Recorder(Observer):
         if self.n >= len(self.t):
             self._grow()
         self.t[self.n] = t
-        self.y[self.n] = y
+        self.y[self.n] = y * self.si_gain + self.si_offset if self._convert else y
         if self.x is not None and x is not None:
             self.x[self.n] = x
         self.n += 1

@@ -54,6 +54,9 @@ CONTACT_SCHEMA = Section({
                      doc="an FMU file to use as the wheel block instead of the one built from the definition "
                          "(relative to the scenario)"),
         "fmu_parameters": Section({}, open=True, doc="parameter values for that FMU, by its variable names"),
+        "fmu_variables": Section({}, open=True,
+                                 doc="role -> the FMU's variable name (roles of docs/fmu-interface.md), for FMUs "
+                                     "with their own names; units are converted from the FMU's declarations"),
     }, required=True, doc="the wheel"),
     "rail": Section({
         "definition": Field("str", nullable=True, default=None,
@@ -61,6 +64,8 @@ CONTACT_SCHEMA = Section({
         "contact_position_m": POSITION,
         "fmu": Field("str", nullable=True, default=None,
                      doc="an FMU file to use as the rail block instead of the one built from the definition"),
+        "fmu_parameters": Section({}, open=True, doc="parameter values for that FMU"),
+        "fmu_variables": Section({}, open=True, doc="role -> the FMU's variable name"),
     }, doc="the rail"),
     "contact": Section({
         "normal_load_N": Field("float", required=True, minimum=0, exclusive_minimum=True, unit="N",

@@ -27,10 +27,29 @@ from .frequency_grid import refine_where, resonance_grid
 _PERMS = np.array(list(itertools.permutations(range(3))))
 
 
+def _linearised_fmu(scenario, role, labels_from):
+    from .fmu_block import FmuBlock
+    from .fmu_linear import LinearisedStructure
+
+    d = scenario.data[role]
+    b = FmuBlock(role, scenario.fmu_file(role), dict(d["fmu_parameters"]), names=dict(d["fmu_variables"]))
+    try:
+        return LinearisedStructure(b, labels_from=labels_from)
+    finally:
+        b.terminate()
+
+
 def blocks_from_scenario(scenario) -> LoopBlocks:
+    """The loop of a scenario; a third-party wheel or rail FMU enters linearised (cosim/fmu_linear.py)."""
     model = scenario.contact_model()
     d = friction_derivatives(model, scenario.steady_creepages())
-    return LoopBlocks(wheel=scenario.wheel(), rail=scenario.rail(), hertz_stiffness=scenario.hertz_stiffness(),
+    wheel = scenario.wheel()
+    if scenario.data["wheel"]["fmu"] is not None:
+        wheel = _linearised_fmu(scenario, "wheel", wheel)
+    rail = scenario.rail()
+    if scenario.data["rail"]["fmu"] is not None:
+        rail = _linearised_fmu(scenario, "rail", None)
+    return LoopBlocks(wheel=wheel, rail=rail, hertz_stiffness=scenario.hertz_stiffness(),
                       derivatives=d, rolling_speed=scenario.data["contact"]["rolling_speed_m_s"])
 
 

@@ -199,6 +199,17 @@ class InterconnectedSystem:
                         f"{b.n_states} states")
         return "\n".join(head + lines)
 
+    def si_transforms(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per signal (factor, offset) to SI (third-party FMUs may declare other units)."""
+        g = np.ones(self.n_signals)
+        o = np.zeros(self.n_signals)
+        for b in self.order_blocks:
+            if hasattr(b, "si_transform"):
+                sl = self.output_slices[b.name]
+                for k, name in enumerate(b.output_names):
+                    g[sl.start + k], o[sl.start + k] = b.si_transform(name)
+        return g, o
+
     def signal_names(self) -> list[str]:
         return [f"{b.name}.{o}" for b in self.order_blocks for o in b.output_names]
 

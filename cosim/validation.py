@@ -90,10 +90,14 @@ SENSITIVITY = {
     "contact stiffness x 10": {"contact.hertz_stiffness_N_m": 1.5e10},
     "Kalker coefficients of Table C-1": {"contact.creep_coefficients": C1},
     "FASTSIM directional slip rule": {"contact.slip_rule": "directional"},
+    "3 s simulated instead of 1 s": {"time_domain.duration_s": 3.0},
 }
 
 
-def sensitivity_cases(bases=("case01", "case02")) -> list[dict]:
+SENSITIVITY_BASES = ("case01", "case02", "case03", "case08")
+
+
+def sensitivity_cases(bases=SENSITIVITY_BASES) -> list[dict]:
     out = []
     for b in bases:
         for k, (name, s) in enumerate(SENSITIVITY.items()):
@@ -169,9 +173,9 @@ def write_validation(out_dir, doc_path=REPO / "docs" / "validation.md", schedule
                 shutil.copy2(p, figs / f"{cid}_{dst}.png")
     if sens:
         lines += ["", "## What moves the answer", "",
-                  "Each line changes one thing in Case 1 or Case 2 (nothing is tuned to the thesis).", "",
+                  "Each line changes one thing in one case (nothing is tuned to the thesis).", "",
                   "| case | change | stability (Nyquist) | time domain | SPL |", "|---|---|---|---|---|"]
-        for b in ("case01", "case02"):
+        for b in SENSITIVITY_BASES:
             s, r = _load(out_dir, b, "stability"), _load(out_dir, b, "run")
             lines.append(f"| {b} | (as shipped) | {_stab_text(s)} | {_run_text(r)} | {_spl_text(r)} |")
             for c in [x for x in sens if x["of"] == b]:
