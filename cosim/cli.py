@@ -128,6 +128,26 @@ def cmd_fmus(args) -> int:
             for p in paths:
                 print(p)
         return 0
+    if args.action == "check":
+        from .fmu_check import check_fmu
+
+        if not args.fmu:
+            raise InputError("fmus check needs an FMU file", field="FMU")
+        names = {}
+        for m in args.map or []:
+            if "=" not in m:
+                raise InputError(f"--map needs ROLE=NAME (got {m!r})", field="--map")
+            k, v = m.split("=", 1)
+            names[k.strip()] = v.strip()
+        info, problems = check_fmu(args.fmu, args.role, names, dynamic=not args.no_dynamic)
+        if not args.quiet:
+            for line in info:
+                print(line)
+        for p in problems:
+            print(f"problem: {p}")
+        if not problems and not args.quiet:
+            print(f"{args.fmu}: meets the {args.role} interface of docs/fmu-interface.md")
+        return 2 if problems else 0
     raise InputError(f"unknown fmus action {args.action!r}")
 
 
@@ -211,7 +231,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--no-plots", action="store_true")
 
     fm = sub.add_parser("fmus", help="build (or check) the FMUs", description="build (or check) the FMUs")
-    fm.add_argument("action", choices=["build"], help="build: write the FMUs to fmus/build/")
+    fm.add_argument("action", choices=["build", "check"],
+                    help="build: write the FMUs to fmus/build/; check: test an FMU against docs/fmu-interface.md")
+    fm.add_argument("fmu", nargs="?", help="check: the FMU file")
+    fm.add_argument("--role", choices=["wheel", "rail", "contact"], default="wheel", help="check: its role")
+    fm.add_argument("--map", action="append", metavar="ROLE=NAME", help="check: a role's variable name in the FMU")
+    fm.add_argument("--no-dynamic", action="store_true", help="check: skip the impulse-response passivity check")
     fm.add_argument("--scenario", help="build only what this scenario needs")
     fm.add_argument("--wheel", action="append", help="wheel definition file(s)")
     fm.add_argument("--rail", action="append", help="rail definition file(s)")
@@ -257,6 +282,13 @@ def main(argv=None) -> int:
     except AnalysisError as exc:
         print(f"cosim: analysis failed: {exc}", file=sys.stderr)
         return 1
+    except RuntimeError as exc:
+        from .fmu_block import FmuError
+
+        if isinstance(exc, FmuError):
+            print(f"cosim: FMU error: {exc}", file=sys.stderr)
+            return 1
+        raise
     except KeyboardInterrupt:
         print("cosim: interrupted", file=sys.stderr)
         return 1

@@ -102,12 +102,13 @@ class DivergenceGuard(Observer):
 
     def on_start(self, system, t0, t_end, n_samples=None):
         self.idx = [(system.signal_index(k), v, k) for k, v in self.bounds.items()]
+        self.si_gain, self.si_offset = system.si_transforms()        # bounds are in SI
 
     def on_sample(self, t, x, y):
         if not ((x is None or np.all(np.isfinite(x))) and np.all(np.isfinite(y))):
             return f"divergence: a state or output is not finite at t = {t:.6g} s"
         for i, bound, name in self.idx:
-            if abs(y[i]) > bound:
+            if abs(y[i] * self.si_gain[i] + self.si_offset[i]) > bound:
                 return f"divergence: |{name}| = {abs(y[i]):.3g} exceeds {bound:.3g} at t = {t:.6g} s"
         return None
 

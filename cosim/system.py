@@ -222,8 +222,11 @@ class InterconnectedSystem:
 
     # ---- evaluation --------------------------------------------------------------------------
     def set_extra_input(self, ref: str, value: float) -> None:
-        """Add ``value`` to an input on top of its connection (used by manipulators)."""
+        """Add ``value`` (SI) to an input on top of its connection (used by manipulators)."""
         bname, k = self._resolve(ref, "input")
+        b = self.blocks[bname]
+        if hasattr(b, "si_transform"):                  # ``value`` is in SI: into the block's unit
+            value = value / b.si_transform(b.input_names[k])[0]
         self._extra_inputs[bname][k] = value
         self._extra_active[bname] = bool(np.any(self._extra_inputs[bname] != 0.0))
 

@@ -19,7 +19,7 @@ HERE = Path(__file__).resolve().parent
 IDENT = "modal_wheel_c"
 
 
-def _model_description(n: int) -> str:
+def _model_description(n: int, feedthrough: bool = False) -> str:
     vars_, k = [], 0
     units = {"kN": 'kg="1" m="1" s="-2" factor="1000"', "kN.m": 'kg="1" m="2" s="-2" factor="1000"',
              "mm/s": 'm="1" s="-1" factor="0.001"', "mm": 'm="1" factor="0.001"', "rad/s": 'rad="1" s="-1"'}
@@ -49,7 +49,8 @@ def _model_description(n: int) -> str:
     vel = " ".join(str(first_state + i) for i in range(n))
     disp = " ".join(str(first_state + n + i) for i in range(n))
     inputs = "1 2 3 4"
-    outs = "".join(f'<Unknown index="{5 + j}" dependencies="{vel if j < 4 else disp}"/>' for j in range(5))
+    extra = f" {inputs}" if feedthrough else ""
+    outs = "".join(f'<Unknown index="{5 + j}" dependencies="{vel if j < 4 else disp}{extra}"/>' for j in range(5))
     ders = "".join(f'<Unknown index="{first_der + i}" dependencies="{first_state + i} {first_state + n + i} {inputs}"/>'
                    for i in range(n))
     ders += "".join(f'<Unknown index="{first_der + n + i}" dependencies="{first_state + i}"/>' for i in range(n))
@@ -64,7 +65,8 @@ def _model_description(n: int) -> str:
             f'</fmiModelDescription>\n')
 
 
-def build_c_wheel(definition, out_dir, escape_entry: bool = False) -> Path:
+def build_c_wheel(definition, out_dir, escape_entry: bool = False, negative_damping: bool = False,
+                  feedthrough: bool = False, name: str | None = None) -> Path:
     import fmpy
 
     from components.definitions import load_structure
@@ -80,11 +82,12 @@ def build_c_wheel(definition, out_dir, escape_entry: bool = False) -> Path:
                         "-lm"], check=True, capture_output=True)
         modes = [str(w.n_modes)]
         for i in range(w.n_modes):
-            modes.append(" ".join(repr(float(v)) for v in (w.frequency_hz[i], w.damping_ratio[i], w.modal_mass_kg[i],
+            zeta = -w.damping_ratio[i] if negative_damping else w.damping_ratio[i]
+            modes.append(" ".join(repr(float(v)) for v in (w.frequency_hz[i], zeta, w.modal_mass_kg[i],
                                                           *w.modeshape[:, i])))
-        path = out_dir / (f"{IDENT}{'_escape' if escape_entry else ''}.fmu")
+        path = out_dir / f"{name or IDENT}.fmu"
         with zipfile.ZipFile(path, "w") as z:
-            z.writestr("modelDescription.xml", _model_description(w.n_modes))
+            z.writestr("modelDescription.xml", _model_description(w.n_modes, feedthrough))
             z.write(lib, f"binaries/linux64/{IDENT}.so")
             z.writestr("resources/modes.txt", "\n".join(modes) + "\n")
             if escape_entry:
