@@ -166,6 +166,30 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def cmd_track(args) -> int:
+    from .track_run import run_track
+
+    out = Path(args.out or "results/track")
+    s = run_track(out)
+    if not args.quiet:
+        for k, r in s["fits"].items():
+            print(f"  {k}: fit order {r['order']}, max error {r['max_error_db']:.2f} dB, passive {r['passive']}; "
+                  f"analytical vs Table L-1 within {r['analytical_vs_table_L1_db']['max_abs']:.1f} dB")
+        print(f"  fitted rail definition: {out / 'rail_fitted.yaml'}")
+    return 0
+
+
+def cmd_fit(args) -> int:
+    from .track_run import run_fit
+
+    out = Path(args.out or f"results/{Path(args.csv).stem}-fit")
+    s = run_fit(args.csv, args.direction, out, args.max_error_db)
+    if not args.quiet:
+        print(f"order {s['order']}, max error {s['max_error_db']:.2f} dB over {s['band_hz']} Hz, stable {s['stable']}, "
+              f"passive {s['passive']}; {out}")
+    return 0
+
+
 def cmd_report(args) -> int:
     from .report import render
     from .results import ResultsFolder
@@ -251,6 +275,20 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--workers", type=int, help="workers of the local cluster (default: one per core)")
     sw.add_argument("--quiet", action="store_true")
     sw.set_defaults(func=cmd_sweep)
+
+    tk = sub.add_parser("track", help="analytical UIC 60 track mobilities, their rational fits and a fitted rail",
+                        description="analytical track mobilities (Table E-1), vector fits, rail_fitted.yaml")
+    tk.add_argument("--out", help="results folder (default results/track)")
+    tk.add_argument("--quiet", action="store_true")
+    tk.set_defaults(func=cmd_track)
+    ft = sub.add_parser("fit", help="fit a measured mobility (CSV: frequency_hz, real, imag)",
+                        description="rational fit of a measured mobility to a stable model, with a fit report")
+    ft.add_argument("csv")
+    ft.add_argument("--direction", default="lateral", choices=["longitudinal", "lateral", "vertical", "spin"])
+    ft.add_argument("--max-error-db", type=float, default=1.0)
+    ft.add_argument("--out")
+    ft.add_argument("--quiet", action="store_true")
+    ft.set_defaults(func=cmd_fit)
 
     rp = sub.add_parser("report", help="(re)write the one-page HTML report of a results folder",
                         description="(re)write report.html of a results folder from its summary.json and plots")

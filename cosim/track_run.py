@@ -1,0 +1,107 @@
+"""`cosim track` and `cosim fit`: analytical track mobilities, rational fits, fitted rail definitions."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from components import DATA_DIR
+from components.fitting import fit_report, fit_to_tolerance
+from components.track import Track, point_mobilities
+from components.yamlio import dump_yaml, read_yaml
+
+from .plotting import figure
+from .results import ResultsFolder
+
+DIRS = ("longitudinal", "lateral", "vertical", "spin")
+
+
+def fitted_definition(fits: dict, name: str, source: str) -> str:
+    d = {"kind": "rational", "name": name, "title": f"Rail fitted by vector fitting: {source}", "source": source,
+         "form": "Y(s) = (b1 s^(m-1) + ... + bm) / (s^m + a1 s^(m-1) + ... + am)", "directions": {}}
+    for k, fit in fits.items():
+        a, b = fit.polynomial()
+        d["directions"][k] = {"denominator": [float(v) for v in a], "numerator": [float(v) for v in b]}
+    return "# Written by cosim track / cosim fit\n" + dump_yaml(d)
+
+
+def run_track(out_dir, track_file=DATA_DIR / "uic60_track.yaml", max_error_db: float = 1.0) -> dict:
+    from components.definitions import load_shipped
+
+    res = ResultsFolder(out_dir)
+    track = Track.from_definition(read_yaml(track_file).data)
+    f = np.geomspace(10.0, 10000.0, 1200)
+    w = 2 * np.pi * f
+    y = point_mobilities(track, w)
+    y_eb = point_mobilities(track, w, timoshenko=False)
+    table = load_shipped("uic60_rail.yaml").nominal_mobility(w)
+    fits, reports = {}, {}
+    for k in DIRS:
+        fit, rep = fit_to_tolerance(f, y[k], max_error_db)
+        fits[k], reports[k] = fit, rep
+        dev = 20 * np.log10(np.abs(y[k]) / np.abs(table[:, DIRS.index(k), DIRS.index(k)]))
+        band = (f >= 100) & (f <= 5000)
+        rep["analytical_vs_table_L1_db"] = {"max_abs": float(np.abs(dev[band]).max()),
+                                            "median": float(np.median(dev[band]))}
+    res.write_text("rail_fitted.yaml", fitted_definition(fits, "uic60_rail_analytical_fit",
+                                                         f"analytical track of {Path(track_file).name} (Table E-1)"))
+    res.write_csv("mobilities.csv", ["frequency_hz"] + [f"{p}_{k}" for k in DIRS for p in ("re", "im")],
+                  np.column_stack([f] + [x for k in DIRS for x in (y[k].real, y[k].imag)]))
+    fig, axs = figure(2, 2, figsize=(10, 7), sharex=True)
+    units = ("m/(N s)", "m/(N s)", "m/(N s)", "rad/(N m s)")
+    for ax, k, u in zip(axs.flat, DIRS, units, strict=True):
+        i = DIRS.index(k)
+        ax.loglog(f, np.abs(y[k]), label="analytical (Timoshenko)" if k != "longitudinal" else "analytical (rod)")
+        ax.loglog(f, np.abs(table[:, i, i]), ":", label="Table L-1 equivalent system")
+        ax.loglog(f, np.abs(fits[k](2j * np.pi * f)), "--", label=f"fit, order {reports[k]['order']}")
+        if k == "spin":
+            ax.loglog(f, np.abs(y_eb[k]), "-.", label="Euler-Bernoulli (Fig. K-3)")
+        ax.set_title(f"{k} point mobility (Figure L-{i + 1})")
+        ax.set_ylabel(f"|Y| [{u}]")
+        ax.legend(fontsize=7)
+    for ax in axs[1]:
+        ax.set_xlabel("frequency [Hz]")
+    res.save_figure("track_mobilities.png", fig)
+    summary = {"analysis": "track", "title": f"Analytical UIC 60 track ({Path(track_file).name})", "fits": reports,
+               "definition": "rail_fitted.yaml"}
+    res.write_summary(summary)
+    return summary
+
+
+def run_fit(csv_path, direction: str, out_dir, max_error_db: float = 1.0) -> dict:
+    """Fit a measured mobility (CSV: frequency_hz, real, imag) and write a report and the fit."""
+    from components.errors import InputError
+
+    try:
+        data = np.loadtxt(csv_path, delimiter=",", comments="#", ndmin=2, skiprows=_header_rows(csv_path))
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot read frequency, real, imag columns ({exc})", file=str(csv_path)) from None
+    if data.shape[1] < 3 or len(data) < 10 or np.any(data[:, 0] <= 0) or not np.all(np.isfinite(data)):
+        raise InputError("needs at least 10 rows of positive frequency, real, imag", file=str(csv_path))
+    f, y = data[:, 0], data[:, 1] + 1j * data[:, 2]
+    fit, rep = fit_to_tolerance(f, y, max_error_db, band=(max(50.0, f.min()), min(5000.0, f.max())))
+    res = ResultsFolder(out_dir)
+    a, b = fit.polynomial()
+    res.write_text("fit.yaml", dump_yaml({"direction": direction, "denominator": [float(v) for v in a],
+                                          "numerator": [float(v) for v in b]}))
+    fig, ax = figure()
+    ax.loglog(f, np.abs(y), label="measured")
+    ax.loglog(f, np.abs(fit(2j * np.pi * f)), "--", label=f"fit, order {rep['order']}")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("|Y|")
+    ax.legend()
+    res.save_figure("fit.png", fig)
+    summary = {"analysis": "fit", "title": f"Rational fit of {Path(csv_path).name}", **rep}
+    res.write_summary(summary)
+    return {**summary, "report": fit_report(fit, f, y, rep["band_hz"])}
+
+
+def _header_rows(path) -> int:
+    with open(path) as fh:
+        first = fh.readline()
+    try:
+        [float(x) for x in first.split(",")[:3]]
+        return 0
+    except ValueError:
+        return 1
