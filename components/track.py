@@ -47,7 +47,8 @@ class Track:
         return cls(r["youngs_modulus_Pa"], r["shear_modulus_Pa"], r["density_kg_m3"], r["cross_section_area_m2"],
                    r["loss_factor"], r["second_moment_vertical_Iy_m4"], r["second_moment_lateral_Iz_m4"],
                    r["timoshenko_shear_coefficient"], s["mass_per_metre_of_rail_kg_m"],
-                   {"longitudinal": p["longitudinal_N_m2"], "lateral": p["lateral_N_m2"], "vertical": p["vertical_N_m2"]},
+                   {"longitudinal": p["longitudinal_N_m2"], "lateral": p["lateral_N_m2"],
+                    "vertical": p["vertical_N_m2"]},
                    p["loss_factor"], {"longitudinal": b["longitudinal_N_m2"], "lateral": b["lateral_N_m2"],
                                       "vertical": b["vertical_N_m2"]}, b["loss_factor"])
 
