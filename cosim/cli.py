@@ -309,6 +309,26 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    rc = _main(argv)
+    if __name__ == "__main__" or argv is None:
+        _exit_after_fmus(rc)
+    return rc
+
+
+def _exit_after_fmus(rc: int) -> None:
+    """pythonfmu3 FMUs hold Python objects that the interpreter can crash on while finalising (seen
+    after an FMU error); every result is written by now, so skip the finalisation then."""
+    import os
+
+    from .fmu_block import LOADED
+
+    if LOADED["any"]:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(rc)
+
+
+def _main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     args.quiet = getattr(args, "quiet", False)

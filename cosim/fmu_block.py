@@ -22,6 +22,10 @@ from .blocks import Block
 
 STATUS = {0: "OK", 1: "Warning", 2: "Discard", 3: "Error", 4: "Fatal", 5: "Pending"}
 
+#: set once an FMU binary has been loaded in this process (see cosim.cli.main: pythonfmu3 FMUs can
+#: crash the interpreter while it finalises, after all results are written)
+LOADED = {"any": False}
+
 
 class FmuError(RuntimeError):
     """An FMU call failed (exit status 1)."""
@@ -160,6 +164,7 @@ class FmuBlock(Block):
             self._cleanup()
             raise FmuError(f"FMU {self.path} ({self.name}): cannot load its binary ({exc})") from None
         self.call_count = 0
+        LOADED["any"] = True
         try:
             self.fmu.instantiate()
         except Exception as exc:  # noqa: BLE001
