@@ -179,6 +179,20 @@ def cmd_track(args) -> int:
     return 0
 
 
+def cmd_geometry(args) -> int:
+    from .geometry_run import run_geometry
+
+    out = Path(args.out or "results/contact-geometry")
+    s = run_geometry(out, rail_inclination=1.0 / args.inclination, rail_variant=args.rail,
+                     max_shift=args.max_shift_mm * 1e-3, normal_load=args.normal_load)
+    if not args.quiet:
+        con = ", ".join(f"{k} {v:.3f}" for k, v in s["equivalent_conicity"].items())
+        fl = s["flange_contact_from_shift_m"]
+        print(f"{s['title']}: equivalent conicity {con}; flange contact from "
+              f"{'-' if fl is None else f'{fl * 1e3:.1f} mm'}; {out}")
+    return 0
+
+
 def cmd_fit(args) -> int:
     from .track_run import run_fit
 
@@ -281,6 +295,16 @@ def build_parser() -> argparse.ArgumentParser:
     tk.add_argument("--out", help="results folder (default results/track)")
     tk.add_argument("--quiet", action="store_true")
     tk.set_defaults(func=cmd_track)
+    ge = sub.add_parser("geometry", help="S1002 / UIC 60 wheel-rail contact geometry against the lateral shift",
+                        description="rigid contact search with the roll iteration (thesis 3.2.1): contact "
+                                    "positions, rolling radii, contact angles, roll, Hertz semi-axes, conicity")
+    ge.add_argument("--inclination", type=float, default=20.0, help="rail inclination 1:N (default 20; 40 common)")
+    ge.add_argument("--rail", default="uic60", choices=["uic60", "uic60_manchester"])
+    ge.add_argument("--max-shift-mm", type=float, default=10.0)
+    ge.add_argument("--normal-load", type=float, default=42500.0, help="for the Hertz semi-axes [N]")
+    ge.add_argument("--out")
+    ge.add_argument("--quiet", action="store_true")
+    ge.set_defaults(func=cmd_geometry)
     ft = sub.add_parser("fit", help="fit a measured mobility (CSV: frequency_hz, real, imag)",
                         description="rational fit of a measured mobility to a stable model, with a fit report")
     ft.add_argument("csv")
