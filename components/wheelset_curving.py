@@ -1,0 +1,275 @@
+"""Steady-state curving of one wheelset: creepages, FASTSIM creep forces, normal-force check
+(thesis Sections 3.2.3-3.2.5, 3.4.1 and Appendix F). The building block of the vehicle model.
+
+Frame: the track frame on the cant plane of components/contact_geometry.py: x forward, y to the
+LEFT, z up. The curve turns to the RIGHT (centre on the -y side, radius R0): the left wheel is the
+outer one, y > 0 is outward. Yaw psi of the wheelset relative to the track's radial line is positive
+counterclockwise seen from above (it turns the wheelset's heading outwards).
+
+Creepages, vehicle-dynamics sign (wheel minus rail, divided by V0; thesis Eqs 3.9-3.20):
+    longitudinal  xi1_left  =  l0/R0 - (r_l - r_r)/(r_l + r_r) - l0 psi'/V0          (Eq 3.9)
+                  xi1_right = -l0/R0 + (r_l - r_r)/(r_l + r_r) + l0 psi'/V0          (Eq 3.10)
+    lateral       xi2 = (y'/V0 - psi) cos(delta)                                   (Eqs 3.17, 3.18)
+    spin          xi6 = -(2/(r_l + r_r)) sin(delta) - cos(delta)/R0   about the contact normal
+                  (Eqs 3.19, 3.20; the sign is that of our frame: the wheel spins about +y, the
+                  contact normal leans towards the track centre at a flange contact; the thesis'
+                  z-down frame gives +2 sin(delta)/(r_l + r_r). The track's yaw rate term
+                  cos(delta)/R0 is kept.)
+The curving model uses FASTSIM without the falling law (Section 3.2.4). FASTSIM's frame is
+(forward, lateral, normal into the rail) with rail-minus-wheel creepages (docs/conventions.md),
+so it receives (-xi1, xi2, xi6) with its lateral axis = -t2 and its normal = -n, and the forces on
+the wheel are (-F1, +F2 along t2, +Mz about n).
+
+Normal forces (Appendix F, Eqs F.1-F.2): the vertical and roll balance of the wheelset about its
+centre, with the lateral creep forces of the previous iterate, give N_left and N_right; repeated
+until they change by less than a tolerance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .contact.fastsim import fastsim
+from .contact.hertz import hertz_contact
+from .contact_geometry import ContactGeometry
+
+GRAVITY = 9.81
+_KEYS = ("rolling_radius", "contact_angle", "track_lateral_position", "wheel_lateral_position",
+         "rail_lateral_position", "curvature_rolling", "curvature_transverse")
+
+
+@dataclass
+class ContactTable:
+    """Contact quantities tabulated against the lateral shift (Section 3.2.1: 'tabulated in terms
+    of the lateral offset of the wheelset'), with Hertz semi-axes at a reference load."""
+    lateral_shift: np.ndarray
+    data: dict
+    reference_load: float
+
+    @classmethod
+    def build(cls, geometry: ContactGeometry, max_shift: float = 0.012, step: float = 1e-4,
+              reference_load: float = 42500.0) -> ContactTable:
+        shifts = np.arange(-max_shift, max_shift + step / 2, step)
+        tab = geometry.table(shifts)
+        data = {"roll_angle": tab["roll_angle"]}
+        for side in ("left", "right"):
+            for k in _KEYS:
+                data[f"{side}_{k}"] = tab[f"{side}_{k}"]
+            a, b = [], []
+            for ca, cb in zip(tab[f"{side}_curvature_rolling"], tab[f"{side}_curvature_transverse"], strict=True):
+                cb = max(cb, 1e-3 * ca)              # conformal points: a long, narrow ellipse
+                e = hertz_contact(ca, cb, reference_load)
+                a.append(e.a)
+                b.append(e.b)
+            data[f"{side}_semi_axis_a"], data[f"{side}_semi_axis_b"] = np.array(a), np.array(b)
+        return cls(shifts, data, reference_load)
+
+    def at(self, shift: float) -> dict:
+        if not self.lateral_shift[0] <= shift <= self.lateral_shift[-1]:
+            raise ValueError(f"lateral shift {shift * 1e3:.2f} mm outside the contact table "
+                             f"(+-{self.lateral_shift[-1] * 1e3:.1f} mm): flange climbing or divergence")
+        return {k: float(np.interp(shift, self.lateral_shift, v)) for k, v in self.data.items()}
+
+
+@dataclass
+class Wheelset:
+    mass: float                    # kg (inertia in lateral)
+    yaw_inertia: float             # kg m^2
+    axle_load: float               # N, normal to the cant plane, both wheels together
+    half_gauge: float = 0.75       # l0 (m) in the longitudinal creepage
+    friction: float = 0.3          # mu0
+    shear_modulus: float = 8.1e10
+    poisson: float = 0.3
+    fastsim_grid: tuple = (20, 14)
+
+
+@dataclass
+class CurveConditions:
+    radius: float                  # R0 (m), right-hand curve
+    speed: float                   # V0 (m/s)
+    cant: float = 0.0              # rad, outer (left) rail raised
+
+    @property
+    def lateral_acceleration(self) -> float:
+        """Uncompensated (cant-deficiency) acceleration in the cant plane, + outward."""
+        return self.speed ** 2 / self.radius * np.cos(self.cant) - GRAVITY * np.sin(self.cant)
+
+
+@dataclass
+class ContactState:
+    """One contact in the vehicle-dynamics sign convention (Tables 7-1/7-2)."""
+    longitudinal_creepage: float
+    lateral_creepage: float
+    spin_creepage: float
+    normal_load: float
+    semi_axis_a: float
+    semi_axis_b: float
+    contact_angle: float
+    rolling_radius: float
+    wheel_lateral_position: float
+    rail_lateral_position: float
+    longitudinal_force: float      # on the wheel, along x
+    lateral_force: float           # on the wheel, along the in-plane lateral axis t2
+    spin_moment: float             # on the wheel, about the contact normal
+
+
+@dataclass
+class WheelsetForces:
+    lateral: float                 # resultant on the wheelset along y (contacts only)
+    yaw_moment: float              # about z
+    contacts: dict = field(default_factory=dict)   # "left"/"right" -> ContactState
+    normal_iterations: int = 0
+
+
+def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y: float, psi: float,
+                   y_dot: float = 0.0, psi_dot: float = 0.0, vertical_load: float | None = None,
+                   roll_moment: float = 0.0, tol: float = 1.0, max_iter: int = 20) -> WheelsetForces:
+    """Creep and normal forces on a wheelset at lateral shift y (+ outward) and yaw psi.
+
+    vertical_load: load to carry normal to the cant plane (N; default the axle load plus the
+    cant-plane component of the centrifugal force), roll_moment: external moment about x at the
+    axle centre (suspension; Eq F.2's M_wb)."""
+    c = table.at(y)
+    v0, r0c = curve.speed, curve.radius
+    rl, rr = c["left_rolling_radius"], c["right_rolling_radius"]
+    dl, dr = c["left_contact_angle"], c["right_contact_angle"]
+    rsum = rl + rr
+    xi1 = ws.half_gauge / r0c - (rl - rr) / rsum - ws.half_gauge * psi_dot / v0
+    creep = {"left": (xi1, (y_dot / v0 - psi) * np.cos(dl), -2.0 / rsum * np.sin(dl) - np.cos(dl) / r0c),
+             "right": (-xi1, (y_dot / v0 - psi) * np.cos(dr), -2.0 / rsum * np.sin(dr) - np.cos(dr) / r0c)}
+    if vertical_load is None:
+        vertical_load = ws.axle_load * (np.cos(curve.cant) + curve.speed ** 2 / (r0c * GRAVITY) * np.sin(curve.cant))
+    arm_l = c["left_track_lateral_position"] - y          # lateral lever arms from the axle centre
+    arm_r = c["right_track_lateral_position"] - y
+    nl = nr = 0.5 * vertical_load
+    f = {"left": (0.0, 0.0, 0.0), "right": (0.0, 0.0, 0.0)}
+    ab = {}
+    it = 0
+    for it in range(1, max_iter + 1):
+        for side, n in (("left", nl), ("right", nr)):
+            scale = (max(n, 1.0) / table.reference_load) ** (1.0 / 3.0)
+            a, b = c[f"{side}_semi_axis_a"] * scale, c[f"{side}_semi_axis_b"] * scale
+            ab[side] = (a, b)
+            g1, g2, g6 = creep[side]
+            f1, f2, mz = fastsim(-g1, g2, g6, a=a, b=b, normal_load=max(n, 1.0), mu=ws.friction,
+                                 shear_modulus=ws.shear_modulus, poisson=ws.poisson,
+                                 nx=ws.fastsim_grid[0], ny=ws.fastsim_grid[1])
+            f[side] = (-f1, f2, mz)
+        t2l = f["left"][1]
+        t2r = f["right"][1]
+        # Eq F.1 (normal to the cant plane) and Eq F.2 (roll about the axle centre)
+        m = np.array([[np.cos(dl), np.cos(dr)],
+                      [arm_l * np.cos(dl) - rl * np.sin(dl), arm_r * np.cos(dr) + rr * np.sin(dr)]])
+        rhs = np.array([vertical_load - t2l * np.sin(dl) + t2r * np.sin(dr),
+                        -roll_moment - (arm_l * t2l * np.sin(dl) + rl * t2l * np.cos(dl)
+                                       - arm_r * t2r * np.sin(dr) + rr * t2r * np.cos(dr))])
+        new_l, new_r = np.linalg.solve(m, rhs)
+        done = abs(new_l - nl) < tol and abs(new_r - nr) < tol
+        nl, nr = float(new_l), float(new_r)
+        if done:
+            break
+    if nl <= 0 or nr <= 0:
+        raise ValueError(f"wheel unloading at y = {y * 1e3:.2f} mm (N_left {nl:.0f} N, N_right {nr:.0f} N)")
+    lateral = (-nl * np.sin(dl) + nr * np.sin(dr) + f["left"][1] * np.cos(dl) + f["right"][1] * np.cos(dr))
+    # yaw moment about z from the longitudinal forces at lateral arms (M_z = y F_x sign: x forward,
+    # y left, z up -> M_z = -y F_x) and the spin moments projected on z
+    yaw = (-arm_l * f["left"][0] - arm_r * f["right"][0]
+           + f["left"][2] * np.cos(dl) + f["right"][2] * np.cos(dr))
+    states = {}
+    for side, n, d in (("left", nl, dl), ("right", nr, dr)):
+        g1, g2, g6 = creep[side]
+        states[side] = ContactState(g1, g2, g6, n, ab[side][0], ab[side][1], d, c[f"{side}_rolling_radius"],
+                                    c[f"{side}_wheel_lateral_position"], c[f"{side}_rail_lateral_position"],
+                                    *f[side])
+    return WheelsetForces(float(lateral), float(yaw), states, it)
+
+
+@dataclass
+class CurvingResult:
+    time: np.ndarray
+    lateral_shift: np.ndarray
+    yaw: np.ndarray
+    converged: bool
+    final: WheelsetForces
+
+
+def creep_damping_rate(ws: Wheelset, table: ContactTable, curve: CurveConditions) -> float:
+    """Fastest rate of the creep-damped motions (1/s): lateral 2 f22 / (m V0), yaw 2 f11 l0^2 / (I V0),
+    with f_ii = G a b C_ii at the centred contact (Kalker's linear theory). RK4 needs dt * rate < 2.8."""
+    from .contact.kalker import creep_coefficients
+
+    c = table.at(0.0)
+    a, b = c["left_semi_axis_a"], c["left_semi_axis_b"]
+    cc = creep_coefficients(a, b, ws.poisson)
+    f11, f22 = ws.shear_modulus * a * b * cc.c11, ws.shear_modulus * a * b * cc.c22
+    return max(2 * f22 / (ws.mass * curve.speed), 2 * f11 * ws.half_gauge ** 2 / (ws.yaw_inertia * curve.speed))
+
+
+def unconstrained_wheelset(ws: Wheelset, table: ContactTable, curve: CurveConditions, duration: float = 5.0,
+                           dt: float | None = None, tol_velocity: float = 1e-6,
+                           initial: tuple[float, float] = (0.0, 0.0)) -> CurvingResult:
+    """RK4 from rest at (y, psi) = initial (default the track centre) towards the steady state
+    (Section 3.4.1); stops early once the lateral and yaw velocities are below tol_velocity.
+
+    Lateral: m y'' = F_y(contacts) + m a_unc (cant deficiency); yaw: I psi'' = M_z(contacts)."""
+    ext = ws.mass * curve.lateral_acceleration
+    rate = creep_damping_rate(ws, table, curve)
+    if dt is None:
+        dt = 1.0 / rate
+    elif dt * rate > 2.5:
+        raise ValueError(f"time step {dt:g} s too large for the creep damping ({rate:.0f} 1/s): RK4 needs "
+                         f"dt < {2.5 / rate:.2e} s at {curve.speed} m/s")
+
+    def rhs(s):
+        y, psi, vy, vpsi = s
+        fr = contact_forces(ws, table, curve, y, psi, vy, vpsi)
+        return np.array([vy, vpsi, (fr.lateral + ext) / ws.mass, fr.yaw_moment / ws.yaw_inertia])
+
+    s = np.array([initial[0], initial[1], 0.0, 0.0])
+    n = int(round(duration / dt))
+    ts, ys, ps = [0.0], [s[0]], [s[1]]
+    converged = False
+    for i in range(1, n + 1):
+        k1 = rhs(s)
+        k2 = rhs(s + 0.5 * dt * k1)
+        k3 = rhs(s + 0.5 * dt * k2)
+        k4 = rhs(s + dt * k3)
+        s = s + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        ts.append(i * dt)
+        ys.append(s[0])
+        ps.append(s[1])
+        if i * dt > 0.2 and abs(s[2]) < tol_velocity and abs(s[3]) < tol_velocity / ws.half_gauge:
+            converged = True
+            break
+    return CurvingResult(np.array(ts), np.array(ys), np.array(ps), converged,
+                         contact_forces(ws, table, curve, s[0], s[1], s[2], s[3]))
+
+
+def steady_state_wheelset(ws: Wheelset, table: ContactTable, curve: CurveConditions,
+                          guess: tuple[float, float] | None = None) -> tuple[float, float, WheelsetForces]:
+    """Static equilibrium of the unconstrained wheelset (y, psi) by Newton iteration on the lateral
+    force and yaw moment balance (the point the time integration should converge to)."""
+    from scipy.optimize import fsolve
+
+    ext = ws.mass * curve.lateral_acceleration
+    scale = np.array([1e-3, 1e-3])
+
+    def residual(p):
+        y, psi = p * scale
+        fr = contact_forces(ws, table, curve, y, psi)
+        return [(fr.lateral + ext) / ws.axle_load, fr.yaw_moment / (ws.axle_load * ws.half_gauge)]
+
+    if guess is None:
+        # the equilibrium line: pure rolling, Delta r(y) = (r_l + r_r) l0 / R0 (Section 3.4.1)
+        dr = np.interp(table.lateral_shift, table.lateral_shift,
+                       table.data["left_rolling_radius"] - table.data["right_rolling_radius"])
+        target = (table.data["left_rolling_radius"] + table.data["right_rolling_radius"]) * ws.half_gauge / curve.radius
+        i = int(np.argmin(np.abs(dr - target)))
+        guess = (float(table.lateral_shift[i]), 0.0)
+    sol, info, ier, msg = fsolve(residual, np.array(guess) / scale, full_output=True, xtol=1e-10)
+    if ier != 1:
+        raise RuntimeError(f"no wheelset equilibrium found: {msg}")
+    y, psi = sol * scale
+    return float(y), float(psi), contact_forces(ws, table, curve, y, psi)

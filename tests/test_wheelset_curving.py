@@ -1,0 +1,98 @@
+"""Unconstrained wheelset in a curve (thesis Section 3.4.1): creepages, normal-force check,
+equilibrium line, and agreement between the static equilibrium and the RK4 time history."""
+
+import numpy as np
+import pytest
+
+from components.contact_geometry import ContactGeometry, TrackGeometry
+from components.wheelset_curving import (
+    GRAVITY,
+    ContactTable,
+    CurveConditions,
+    Wheelset,
+    contact_forces,
+    steady_state_wheelset,
+    unconstrained_wheelset,
+)
+
+
+@pytest.fixture(scope="module")
+def table():
+    geo = ContactGeometry(TrackGeometry(rail_inclination=1 / 40, nominal_rolling_radius=0.45))
+    return ContactTable.build(geo, max_shift=0.008, step=2e-4)
+
+
+def _wheelset(**kw):
+    return Wheelset(mass=1250.0, yaw_inertia=700.0, axle_load=2 * 42500.0, fastsim_grid=(12, 8), **kw)
+
+
+def _balanced(radius, speed):
+    return CurveConditions(radius, speed, np.arctan(speed ** 2 / (GRAVITY * radius)))
+
+
+def test_centred_wheelset_creepages_follow_eqs_3_9_to_3_18(table):
+    curve = _balanced(500.0, 10.0)
+    fr = contact_forces(_wheelset(), table, curve, 0.0, 2e-3)
+    left, right = fr.contacts["left"], fr.contacts["right"]
+    assert left.longitudinal_creepage == pytest.approx(0.75 / 500.0, rel=1e-9)      # r_l = r_r
+    assert right.longitudinal_creepage == pytest.approx(-0.75 / 500.0, rel=1e-9)
+    assert left.lateral_creepage == pytest.approx(-2e-3 * np.cos(left.contact_angle), rel=1e-12)
+    # friction opposes the sliding of the wheel: outer wheel braked -> pushed backwards
+    assert left.longitudinal_force < 0 < right.longitudinal_force
+
+
+def test_normal_forces_balance_the_load_and_the_roll_moment(table):
+    """Appendix F: with contact angles of 4 and 1 deg and lateral creep forces, N_l cos d_l + N_r cos d_r
+    plus the vertical parts of the creep forces carries the load; the roll moment about the axle is zero."""
+    curve = _balanced(300.0, 10.0)
+    ws = _wheelset()
+    y = 4e-3
+    fr = contact_forces(ws, table, curve, y, -1e-3, tol=1e-6)
+    c = table.at(y)
+    total_z = total_mx = 0.0
+    for side, s in (("left", 1), ("right", -1)):
+        st = fr.contacts[side]
+        d = st.contact_angle
+        fy = -s * st.normal_load * np.sin(d) + st.lateral_force * np.cos(d)
+        fz = st.normal_load * np.cos(d) + s * st.lateral_force * np.sin(d)
+        arm = c[f"{side}_track_lateral_position"] - y
+        total_z += fz
+        total_mx += arm * fz + st.rolling_radius * fy
+    load = ws.axle_load * (np.cos(curve.cant) + curve.speed ** 2 / (curve.radius * GRAVITY) * np.sin(curve.cant))
+    assert total_z == pytest.approx(load, rel=1e-6)
+    assert abs(total_mx) < 1e-6 * load
+
+
+@pytest.mark.parametrize("radius", [800.0, 2000.0])
+def test_static_equilibrium_is_on_the_equilibrium_line(table, radius):
+    """Section 3.4.1: the yaw torque vanishes only where the rolling radius difference cancels the
+    difference of the curve radii, (r_l - r_r)/(r_l + r_r) = l0/R0; the wheelset sits outwards."""
+    curve = _balanced(radius, 15.0)
+    y, psi, fr = steady_state_wheelset(_wheelset(), table, curve)
+    left, right = fr.contacts["left"], fr.contacts["right"]
+    dr = left.rolling_radius - right.rolling_radius
+    target = (left.rolling_radius + right.rolling_radius) * 0.75 / radius
+    assert dr == pytest.approx(target, rel=1e-2)
+    assert y > 0                                   # outwards
+    assert abs(psi) < 1e-3                         # near the radial position
+
+
+def test_time_integration_converges_to_the_static_equilibrium(table):
+    """Independent paths: RK4 from a displaced rest state spirals into the Newton solution; the
+    kinematic oscillation decays (gravitational stiffness) about that point."""
+    curve = _balanced(800.0, 15.0)
+    ws = _wheelset()
+    y_eq, psi_eq, _ = steady_state_wheelset(ws, table, curve)
+    res = unconstrained_wheelset(ws, table, curve, duration=6.0, initial=(y_eq + 0.5e-3, psi_eq))
+    t, y = res.time, res.lateral_shift - y_eq
+    first, last = (t < 1.0), (t > res.time[-1] - 1.0)
+    amp_first = 0.5 * (y[first].max() - y[first].min())
+    amp_last = 0.5 * (y[last].max() - y[last].min())
+    centre_last = 0.5 * (y[last].max() + y[last].min())
+    assert amp_last < 0.8 * amp_first
+    assert abs(centre_last) < 0.1 * amp_first
+
+
+def test_too_large_a_time_step_is_refused(table):
+    with pytest.raises(ValueError, match="time step"):
+        unconstrained_wheelset(_wheelset(), table, _balanced(800.0, 5.0), duration=0.1, dt=5e-3)
