@@ -146,8 +146,9 @@ def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y:
     nl = nr = 0.5 * vertical_load
     f = {"left": (0.0, 0.0, 0.0), "right": (0.0, 0.0, 0.0)}
     ab = {}
-    it = 0
-    for it in range(1, max_iter + 1):
+    iterations = 0
+    for _ in range(max_iter):
+        iterations += 1
         for side, n in (("left", nl), ("right", nr)):
             scale = (max(n, 1.0) / table.reference_load) ** (1.0 / 3.0)
             a, b = c[f"{side}_semi_axis_a"] * scale, c[f"{side}_semi_axis_b"] * scale
@@ -170,6 +171,9 @@ def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y:
         nl, nr = float(new_l), float(new_r)
         if done:
             break
+    else:
+        raise RuntimeError(f"normal forces did not converge in {max_iter} iterations at y = {y * 1e3:.2f} mm "
+                           f"(Appendix F check)")
     if nl <= 0 or nr <= 0:
         raise ValueError(f"wheel unloading at y = {y * 1e3:.2f} mm (N_left {nl:.0f} N, N_right {nr:.0f} N)")
     lateral = (-nl * np.sin(dl) + nr * np.sin(dr) + f["left"][1] * np.cos(dl) + f["right"][1] * np.cos(dr))
@@ -183,7 +187,7 @@ def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y:
         states[side] = ContactState(g1, g2, g6, n, ab[side][0], ab[side][1], d, c[f"{side}_rolling_radius"],
                                     c[f"{side}_wheel_lateral_position"], c[f"{side}_rail_lateral_position"],
                                     *f[side])
-    return WheelsetForces(float(lateral), float(yaw), states, it)
+    return WheelsetForces(float(lateral), float(yaw), states, iterations)
 
 
 @dataclass
