@@ -10,11 +10,11 @@ Creepages, vehicle-dynamics sign (wheel minus rail, divided by V0; thesis Eqs 3.
     longitudinal  xi1_left  =  l0/R0 - (r_l - r_r)/(r_l + r_r) - l0 psi'/V0          (Eq 3.9)
                   xi1_right = -l0/R0 + (r_l - r_r)/(r_l + r_r) + l0 psi'/V0          (Eq 3.10)
     lateral       xi2 = (y'/V0 - psi) cos(delta)                                   (Eqs 3.17, 3.18)
-    spin          xi6 = -(2/(r_l + r_r)) sin(delta) - cos(delta)/R0   about the contact normal
-                  (Eqs 3.19, 3.20; the sign is that of our frame: the wheel spins about +y, the
-                  contact normal leans towards the track centre at a flange contact; the thesis'
-                  z-down frame gives +2 sin(delta)/(r_l + r_r). The track's yaw rate term
-                  cos(delta)/R0 is kept.)
+    spin          xi6 = -+(2/(r_l + r_r)) sin(delta) - cos(delta)/R0   about the contact normal,
+                  - on the left, + on the right wheel (Eqs 3.19, 3.20 in our frame: the wheelset
+                  spins about +y and the normal leans towards the track centre at a flange contact,
+                  n_left = (0, -sin, cos), n_right = (0, +sin, cos); the thesis' z-down frame flips
+                  the sign). The track's yaw rate term cos(delta)/R0 is kept.
 The curving model uses FASTSIM without the falling law (Section 3.2.4). FASTSIM's frame is
 (forward, lateral, normal into the rail) with rail-minus-wheel creepages (docs/conventions.md),
 so it receives (-xi1, xi2, xi6) with its lateral axis = -t2 and its normal = -n, and the forces on
@@ -50,8 +50,14 @@ class ContactTable:
 
     @classmethod
     def build(cls, geometry: ContactGeometry, max_shift: float = 0.012, step: float = 1e-4,
-              reference_load: float = 42500.0) -> ContactTable:
+              reference_load: float = 42500.0, fine_zone: tuple | None = None) -> ContactTable:
+        """fine_zone = (from, to, step) in m: a finer grid for |shift| in [from, to] (the flange root,
+        where the contact angle rises from the tread to the flange within a fraction of a mm)."""
         shifts = np.arange(-max_shift, max_shift + step / 2, step)
+        if fine_zone is not None:
+            lo, hi, fine = fine_zone
+            zone = np.arange(lo, hi + fine / 2, fine)
+            shifts = np.unique(np.round(np.concatenate([shifts, zone, -zone]), 12))
         tab = geometry.table(shifts)
         data = {"roll_angle": tab["roll_angle"]}
         for side in ("left", "right"):
@@ -121,6 +127,7 @@ class WheelsetForces:
     yaw_moment: float              # about z
     contacts: dict = field(default_factory=dict)   # "left"/"right" -> ContactState
     normal_iterations: int = 0
+    roll_balance: bool = True      # False: one wheel unloaded (see contact_forces)
 
 
 def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y: float, psi: float,
@@ -138,44 +145,84 @@ def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y:
     rsum = rl + rr
     xi1 = ws.half_gauge / r0c - (rl - rr) / rsum - ws.half_gauge * psi_dot / v0
     creep = {"left": (xi1, (y_dot / v0 - psi) * np.cos(dl), -2.0 / rsum * np.sin(dl) - np.cos(dl) / r0c),
-             "right": (-xi1, (y_dot / v0 - psi) * np.cos(dr), -2.0 / rsum * np.sin(dr) - np.cos(dr) / r0c)}
+             "right": (-xi1, (y_dot / v0 - psi) * np.cos(dr), 2.0 / rsum * np.sin(dr) - np.cos(dr) / r0c)}
     if vertical_load is None:
         vertical_load = ws.axle_load * (np.cos(curve.cant) + curve.speed ** 2 / (r0c * GRAVITY) * np.sin(curve.cant))
     arm_l = c["left_track_lateral_position"] - y          # lateral lever arms from the axle centre
     arm_r = c["right_track_lateral_position"] - y
-    nl = nr = 0.5 * vertical_load
-    f = {"left": (0.0, 0.0, 0.0), "right": (0.0, 0.0, 0.0)}
-    ab = {}
-    iterations = 0
-    for _ in range(max_iter):
-        iterations += 1
-        for side, n in (("left", nl), ("right", nr)):
-            scale = (max(n, 1.0) / table.reference_load) ** (1.0 / 3.0)
+    m = np.array([[np.cos(dl), np.cos(dr)],
+                  [arm_l * np.cos(dl) - rl * np.sin(dl), arm_r * np.cos(dr) + rr * np.sin(dr)]])
+
+    def creep_forces(n_left, n_right):
+        out, axes = {}, {}
+        for side, n in (("left", n_left), ("right", n_right)):
+            n = max(n, 1.0)
+            scale = (n / table.reference_load) ** (1.0 / 3.0)
             a, b = c[f"{side}_semi_axis_a"] * scale, c[f"{side}_semi_axis_b"] * scale
-            ab[side] = (a, b)
+            axes[side] = (a, b)
             g1, g2, g6 = creep[side]
-            f1, f2, mz = fastsim(-g1, g2, g6, a=a, b=b, normal_load=max(n, 1.0), mu=ws.friction,
+            f1, f2, mz = fastsim(-g1, g2, g6, a=a, b=b, normal_load=n, mu=ws.friction,
                                  shear_modulus=ws.shear_modulus, poisson=ws.poisson,
                                  nx=ws.fastsim_grid[0], ny=ws.fastsim_grid[1])
-            f[side] = (-f1, f2, mz)
-        t2l = f["left"][1]
-        t2r = f["right"][1]
-        # Eq F.1 (normal to the cant plane) and Eq F.2 (roll about the axle centre)
-        m = np.array([[np.cos(dl), np.cos(dr)],
-                      [arm_l * np.cos(dl) - rl * np.sin(dl), arm_r * np.cos(dr) + rr * np.sin(dr)]])
+            out[side] = (-f1, f2, mz)
+        return out, axes
+
+    def balance(forces):
+        """Eq F.1 (normal to the cant plane) and Eq F.2 (roll about the axle centre) solved for N."""
+        t2l, t2r = forces["left"][1], forces["right"][1]
         rhs = np.array([vertical_load - t2l * np.sin(dl) + t2r * np.sin(dr),
                         -roll_moment - (arm_l * t2l * np.sin(dl) + rl * t2l * np.cos(dl)
                                        - arm_r * t2r * np.sin(dr) + rr * t2r * np.cos(dr))])
-        new_l, new_r = np.linalg.solve(m, rhs)
-        done = abs(new_l - nl) < tol and abs(new_r - nr) < tol
+        return np.linalg.solve(m, rhs)
+
+    nl = nr = 0.5 * vertical_load
+    iterations = 0
+    converged = False
+    for _ in range(min(max_iter, 6)):          # the fixed-point iteration of Appendix F
+        iterations += 1
+        f, ab = creep_forces(nl, nr)
+        new_l, new_r = balance(f)
+        converged = abs(new_l - nl) < tol and abs(new_r - nr) < tol
         nl, nr = float(new_l), float(new_r)
-        if done:
+        if converged:
             break
-    else:
-        raise RuntimeError(f"normal forces did not converge in {max_iter} iterations at y = {y * 1e3:.2f} mm "
-                           f"(Appendix F check)")
-    if nl <= 0 or nr <= 0:
-        raise ValueError(f"wheel unloading at y = {y * 1e3:.2f} mm (N_left {nl:.0f} N, N_right {nr:.0f} N)")
+    roll_balance = True
+    if not converged:
+        # at a steep flange the lateral creep force, ~ mu N, feeds back through tan(delta): the
+        # fixed point is then solved by Newton iteration (same equations)
+        from scipy.optimize import fsolve
+
+        def residual(n):
+            return (balance(creep_forces(*n)[0]) - n) / vertical_load
+
+        sol, _info, ier, _msg = fsolve(residual, np.array([nl, nr]), full_output=True, xtol=1e-12)
+        converged = ier == 1 and np.max(np.abs(residual(sol))) * vertical_load <= max(tol, 1e-6 * vertical_load)
+        nl, nr = float(sol[0]), float(sol[1])
+        iterations += int(_info["nfev"])
+    if not converged or nl <= 0 or nr <= 0:
+        # no roll equilibrium with both wheels loaded: beyond tan(delta) ~ lever / radius (about 58 deg)
+        # a rigid wheelset held at its centre would lift the other wheel. The 17-DOF model has no
+        # wheelset roll, so the flange wheel carries the load alone (vertical balance only) and the
+        # state is flagged; a steady state with roll_balance False is not accepted by the callers.
+        roll_balance = False
+        lifted = "right" if (nr <= nl) else "left"
+        keep_angle = dl if lifted == "right" else dr
+        n_keep = vertical_load / max(np.cos(keep_angle), 1e-3)
+        for _ in range(20):
+            forces = creep_forces(n_keep if lifted == "right" else 1.0, 1.0 if lifted == "right" else n_keep)[0]
+            side = "left" if lifted == "right" else "right"
+            t2 = forces[side][1]
+            sgn = 1.0 if side == "left" else -1.0
+            new = (vertical_load - sgn * t2 * np.sin(keep_angle)) / max(np.cos(keep_angle), 1e-3)
+            if abs(new - n_keep) < tol:
+                n_keep = new
+                break
+            n_keep = 0.5 * (n_keep + new)
+        nl, nr = (n_keep, 0.0) if lifted == "right" else (0.0, n_keep)
+    f, ab = creep_forces(nl, nr)
+    for side, n in (("left", nl), ("right", nr)):
+        if n <= 0.0:
+            f[side] = (0.0, 0.0, 0.0)
     lateral = (-nl * np.sin(dl) + nr * np.sin(dr) + f["left"][1] * np.cos(dl) + f["right"][1] * np.cos(dr))
     # yaw moment about z from the longitudinal forces at lateral arms (M_z = y F_x sign: x forward,
     # y left, z up -> M_z = -y F_x) and the spin moments projected on z
@@ -187,7 +234,7 @@ def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y:
         states[side] = ContactState(g1, g2, g6, n, ab[side][0], ab[side][1], d, c[f"{side}_rolling_radius"],
                                     c[f"{side}_wheel_lateral_position"], c[f"{side}_rail_lateral_position"],
                                     *f[side])
-    return WheelsetForces(float(lateral), float(yaw), states, iterations)
+    return WheelsetForces(float(lateral), float(yaw), states, iterations, roll_balance)
 
 
 @dataclass

@@ -193,6 +193,25 @@ def cmd_geometry(args) -> int:
     return 0
 
 
+def cmd_curving(args) -> int:
+    from .curving_run import COLUMNS, run_curving
+
+    out = Path(args.out or f"results/curving-{args.vehicle}-R{args.radius:g}-V{args.speed:g}-mu{args.friction:g}")
+    s = run_curving(out, vehicle=args.vehicle, radius=args.radius, speed=args.speed, cant_deg=args.cant_deg,
+                    friction=args.friction, rail_inclination=1.0 / args.inclination, settle=args.settle)
+    if not args.quiet:
+        print(f"{s['title']}: residual {s['residual_max_N']:.2e} N, roll balance {s['roll_balance']}")
+        print("  contact          " + " ".join(f"{c:>12}" for c in COLUMNS))
+        th = s["thesis_tables_7_1_7_2"] or {}
+        for name, row in s["contacts"].items():
+            print(f"  {name:16} " + " ".join(f"{row[c]:12.2f}" for c in COLUMNS))
+            if name in th:
+                print(f"  {'  thesis':16} " + " ".join(f"{th[name][c]:12.2f}" if c in th[name] else f"{'':>12}"
+                                                      for c in COLUMNS))
+        print(f"  {out}")
+    return 0 if s["roll_balance"] else 1
+
+
 def cmd_fit(args) -> int:
     from .track_run import run_fit
 
@@ -305,6 +324,19 @@ def build_parser() -> argparse.ArgumentParser:
     ge.add_argument("--out")
     ge.add_argument("--quiet", action="store_true")
     ge.set_defaults(func=cmd_geometry)
+    cv = sub.add_parser("curving", help="steady-state curving of the 17-DOF vehicle (Tables 7-1/7-2)",
+                        description="RK4 from rest, then Newton to the steady state of Eq 3.21; per contact of "
+                                    "the leading bogie the columns of Tables 7-1/7-2")
+    cv.add_argument("--vehicle", default="class158", choices=["class158", "wickens"])
+    cv.add_argument("--radius", type=float, default=150.0, help="curve radius [m] (right-hand curve)")
+    cv.add_argument("--speed", type=float, default=6.0, help="[m/s]")
+    cv.add_argument("--cant-deg", type=float, default=1.4)
+    cv.add_argument("--friction", type=float, default=0.3)
+    cv.add_argument("--inclination", type=float, default=20.0, help="rail inclination 1:N")
+    cv.add_argument("--settle", type=float, default=0.5, help="seconds of RK4 before the Newton iteration")
+    cv.add_argument("--out")
+    cv.add_argument("--quiet", action="store_true")
+    cv.set_defaults(func=cmd_curving)
     ft = sub.add_parser("fit", help="fit a measured mobility (CSV: frequency_hz, real, imag)",
                         description="rational fit of a measured mobility to a stable model, with a fit report")
     ft.add_argument("csv")

@@ -172,6 +172,15 @@ def fastsim_reference_contact(tables: Path) -> dict:
             "nominal_wheel_radius_m": _f(t["nominal_wheel_radius_m"])}
 
 
+def vehicle_parameters(tables: Path) -> dict:
+    t = yaml.safe_load((tables / "vehicle_parameters.yaml").read_text())
+    vehicles = {name: {k: (None if v is None else _f(v)) for k, v in p.items()} for name, p in t["vehicles"].items()}
+    return {"kind": "vehicle_parameters",
+            **_header("vehicle_parameters", "17-DOF bogied vehicles: Wickens and Class 158 (Table D-1)",
+                      t["source"], "vehicle_parameters.yaml"),
+            "units": t["units"], "vehicles": vehicles, "note": t.get("note", "")}
+
+
 def build_all(tables: Path, reference: Path) -> dict[str, dict]:
     return {
         "class158_wheel_right.yaml": class158_wheel(tables, all_modes=False),
@@ -185,6 +194,7 @@ def build_all(tables: Path, reference: Path) -> dict[str, dict]:
         "uic60_track.yaml": uic60_track(tables),
         "kalker_creep_coefficients.yaml": kalker(reference),
         "fastsim_reference_contact.yaml": fastsim_reference_contact(tables),
+        "vehicle_parameters.yaml": vehicle_parameters(tables),
     }
 
 

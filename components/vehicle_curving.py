@@ -1,0 +1,196 @@
+"""Steady-state curving of the 17-DOF bogied vehicle (thesis Section 3.3, Eq 3.21, Appendix D).
+
+Generalised coordinates in the order of Eq 3.21,
+    q = [y1, psi1, yb, phib, psib, y2, psi2, yc, phic, psic, y3, psi3, yd, phid, psid, y4, psi4],
+wheelsets 1-4, bogies b (leading) and d, body c, each measured from the LOCAL track at its own
+position (frames of components/wheelset_curving.py: y left = outward in a right-hand curve, z up,
+yaw counterclockwise from above, roll positive raising the left side). Positions along the track:
+body at 0, bogies at +-c, wheelsets at +-c +- h.
+
+The matrices [E] and [D] of Eq 3.21 are not retyped from Appendix D (damaged in the OCR): they are
+assembled from the suspension deflections, E = B^T K B, D = B^T C B, so they are symmetric by
+construction (tested), and the curve terms of {F_v} come from the same deflections:
+- primary, wheelset i on bogie j at x = x_i - x_j, springs d1 below the bogie's centre of mass:
+    lateral d = y_i - x^2/(2 R0) - (y_j + x psi_j + d1 phi_j),  yaw d = psi_i - x/R0 - psi_j,
+    roll d = phi_j (the wheelset's own roll is geometric, not a coordinate);
+- secondary, bogie j under the body at x = x_j, springs d2 above the bogie's and d3 below the
+  body's centre of mass:
+    lateral d = y_j - d2 phi_j - x^2/(2 R0) - (y_c + x psi_c + d3 phi_c),
+    yaw d = psi_j - x/R0 - psi_c,  roll d = phi_j - phi_c.
+Every body carries m a_unc laterally (cant deficiency, components.wheelset_curving.CurveConditions).
+Each wheelset carries (m_w + m_bogie/2 + m_body/4) g and the reaction of its primary roll moment
+(Appendix F's M_wb) in its normal-force check.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .wheelset_curving import GRAVITY, ContactTable, CurveConditions, Wheelset, WheelsetForces, contact_forces
+
+COORDINATES = ("y1", "psi1", "yb", "phib", "psib", "y2", "psi2", "yc", "phic", "psic",
+               "y3", "psi3", "yd", "phid", "psid", "y4", "psi4")
+_I = {n: i for i, n in enumerate(COORDINATES)}
+WHEELSETS = ("1", "2", "3", "4")
+_BOGIE_OF = {"1": "b", "2": "b", "3": "d", "4": "d"}
+
+
+@dataclass
+class VehicleParameters:
+    """One column of Table D-1 (components/data/vehicle_parameters.yaml)."""
+    name: str
+    p: dict
+
+    @classmethod
+    def load(cls, name: str, overrides: dict | None = None) -> VehicleParameters:
+        from . import DATA_DIR
+        from .yamlio import read_yaml
+
+        vehicles = read_yaml(DATA_DIR / "vehicle_parameters.yaml").data["vehicles"]
+        if name not in vehicles:
+            raise ValueError(f"unknown vehicle {name!r}; known: {sorted(vehicles)}")
+        p = dict(vehicles[name])
+        p.update(overrides or {})
+        missing = sorted(k for k, v in p.items() if v is None)
+        if missing:
+            raise ValueError(f"vehicle {name!r}: Table D-1 leaves {', '.join(missing)} blank; give them as overrides")
+        return cls(name, p)
+
+    def positions(self) -> dict:
+        c, h = self.p["half_bogie_spacing_c"], self.p["half_wheelset_spacing_h"]
+        return {"c": 0.0, "b": c, "d": -c, "1": c + h, "2": c - h, "3": -c + h, "4": -c - h}
+
+
+class Vehicle:
+    def __init__(self, params: VehicleParameters, friction: float = 0.3, fastsim_grid=(12, 8)):
+        self.params = p = params.p
+        self.name = params.name
+        self.x = params.positions()
+        axle_load = GRAVITY * (p["wheelset_mass"] + p["bogie_mass"] / 2 + p["body_mass"] / 4)
+        self.wheelset = Wheelset(mass=p["wheelset_mass"], yaw_inertia=p["wheelset_yaw_inertia"], axle_load=axle_load,
+                                 half_gauge=p["half_gauge_l0"], friction=friction, fastsim_grid=fastsim_grid)
+        rows, curve, k, c = [], [], [], []
+
+        def spring(coeffs: dict, curve_term: float, stiffness: float, damping: float):
+            r = np.zeros(len(COORDINATES))
+            for name, v in coeffs.items():
+                r[_I[name]] += v
+            rows.append(r)
+            curve.append(curve_term)
+            k.append(stiffness)
+            c.append(damping)
+
+        d1, d2, d3 = p["d1_bogie_to_primary"], p["d2_bogie_to_secondary"], p["d3_body_to_secondary"]
+        for w in WHEELSETS:
+            j = _BOGIE_OF[w]
+            x = self.x[w] - self.x[j]
+            spring({f"y{w}": 1, f"y{j}": -1, f"psi{j}": -x, f"phi{j}": -d1}, x * x / 2,
+                   p["primary_lateral_stiffness"], p["primary_lateral_damping"])
+            spring({f"psi{w}": 1, f"psi{j}": -1}, x, p["primary_yaw_stiffness"], p["primary_yaw_damping"])
+            spring({f"phi{j}": 1}, 0.0, p["primary_roll_stiffness"], p["primary_roll_damping"])
+        for j in ("b", "d"):
+            x = self.x[j]
+            spring({f"y{j}": 1, f"phi{j}": -d2, "yc": -1, "psic": -x, "phic": -d3}, x * x / 2,
+                   p["secondary_lateral_stiffness"], p["secondary_lateral_damping"])
+            spring({f"psi{j}": 1, "psic": -1}, x, p["secondary_yaw_stiffness"], p["secondary_yaw_damping"])
+            spring({f"phi{j}": 1, "phic": -1}, 0.0, p["secondary_roll_stiffness"], p["secondary_roll_damping"])
+        self.deflections = np.array(rows)
+        self.curve_deflection = np.array(curve)
+        self.spring_stiffness = np.array(k)
+        self.spring_damping = np.array(c)
+        b = self.deflections
+        self.stiffness = b.T @ np.diag(k) @ b
+        self.damping = b.T @ np.diag(c) @ b
+        self.curve_force = b.T @ (np.array(k) * np.array(curve))
+        m = np.zeros(len(COORDINATES))
+        for w in WHEELSETS:
+            m[_I[f"y{w}"]], m[_I[f"psi{w}"]] = p["wheelset_mass"], p["wheelset_yaw_inertia"]
+        for j in ("b", "d"):
+            m[_I[f"y{j}"]], m[_I[f"phi{j}"]], m[_I[f"psi{j}"]] = p["bogie_mass"], p["bogie_roll_inertia"], \
+                p["bogie_yaw_inertia"]
+        m[_I["yc"]], m[_I["phic"]], m[_I["psic"]] = p["body_mass"], p["body_roll_inertia"], p["body_yaw_inertia"]
+        self.mass = m
+        self.lateral_mass = np.zeros(len(COORDINATES))
+        for name in COORDINATES:
+            if name.startswith("y"):
+                self.lateral_mass[_I[name]] = m[_I[name]]
+
+    def generalised_forces(self, table: ContactTable, curve: CurveConditions, q, qd=None):
+        """{F} - [D]{q'} - [E]{q} of Eq 3.21 with the contact forces of all four wheelsets."""
+        q = np.asarray(q, dtype=float)
+        qd = np.zeros_like(q) if qd is None else np.asarray(qd, dtype=float)
+        gen = -(self.stiffness @ q) - self.damping @ qd + self.curve_force / curve.radius
+        gen += self.lateral_mass * curve.lateral_acceleration
+        k_roll = self.params["primary_roll_stiffness"]
+        forces = {}
+        for w in WHEELSETS:
+            iy, ip = _I[f"y{w}"], _I[f"psi{w}"]
+            roll = k_roll * q[_I[f"phi{_BOGIE_OF[w]}"]]     # reaction of the primary roll moment
+            f = contact_forces(self.wheelset, table, curve, q[iy], q[ip], qd[iy], qd[ip], roll_moment=roll)
+            gen[iy] += f.lateral
+            gen[ip] += f.yaw_moment
+            forces[w] = f
+        return gen, forces
+
+    def integrate(self, table: ContactTable, curve: CurveConditions, duration: float = 10.0,
+                  dt: float | None = None, tol_velocity: float = 1e-6, progress=None):
+        """RK4 from rest at the track centre (Section 3.4) with a convergence check on all velocities.
+        Returns (time, q history, converged)."""
+        from .wheelset_curving import creep_damping_rate
+
+        m_inv = 1.0 / self.mass
+        rate = max(creep_damping_rate(self.wheelset, table, curve),
+                   float(np.sqrt(np.max(np.diag(self.stiffness) * m_inv))),
+                   float(np.max(np.diag(self.damping) * m_inv)))
+        if dt is None:
+            dt = 1.0 / rate
+        elif dt * rate > 2.5:
+            raise ValueError(f"time step {dt:g} s too large (fastest rate {rate:.0f} 1/s)")
+        n_dof = len(COORDINATES)
+        lengths = np.array([1.0 if name.startswith("y") else self.params["half_wheelset_spacing_h"]
+                            for name in COORDINATES])
+
+        def rhs(s):
+            gen = self.generalised_forces(table, curve, s[:n_dof], s[n_dof:])[0]
+            return np.concatenate([s[n_dof:], gen * m_inv])
+
+        s = np.zeros(2 * n_dof)
+        n = int(round(duration / dt))
+        ts, qs = [0.0], [s[:n_dof].copy()]
+        converged = False
+        for i in range(1, n + 1):
+            k1 = rhs(s)
+            k2 = rhs(s + 0.5 * dt * k1)
+            k3 = rhs(s + 0.5 * dt * k2)
+            k4 = rhs(s + dt * k3)
+            s = s + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+            ts.append(i * dt)
+            qs.append(s[:n_dof].copy())
+            if progress is not None and i % 200 == 0:
+                progress(i * dt, duration)
+            if i * dt > 0.5 and np.all(np.abs(s[n_dof:] * lengths) < tol_velocity):
+                converged = True
+                break
+        return np.array(ts), np.array(qs), converged
+
+    def steady_state(self, table: ContactTable, curve: CurveConditions,
+                     guess) -> tuple[np.ndarray, dict[str, WheelsetForces]]:
+        """Newton polish of a (converged or nearly converged) RK4 state."""
+        from scipy.optimize import fsolve
+
+        load = self.wheelset.axle_load
+        norm = np.where([n.startswith("y") for n in COORDINATES], load, load * self.params["half_wheelset_spacing_h"])
+
+        def residual(pq):
+            try:
+                return self.generalised_forces(table, curve, pq * 1e-3)[0] / norm
+            except ValueError:
+                return np.full(len(COORDINATES), 1e3)
+
+        sol, _info, ier, msg = fsolve(residual, np.asarray(guess) / 1e-3, full_output=True, xtol=1e-11)
+        if ier != 1:
+            raise RuntimeError(f"no vehicle equilibrium found: {msg}")
+        q = sol * 1e-3
+        return q, self.generalised_forces(table, curve, q)[1]

@@ -1,0 +1,83 @@
+"""17-DOF bogied vehicle (thesis Eq 3.21): assembled matrices and the steady state in a tight curve."""
+
+import numpy as np
+import pytest
+
+from components.contact_geometry import ContactGeometry, TrackGeometry
+from components.vehicle_curving import COORDINATES, Vehicle, VehicleParameters
+from components.wheelset_curving import ContactTable, CurveConditions
+
+IDX = {n: i for i, n in enumerate(COORDINATES)}
+
+
+@pytest.fixture(scope="module")
+def vehicle():
+    return Vehicle(VehicleParameters.load("class158"))
+
+
+def test_blank_table_entries_need_overrides():
+    with pytest.raises(ValueError, match="body_yaw_inertia"):
+        VehicleParameters.load("wickens")
+    assert VehicleParameters.load("wickens", {"body_yaw_inertia": 1.0e6, "secondary_roll_stiffness": 0.25e6})
+
+
+def test_stiffness_and_damping_are_symmetric_positive_semidefinite(vehicle):
+    for m in (vehicle.stiffness, vehicle.damping):
+        np.testing.assert_allclose(m, m.T, atol=1e-9 * np.abs(m).max())
+        assert np.linalg.eigvalsh(m).min() > -1e-9 * np.abs(m).max()
+
+
+def test_rigid_vehicle_motions_do_not_load_the_suspension(vehicle):
+    """Lateral translation and a small rigid yaw (y = x theta for every body) leave all springs relaxed."""
+    x = vehicle.x
+    translation = np.array([1.0 if n.startswith("y") else 0.0 for n in COORDINATES])
+    theta = 1e-3
+    yaw = np.zeros(len(COORDINATES))
+    for n in COORDINATES:
+        body = n[-1]
+        if n.startswith("y"):
+            yaw[IDX[n]] = x[body] * theta
+        elif n.startswith("psi"):
+            yaw[IDX[n]] = theta
+    np.testing.assert_allclose(vehicle.stiffness @ translation, 0.0, atol=1e-6)
+    np.testing.assert_allclose(vehicle.stiffness @ yaw, 0.0, atol=1e-3)
+
+
+def test_bodies_following_the_curve_without_deflection_carry_no_suspension_force(vehicle):
+    """In local track coordinates a body at x from its parent, held without deflection, sits at
+    y_parent + x psi_parent + x^2/(2R) and yaws by psi_parent + x/R (the curve terms of {F_v})."""
+    radius = 250.0
+    q = np.zeros(len(COORDINATES))
+    x = vehicle.x
+    for j in ("b", "d"):
+        q[IDX[f"y{j}"]] = x[j] ** 2 / (2 * radius)
+        q[IDX[f"psi{j}"]] = x[j] / radius
+    for w, j in (("1", "b"), ("2", "b"), ("3", "d"), ("4", "d")):
+        dx = x[w] - x[j]
+        q[IDX[f"y{w}"]] = q[IDX[f"y{j}"]] + dx * q[IDX[f"psi{j}"]] + dx ** 2 / (2 * radius)
+        q[IDX[f"psi{w}"]] = q[IDX[f"psi{j}"]] + dx / radius
+    suspension = -(vehicle.stiffness @ q) + vehicle.curve_force / radius
+    np.testing.assert_allclose(suspension, 0.0, atol=1e-6 * np.abs(vehicle.curve_force / radius).max())
+
+
+def test_steady_state_balances_the_whole_vehicle_in_a_tight_curve(vehicle):
+    """R = 150 m, 6 m/s (Table 7-1's first curve): after 0.5 s of RK4 and Newton iteration the vehicle
+    is in equilibrium; the suspension is internal, so the lateral contact forces of the four wheelsets
+    balance the cant deficiency of the whole vehicle. The leading wheelset runs at the outer flange
+    root pointing at the outer rail, the trailing one at the inner flange root (Section 3.4.2)."""
+    geo = TrackGeometry(rail_inclination=1 / 20, nominal_rolling_radius=0.42)
+    table = ContactTable.build(ContactGeometry(geo), max_shift=0.012, step=2e-4, fine_zone=(6.0e-3, 6.8e-3, 5e-6))
+    curve = CurveConditions(150.0, 6.0, np.radians(1.4))
+    _, qs, _ = vehicle.integrate(table, curve, duration=0.5)
+    q, forces = vehicle.steady_state(table, curve, qs[-1])
+    gen = vehicle.generalised_forces(table, curve, q)[0]
+    assert np.max(np.abs(gen)) < 1e-6 * vehicle.wheelset.axle_load
+    total_contact = sum(f.lateral for f in forces.values())
+    total_mass = float(vehicle.lateral_mass.sum())
+    assert total_contact == pytest.approx(-total_mass * curve.lateral_acceleration, abs=1e-6 * vehicle.wheelset.axle_load)
+    assert all(f.roll_balance for f in forces.values())
+    lead, trail = forces["1"].contacts, forces["2"].contacts
+    assert q[IDX["y1"]] > 0 > q[IDX["y2"]]
+    assert q[IDX["psi1"]] > 0
+    assert lead["left"].contact_angle > np.radians(20) and trail["right"].contact_angle > np.radians(10)
+    assert lead["left"].longitudinal_creepage < 0 < trail["left"].longitudinal_creepage
