@@ -48,12 +48,12 @@ def thesis_row(radius, speed, friction):
 
 def contact_row(state, side: str) -> dict:
     s = -1.0   # our frame -> the thesis' (y inward, z down)
+    mirror = -1e3 if side == "left" else 1e3
     return {"gamma1_pct": 100 * state.longitudinal_creepage, "gamma2_pct": s * 100 * state.lateral_creepage,
             "gamma6_per_m": s * state.spin_creepage, "N0_kN": state.normal_load / 1e3,
             "a_mm": state.semi_axis_a * 1e3, "b_mm": state.semi_axis_b * 1e3,
             "delta_deg": float(np.degrees(state.contact_angle)) * (1.0 if side == "left" else -1.0),
-            "wheel_ly_mm": -1e3 * state.wheel_lateral_position if side == "left" else 1e3 * state.wheel_lateral_position,
-            "rail_ly_mm": -1e3 * state.rail_lateral_position if side == "left" else 1e3 * state.rail_lateral_position}
+            "wheel_ly_mm": mirror * state.wheel_lateral_position, "rail_ly_mm": mirror * state.rail_lateral_position}
 
 
 def run_curving(out_dir, vehicle: str = "class158", radius: float = 150.0, speed: float = 6.0,

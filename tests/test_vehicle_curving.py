@@ -74,7 +74,8 @@ def test_steady_state_balances_the_whole_vehicle_in_a_tight_curve(vehicle):
     assert np.max(np.abs(gen)) < 1e-6 * vehicle.wheelset.axle_load
     total_contact = sum(f.lateral for f in forces.values())
     total_mass = float(vehicle.lateral_mass.sum())
-    assert total_contact == pytest.approx(-total_mass * curve.lateral_acceleration, abs=1e-6 * vehicle.wheelset.axle_load)
+    tol = 1e-6 * vehicle.wheelset.axle_load
+    assert total_contact == pytest.approx(-total_mass * curve.lateral_acceleration, abs=tol)
     assert all(f.roll_balance for f in forces.values())
     lead, trail = forces["1"].contacts, forces["2"].contacts
     assert q[IDX["y1"]] > 0 > q[IDX["y2"]]
