@@ -92,7 +92,22 @@ def bench_timedomain(fmu_seconds: float = 0.05) -> dict:
             "td_recording_1s_20khz_peak_mb": peak / 2 ** 20}
 
 
-BENCHES = {"fastsim": bench_fastsim, "stability": bench_stability, "timedomain": bench_timedomain}
+def bench_curving() -> dict:
+    """One 17-DOF curving case to steady state (R 150 m, 6 m/s, mu 0.3; target 10 s), contact
+    table included."""
+    import tempfile
+
+    from .curving_run import run_curving
+
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        s = run_curving(tmp)
+        wall = time.perf_counter() - t0
+    return {"curving_case_s": wall, "curving_residual_N": s["residual_max_N"]}
+
+
+BENCHES = {"fastsim": bench_fastsim, "stability": bench_stability, "timedomain": bench_timedomain,
+           "curving": bench_curving}
 
 
 def run_bench(only=None) -> dict:

@@ -358,7 +358,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.set_defaults(func=cmd_report)
 
     b = sub.add_parser("bench", help="speed figures as JSON", description="speed figures as JSON")
-    b.add_argument("--only", action="append", help="run only this benchmark (fastsim, stability, timedomain)")
+    b.add_argument("--only", action="append", help="run only this benchmark (fastsim, stability, timedomain, curving)")
     b.add_argument("--out", help="also write the JSON here")
     b.set_defaults(func=cmd_bench)
     return p
