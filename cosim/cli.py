@@ -196,9 +196,21 @@ def cmd_geometry(args) -> int:
 def cmd_curving(args) -> int:
     from .curving_run import COLUMNS, run_curving
 
-    out = Path(args.out or f"results/curving-{args.vehicle}-R{args.radius:g}-V{args.speed:g}-mu{args.friction:g}")
-    s = run_curving(out, vehicle=args.vehicle, radius=args.radius, speed=args.speed, cant_deg=args.cant_deg,
-                    friction=args.friction, rail_inclination=1.0 / args.inclination, settle=args.settle)
+    if args.scenario:
+        from .curving_scenario import load_curving
+
+        d = load_curving(args.scenario, _parse_sets(args.set))
+        kw = dict(vehicle=d["vehicle"]["parameters"], vehicle_overrides=d["vehicle"]["overrides"],
+                  radius=d["curve"]["radius_m"], speed=d["curve"]["speed_m_s"], cant_deg=d["curve"]["cant_deg"],
+                  friction=d["curve"]["friction"], rail_inclination=1.0 / d["track"]["rail_inclination"],
+                  settle=d["integration"]["settle_s"], title=d["title"])
+        default_out = f"results/{Path(args.scenario).stem}"
+    else:
+        kw = dict(vehicle=args.vehicle, radius=args.radius, speed=args.speed, cant_deg=args.cant_deg,
+                  friction=args.friction, rail_inclination=1.0 / args.inclination, settle=args.settle)
+        default_out = f"results/curving-{args.vehicle}-R{args.radius:g}-V{args.speed:g}-mu{args.friction:g}"
+    out = Path(args.out or default_out)
+    s = run_curving(out, **kw)
     if not args.quiet:
         print(f"{s['title']}: residual {s['residual_max_N']:.2e} N, roll balance {s['roll_balance']}")
         print("  contact          " + " ".join(f"{c:>12}" for c in COLUMNS))
@@ -327,6 +339,8 @@ def build_parser() -> argparse.ArgumentParser:
     cv = sub.add_parser("curving", help="steady-state curving of the 17-DOF vehicle (Tables 7-1/7-2)",
                         description="RK4 from rest, then Newton to the steady state of Eq 3.21; per contact of "
                                     "the leading bogie the columns of Tables 7-1/7-2")
+    cv.add_argument("scenario", nargs="?", help="a curving scenario (kind: curving); without it the options below")
+    cv.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override a scenario field")
     cv.add_argument("--vehicle", default="class158", choices=["class158", "wickens"])
     cv.add_argument("--radius", type=float, default=150.0, help="curve radius [m] (right-hand curve)")
     cv.add_argument("--speed", type=float, default=6.0, help="[m/s]")

@@ -58,10 +58,11 @@ def contact_row(state, side: str) -> dict:
 
 def run_curving(out_dir, vehicle: str = "class158", radius: float = 150.0, speed: float = 6.0,
                 cant_deg: float = 1.4, friction: float = 0.3, rail_inclination: float = 1 / 20,
-                settle: float = 0.5, progress=None) -> dict:
+                settle: float = 0.5, progress=None, vehicle_overrides: dict | None = None,
+                title: str | None = None) -> dict:
     t0 = time.perf_counter()
     res = ResultsFolder(out_dir)
-    params = VehicleParameters.load(vehicle)
+    params = VehicleParameters.load(vehicle, vehicle_overrides)
     veh = Vehicle(params, friction=friction)
     geo = TrackGeometry(rail_inclination=rail_inclination, nominal_rolling_radius=params.p["nominal_wheel_radius"])
     table = ContactTable.build(ContactGeometry(geo), max_shift=0.012, step=2e-4, fine_zone=(6.0e-3, 6.8e-3, 5e-6))
@@ -91,7 +92,8 @@ def run_curving(out_dir, vehicle: str = "class158", radius: float = 150.0, speed
         ax.legend(ncol=4, fontsize=8)
     axs[0].set_title(f"{vehicle}, R = {radius:g} m, V = {speed:g} m/s, cant {cant_deg:g} deg, mu0 = {friction:g}")
     res.save_figure("wheelsets.png", fig)
-    summary = {"analysis": "curving", "title": f"Steady-state curving, {vehicle}, R {radius:g} m, {speed:g} m/s",
+    summary = {"analysis": "curving",
+               "title": title or f"Steady-state curving, {vehicle}, R {radius:g} m, {speed:g} m/s",
                "vehicle": vehicle, "curve": {"radius_m": radius, "speed_m_s": speed, "cant_deg": cant_deg,
                                              "cant_deficiency_m_s2": curve.lateral_acceleration,
                                              "friction": friction, "rail_inclination": rail_inclination},

@@ -221,6 +221,8 @@ class Scenario:
             doc = YamlDocument(data, doc.lines, doc.file)
         if not isinstance(doc.data, dict):
             raise InputError("a scenario must be a mapping of fields", file=doc.file)
+        if doc.data.get("kind") == "curving":
+            raise doc.error(("kind",), "this is a curving scenario: run it with `cosim curving FILE`")
         data = validate(doc, CONTACT_SCHEMA)
         fr = data["frequency"]["range_hz"]
         if not fr[1] > fr[0]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from .curving_scenario import CURVING_SCHEMA
 from .scenario import CONTACT_SCHEMA
 from .schema import describe
 
@@ -32,6 +33,14 @@ act on the rail.
 
 """
 
+CURVING = """
+## Fields of a curving scenario (`kind: curving`, `cosim curving SCENARIO.yaml`)
+
+One vehicle of Table D-1 on one right-hand curve: steady-state curving of the 17-DOF model
+(docs/curving.md). `scenarios/curving_*.yaml` are the curves of Tables 7-1/7-2.
+
+"""
+
 SWEEP = """
 ## Sweep files
 
@@ -54,7 +63,8 @@ Fields: `title` (required), `base` (required), `analyses` (default `[stability]`
 
 
 def render() -> str:
-    return HEAD + "\n".join(describe(CONTACT_SCHEMA)) + "\n" + SWEEP
+    return (HEAD + "\n".join(describe(CONTACT_SCHEMA)) + "\n" + CURVING + "\n".join(describe(CURVING_SCHEMA)) + "\n"
+            + SWEEP)
 
 
 def main(argv=None) -> int:

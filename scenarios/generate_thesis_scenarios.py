@@ -170,8 +170,29 @@ def single_mode(tables: Path) -> dict[str, dict]:
     }
 
 
+def curving(tables: Path) -> dict[str, dict]:
+    """The curves of Tables 7-1/7-2 (Class 158, S1002 on UIC 60 at 1:20); mu0 = 0.3 (0.4 by --set)."""
+    t = yaml.safe_load((tables / "curving_results.yaml").read_text())
+    out = {}
+    for case in t["cases"]:
+        c = case["curve"]
+        name = f"curving_R{c['R_m']:g}_V{c['V_m_s']:g}.yaml"
+        out[name] = {
+            "title": (f"Class 158 steady-state curving, R = {c['R_m']:g} m, {c['V_m_s']:g} m/s, "
+                      f"cant {c['cant_deg']:g} deg"),
+            "source": f"{t['source']}; vehicle Table D-1; Section 7.2",
+            "description": "mu0 = 0.4 (the other column of the tables): --set curve.friction=0.4",
+            "kind": "curving",
+            "vehicle": {"parameters": "class158"},
+            "curve": {"radius_m": _f(c["R_m"]), "speed_m_s": _f(c["V_m_s"]), "cant_deg": _f(c["cant_deg"]),
+                      "friction": 0.3},
+            "track": {"rail_inclination": 20.0},
+        }
+    return out
+
+
 def build_all(tables: Path) -> dict[str, dict]:
-    return {**parametric_cases(tables), **twin_disc(tables), **single_mode(tables)}
+    return {**parametric_cases(tables), **twin_disc(tables), **single_mode(tables), **curving(tables)}
 
 
 def main(argv=None) -> int:

@@ -13,7 +13,7 @@ from cosim.stability import analyse, blocks_from_scenario, count_unstable
 
 from .conftest import SCENARIOS
 
-ALL_SCENARIOS = sorted(p.name for p in SCENARIOS.glob("*.yaml"))
+ALL_SCENARIOS = sorted(p.name for p in SCENARIOS.glob("*.yaml") if not p.name.startswith("curving_"))
 
 
 def load_blocks(name, **overrides):

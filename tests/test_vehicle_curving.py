@@ -82,3 +82,20 @@ def test_steady_state_balances_the_whole_vehicle_in_a_tight_curve(vehicle):
     assert q[IDX["psi1"]] > 0
     assert lead["left"].contact_angle > np.radians(20) and trail["right"].contact_angle > np.radians(10)
     assert lead["left"].longitudinal_creepage < 0 < trail["left"].longitudinal_creepage
+
+
+def test_curving_scenarios_load_and_refuse_bad_fields(tmp_path):
+    from components.errors import InputError
+    from cosim.curving_scenario import load_curving
+    from cosim.scenario import Scenario
+
+    from .conftest import SCENARIOS
+
+    d = load_curving(SCENARIOS / "curving_R150_V6.yaml", {"curve.friction": 0.4})
+    assert d["curve"]["radius_m"] == 150.0 and d["curve"]["friction"] == 0.4
+    with pytest.raises(InputError, match="cosim curving"):
+        Scenario.load(SCENARIOS / "curving_R150_V6.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((SCENARIOS / "curving_R150_V6.yaml").read_text().replace("radius_m: 150.0", "radius_m: -5"))
+    with pytest.raises(InputError, match="radius_m"):
+        load_curving(bad)

@@ -1,0 +1,64 @@
+"""Curving scenarios (kind: curving): one vehicle on one curve, for `cosim curving SCENARIO.yaml`.
+
+The fields are documented in docs/scenarios.md (generated from CURVING_SCHEMA)."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+from components.errors import InputError
+from components.yamlio import YamlDocument, read_yaml
+
+from .schema import Field, Section, set_path, validate
+
+CURVING_SCHEMA = Section({
+    "title": Field("str", required=True, doc="what the scenario is"),
+    "source": Field("str", required=True, doc="where its parameters come from (thesis table, section)"),
+    "description": Field("str", default="", doc="free text"),
+    "kind": Field("str", required=True, choices=("curving",), doc="scenario kind: curving"),
+    "vehicle": Section({
+        "parameters": Field("str", default="class158", choices=("class158", "wickens"),
+                            doc="column of Table D-1 (components/data/vehicle_parameters.yaml)"),
+        "overrides": Section({}, open=True, doc="parameter -> value (SI), e.g. the blanks of the Wickens column"),
+    }, doc="the 17-DOF vehicle"),
+    "curve": Section({
+        "radius_m": Field("float", required=True, minimum=10.0, unit="m", doc="curve radius (right-hand curve)"),
+        "speed_m_s": Field("float", required=True, minimum=0.0, exclusive_minimum=True, unit="m/s",
+                           doc="vehicle speed"),
+        "cant_deg": Field("float", default=0.0, minimum=-10.0, maximum=10.0, unit="deg", doc="track cant"),
+        "friction": Field("float", default=0.3, minimum=0.0, exclusive_minimum=True, maximum=1.0,
+                          doc="Coulomb friction coefficient mu0 (FASTSIM, no falling law)"),
+    }, required=True, doc="the curve"),
+    "track": Section({
+        "rail_inclination": Field("float", default=20.0, minimum=5.0, maximum=100.0,
+                                  doc="rail inclination 1:N (20 in the thesis, 40 common)"),
+    }, doc="profiles: S1002 wheel on UIC 60"),
+    "integration": Section({
+        "settle_s": Field("float", default=0.5, minimum=0.0, exclusive_minimum=True, maximum=60.0, unit="s",
+                          doc="RK4 from rest before the Newton iteration to the steady state"),
+    }, doc="solution"),
+})
+
+
+def load_curving(path, overrides: dict | None = None) -> dict:
+    doc = read_yaml(path)
+    if not isinstance(doc.data, dict):
+        raise InputError("a scenario must be a mapping of fields", file=doc.file)
+    if overrides:
+        data = copy.deepcopy(doc.data)
+        for k, v in overrides.items():
+            try:
+                set_path(data, k, v)
+            except (KeyError, IndexError, ValueError, TypeError):
+                raise InputError(f"cannot set {k}", file=doc.file, field=k) from None
+        doc = YamlDocument(data, doc.lines, doc.file)
+    return validate(doc, CURVING_SCHEMA)
+
+
+def is_curving(path) -> bool:
+    try:
+        d = read_yaml(Path(path)).data
+    except InputError:
+        return False
+    return isinstance(d, dict) and d.get("kind") == "curving"
