@@ -141,6 +141,48 @@ def _spl_text(r):
     return f"{r['spl_dba']:.1f} dB(A) at {r['sound']['distance_m']:g} m"
 
 
+CURVING_COLUMNS = (("gamma1_pct", "gamma1 %"), ("gamma2_pct", "gamma2 %"), ("gamma6_per_m", "gamma6 1/m"),
+                   ("N0_kN", "N kN"), ("a_mm", "a mm"), ("b_mm", "b mm"), ("delta_deg", "delta deg"),
+                   ("wheel_ly_mm", "wheel ly mm"), ("rail_ly_mm", "rail ly mm"))
+
+
+def _curving_section(out_dir, quiet=False) -> list[str]:
+    """Tables 7-1/7-2 side by side: the four curving scenarios at mu0 = 0.3 and 0.4."""
+    import json
+
+    from .curving_run import run_curving
+    from .curving_scenario import load_curving
+
+    lines = ["", "## Steady-state curving (Tables 7-1/7-2)", "",
+             "Class 158, S1002 on UIC 60 at 1:20 (`scenarios/curving_*.yaml`, `cosim curving`), ours with the "
+             "thesis' value in brackets, in the thesis' vehicle-dynamics sign. Our profiles are the nominal ones "
+             "(the thesis used measured Class 158 profiles); docs/curving.md discusses the differences.", "",
+             "| curve | mu0 | contact | " + " | ".join(h for _, h in CURVING_COLUMNS) + " |",
+             "|---|---|---|" + "---|" * len(CURVING_COLUMNS)]
+    for path in sorted((REPO / "scenarios").glob("curving_*.yaml")):
+        for mu in (0.3, 0.4):
+            d = load_curving(path, {"curve.friction": mu})
+            folder = Path(out_dir) / "curving" / f"{path.stem}_mu{mu:g}"
+            summary_file = folder / "summary.json"
+            s = json.loads(summary_file.read_text()) if summary_file.exists() else None
+            if not (s and s.get("complete")):
+                if not quiet:
+                    print(f"curving {path.stem} mu0 {mu:g}", flush=True)
+                s = run_curving(folder, vehicle=d["vehicle"]["parameters"], vehicle_overrides=d["vehicle"]["overrides"],
+                                radius=d["curve"]["radius_m"], speed=d["curve"]["speed_m_s"],
+                                cant_deg=d["curve"]["cant_deg"], friction=mu,
+                                rail_inclination=1.0 / d["track"]["rail_inclination"],
+                                settle=d["integration"]["settle_s"], title=d["title"])
+            th = s.get("thesis_tables_7_1_7_2") or {}
+            c = s["curve"]
+            for name, row in s["contacts"].items():
+                t = th.get(name, {})
+                cells = [f"{row[k]:.2f} ({t[k]:g})" if k in t else f"{row[k]:.2f}" for k, _ in CURVING_COLUMNS]
+                lines.append(f"| R {c['radius_m']:g} m, {c['speed_m_s']:g} m/s | {mu:g} | {name} | "
+                             + " | ".join(cells) + " |")
+    return lines
+
+
 def write_validation(out_dir, doc_path=REPO / "docs" / "validation.md", scheduler=None, workers=None,
                      quiet=False, with_sensitivity=True) -> Path:
     cases = validation_cases()
@@ -183,6 +225,7 @@ def write_validation(out_dir, doc_path=REPO / "docs" / "validation.md", schedule
                 if r is None and rows.get(c["id"], {}).get("status") != "complete":
                     r = {"complete": False, "reason": rows.get(c["id"], {}).get("reason")}
                 lines.append(f"| {b} | {c['label']} | {_stab_text(s)} | {_run_text(r)} | {_spl_text(r)} |")
+    lines += _curving_section(out_dir, quiet)
     lines += ["", "## Notes", "",
               "- Material: Table 5-1 does not give G and nu; the scenarios use Table C-1's (79 GPa, 0.27) with "
               "Kalker's coefficients from his table for the actual ellipse (a = b = 5 mm). Table C-1's coefficients "
