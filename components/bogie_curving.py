@@ -25,7 +25,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .wheelset_curving import ContactTable, CurveConditions, Wheelset, WheelsetForces, contact_forces
+from .wheelset_curving import (
+    ContactTable,
+    CurveConditions,
+    Wheelset,
+    WheelsetForces,
+    contact_forces,
+    creep_damping_rate,
+    rk4_time_step,
+    rk4_to_steady_state,
+    solve_equilibrium,
+)
 
 
 @dataclass
@@ -95,63 +105,23 @@ def steady_state_bogie(bogie: Bogie, table: ContactTable, curve: CurveConditions
 
     Without a guess the start is the state after `settle` seconds of the RK4 history from rest
     (Newton alone from the track centre can jump past the flange contact)."""
-    from scipy.optimize import fsolve
-
-    scale = np.array([1e-3, 1e-3, 1e-3, 1e-3, 1e-3, 1e-3])
     load = bogie.wheelset.axle_load
     norm = np.array([load, load, load, load, load, load * bogie.half_wheelbase])
-
-    def residual(p):
-        try:
-            return bogie_generalised_forces(bogie, table, curve, p * scale)[0] / norm
-        except ValueError:          # a trial step beyond the contact table: reject it (trust region shrinks)
-            return np.full(6, 1e3)
-
     if guess is None:
-        g = integrate_bogie(bogie, table, curve, duration=settle)[1][-1]
-    else:
-        g = np.asarray(guess, dtype=float)
-    sol, _info, ier, msg = fsolve(residual, g / scale, full_output=True, xtol=1e-11)
-    if ier != 1:
-        raise RuntimeError(f"no bogie equilibrium found: {msg}")
-    q = sol * scale
+        guess = integrate_bogie(bogie, table, curve, duration=settle)[1][-1]
+    q = solve_equilibrium(lambda q: bogie_generalised_forces(bogie, table, curve, q)[0], guess, norm, "bogie")
     return BogieState(q, bogie_generalised_forces(bogie, table, curve, q)[1])
 
 
 def integrate_bogie(bogie: Bogie, table: ContactTable, curve: CurveConditions, duration: float = 5.0,
                     dt: float | None = None, tol_velocity: float = 1e-6) -> tuple[np.ndarray, np.ndarray, bool]:
     """RK4 from rest at the track centre; returns (time, q history, converged)."""
-    from .wheelset_curving import creep_damping_rate
-
     m_inv = 1.0 / np.diag(bogie.mass_matrix())
-    rate = creep_damping_rate(bogie.wheelset, table, curve)
     e = bogie.suspension_matrices()[0]
-    rate = max(rate, float(np.sqrt(np.max(np.abs(np.diag(e)) * m_inv))))
-    if dt is None:
-        dt = 1.0 / rate
-    elif dt * rate > 2.5:
-        raise ValueError(f"time step {dt:g} s too large (fastest rate {rate:.0f} 1/s)")
-
-    def rhs(s):
-        q, qd = s[:6], s[6:]
-        gen = bogie_generalised_forces(bogie, table, curve, q, qd)[0]
-        return np.concatenate([qd, gen * m_inv])
-
-    s = np.zeros(12)
-    n = int(round(duration / dt))
-    ts, qs = [0.0], [s[:6].copy()]
-    converged = False
-    for i in range(1, n + 1):
-        k1 = rhs(s)
-        k2 = rhs(s + 0.5 * dt * k1)
-        k3 = rhs(s + 0.5 * dt * k2)
-        k4 = rhs(s + dt * k3)
-        s = s + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-        ts.append(i * dt)
-        qs.append(s[:6].copy())
-        v = s[6:]
-        if i * dt > 0.2 and np.all(np.abs(v[[0, 2, 4]]) < tol_velocity) and \
-                np.all(np.abs(v[[1, 3, 5]]) < tol_velocity / bogie.half_wheelbase):
-            converged = True
-            break
-    return np.array(ts), np.array(qs), converged
+    rate = max(creep_damping_rate(bogie.wheelset, table, curve), float(np.sqrt(np.max(np.abs(np.diag(e)) * m_inv))))
+    dt = rk4_time_step(dt, rate, curve.speed)
+    h = bogie.half_wheelbase
+    ts, qs, _, converged = rk4_to_steady_state(
+        lambda q, qd: bogie_generalised_forces(bogie, table, curve, q, qd)[0] * m_inv, np.zeros(6), dt, duration,
+        (1.0, h, 1.0, h, 1.0, h), tol_velocity, min_time=0.2)
+    return ts, qs, converged

@@ -28,7 +28,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .wheelset_curving import GRAVITY, ContactTable, CurveConditions, Wheelset, WheelsetForces, contact_forces
+from .wheelset_curving import (
+    GRAVITY,
+    ContactTable,
+    CurveConditions,
+    Wheelset,
+    WheelsetForces,
+    contact_forces,
+    creep_damping_rate,
+    rk4_time_step,
+    rk4_to_steady_state,
+    solve_equilibrium,
+)
 
 COORDINATES = ("y1", "psi1", "yb", "phib", "psib", "y2", "psi2", "yc", "phic", "psic",
                "y3", "psi3", "yd", "phid", "psid", "y4", "psi4")
@@ -138,59 +149,22 @@ class Vehicle:
                   dt: float | None = None, tol_velocity: float = 1e-6, progress=None):
         """RK4 from rest at the track centre (Section 3.4) with a convergence check on all velocities.
         Returns (time, q history, converged)."""
-        from .wheelset_curving import creep_damping_rate
-
         m_inv = 1.0 / self.mass
         rate = max(creep_damping_rate(self.wheelset, table, curve),
                    float(np.sqrt(np.max(np.diag(self.stiffness) * m_inv))),
                    float(np.max(np.diag(self.damping) * m_inv)))
-        if dt is None:
-            dt = 1.0 / rate
-        elif dt * rate > 2.5:
-            raise ValueError(f"time step {dt:g} s too large (fastest rate {rate:.0f} 1/s)")
-        n_dof = len(COORDINATES)
+        dt = rk4_time_step(dt, rate, curve.speed)
         lengths = np.array([1.0 if name.startswith("y") else self.params["half_wheelset_spacing_h"]
                             for name in COORDINATES])
-
-        def rhs(s):
-            gen = self.generalised_forces(table, curve, s[:n_dof], s[n_dof:])[0]
-            return np.concatenate([s[n_dof:], gen * m_inv])
-
-        s = np.zeros(2 * n_dof)
-        n = int(round(duration / dt))
-        ts, qs = [0.0], [s[:n_dof].copy()]
-        converged = False
-        for i in range(1, n + 1):
-            k1 = rhs(s)
-            k2 = rhs(s + 0.5 * dt * k1)
-            k3 = rhs(s + 0.5 * dt * k2)
-            k4 = rhs(s + dt * k3)
-            s = s + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-            ts.append(i * dt)
-            qs.append(s[:n_dof].copy())
-            if progress is not None and i % 200 == 0:
-                progress(i * dt, duration)
-            if i * dt > 0.5 and np.all(np.abs(s[n_dof:] * lengths) < tol_velocity):
-                converged = True
-                break
-        return np.array(ts), np.array(qs), converged
+        ts, qs, _, converged = rk4_to_steady_state(
+            lambda q, qd: self.generalised_forces(table, curve, q, qd)[0] * m_inv, np.zeros(len(COORDINATES)), dt,
+            duration, lengths, tol_velocity, min_time=0.5, progress=progress)
+        return ts, qs, converged
 
     def steady_state(self, table: ContactTable, curve: CurveConditions,
                      guess) -> tuple[np.ndarray, dict[str, WheelsetForces]]:
         """Newton polish of a (converged or nearly converged) RK4 state."""
-        from scipy.optimize import fsolve
-
         load = self.wheelset.axle_load
         norm = np.where([n.startswith("y") for n in COORDINATES], load, load * self.params["half_wheelset_spacing_h"])
-
-        def residual(pq):
-            try:
-                return self.generalised_forces(table, curve, pq * 1e-3)[0] / norm
-            except ValueError:
-                return np.full(len(COORDINATES), 1e3)
-
-        sol, _info, ier, msg = fsolve(residual, np.asarray(guess) / 1e-3, full_output=True, xtol=1e-11)
-        if ier != 1:
-            raise RuntimeError(f"no vehicle equilibrium found: {msg}")
-        q = sol * 1e-3
+        q = solve_equilibrium(lambda q: self.generalised_forces(table, curve, q)[0], guess, norm, "vehicle")
         return q, self.generalised_forces(table, curve, q)[1]

@@ -258,29 +258,32 @@ def creep_damping_rate(ws: Wheelset, table: ContactTable, curve: CurveConditions
     return max(2 * f22 / (ws.mass * curve.speed), 2 * f11 * ws.half_gauge ** 2 / (ws.yaw_inertia * curve.speed))
 
 
-def unconstrained_wheelset(ws: Wheelset, table: ContactTable, curve: CurveConditions, duration: float = 5.0,
-                           dt: float | None = None, tol_velocity: float = 1e-6,
-                           initial: tuple[float, float] = (0.0, 0.0)) -> CurvingResult:
-    """RK4 from rest at (y, psi) = initial (default the track centre) towards the steady state
-    (Section 3.4.1); stops early once the lateral and yaw velocities are below tol_velocity.
-
-    Lateral: m y'' = F_y(contacts) + m a_unc (cant deficiency); yaw: I psi'' = M_z(contacts)."""
-    ext = ws.mass * curve.lateral_acceleration
-    rate = creep_damping_rate(ws, table, curve)
+def rk4_time_step(dt: float | None, rate: float, speed: float) -> float:
+    """The RK4 step for the fastest rate (1/s) of a curving model: 1/rate by default; a given step
+    beyond the stability bound dt * rate < 2.5 is refused."""
     if dt is None:
-        dt = 1.0 / rate
-    elif dt * rate > 2.5:
+        return 1.0 / rate
+    if dt * rate > 2.5:
         raise ValueError(f"time step {dt:g} s too large for the creep damping ({rate:.0f} 1/s): RK4 needs "
-                         f"dt < {2.5 / rate:.2e} s at {curve.speed} m/s")
+                         f"dt < {2.5 / rate:.2e} s at {speed} m/s")
+    return dt
+
+
+def rk4_to_steady_state(acceleration, q0, dt: float, duration: float, velocity_scale, tol_velocity: float,
+                        min_time: float, progress=None):
+    """RK4 of q'' = acceleration(q, q') from rest at q0 (Section 3.4), stopping once every
+    |q'_i velocity_scale_i| < tol_velocity after min_time. Returns (time, q history, final state
+    [q, q'], converged)."""
+    q0 = np.asarray(q0, dtype=float)
+    n_dof = len(q0)
+    scale = np.asarray(velocity_scale, dtype=float)
 
     def rhs(s):
-        y, psi, vy, vpsi = s
-        fr = contact_forces(ws, table, curve, y, psi, vy, vpsi)
-        return np.array([vy, vpsi, (fr.lateral + ext) / ws.mass, fr.yaw_moment / ws.yaw_inertia])
+        return np.concatenate([s[n_dof:], acceleration(s[:n_dof], s[n_dof:])])
 
-    s = np.array([initial[0], initial[1], 0.0, 0.0])
+    s = np.concatenate([q0, np.zeros(n_dof)])
     n = int(round(duration / dt))
-    ts, ys, ps = [0.0], [s[0]], [s[1]]
+    ts, qs = [0.0], [s[:n_dof].copy()]
     converged = False
     for i in range(1, n + 1):
         k1 = rhs(s)
@@ -289,12 +292,51 @@ def unconstrained_wheelset(ws: Wheelset, table: ContactTable, curve: CurveCondit
         k4 = rhs(s + dt * k3)
         s = s + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
         ts.append(i * dt)
-        ys.append(s[0])
-        ps.append(s[1])
-        if i * dt > 0.2 and abs(s[2]) < tol_velocity and abs(s[3]) < tol_velocity / ws.half_gauge:
+        qs.append(s[:n_dof].copy())
+        if progress is not None and i % 200 == 0:
+            progress(i * dt, duration)
+        if i * dt > min_time and np.all(np.abs(s[n_dof:] * scale) < tol_velocity):
             converged = True
             break
-    return CurvingResult(np.array(ts), np.array(ys), np.array(ps), converged,
+    return np.array(ts), np.array(qs), s, converged
+
+
+def solve_equilibrium(generalised_forces, guess, norm, what: str, scale: float = 1e-3) -> np.ndarray:
+    """Newton iteration (MINPACK hybrd) on generalised_forces(q) = 0, unknowns scaled by `scale`,
+    residuals by `norm`. A trial step beyond the contact table is rejected (the trust region shrinks)."""
+    from scipy.optimize import fsolve
+
+    n = len(guess)
+
+    def residual(p):
+        try:
+            return generalised_forces(p * scale) / norm
+        except ValueError:
+            return np.full(n, 1e3)
+
+    sol, _info, ier, msg = fsolve(residual, np.asarray(guess, dtype=float) / scale, full_output=True, xtol=1e-11)
+    if ier != 1:
+        raise RuntimeError(f"no {what} equilibrium found: {msg}")
+    return sol * scale
+
+
+def unconstrained_wheelset(ws: Wheelset, table: ContactTable, curve: CurveConditions, duration: float = 5.0,
+                           dt: float | None = None, tol_velocity: float = 1e-6,
+                           initial: tuple[float, float] = (0.0, 0.0)) -> CurvingResult:
+    """RK4 from rest at (y, psi) = initial (default the track centre) towards the steady state
+    (Section 3.4.1); stops early once the lateral and yaw velocities are below tol_velocity.
+
+    Lateral: m y'' = F_y(contacts) + m a_unc (cant deficiency); yaw: I psi'' = M_z(contacts)."""
+    ext = ws.mass * curve.lateral_acceleration
+    dt = rk4_time_step(dt, creep_damping_rate(ws, table, curve), curve.speed)
+
+    def acceleration(q, qd):
+        fr = contact_forces(ws, table, curve, q[0], q[1], qd[0], qd[1])
+        return np.array([(fr.lateral + ext) / ws.mass, fr.yaw_moment / ws.yaw_inertia])
+
+    ts, qs, s, converged = rk4_to_steady_state(acceleration, initial, dt, duration, (1.0, ws.half_gauge),
+                                               tol_velocity, min_time=0.2)
+    return CurvingResult(ts, qs[:, 0], qs[:, 1], converged,
                          contact_forces(ws, table, curve, s[0], s[1], s[2], s[3]))
 
 
@@ -302,25 +344,17 @@ def steady_state_wheelset(ws: Wheelset, table: ContactTable, curve: CurveConditi
                           guess: tuple[float, float] | None = None) -> tuple[float, float, WheelsetForces]:
     """Static equilibrium of the unconstrained wheelset (y, psi) by Newton iteration on the lateral
     force and yaw moment balance (the point the time integration should converge to)."""
-    from scipy.optimize import fsolve
-
     ext = ws.mass * curve.lateral_acceleration
-    scale = np.array([1e-3, 1e-3])
 
-    def residual(p):
-        y, psi = p * scale
-        fr = contact_forces(ws, table, curve, y, psi)
-        return [(fr.lateral + ext) / ws.axle_load, fr.yaw_moment / (ws.axle_load * ws.half_gauge)]
+    def forces(q):
+        fr = contact_forces(ws, table, curve, q[0], q[1])
+        return np.array([fr.lateral + ext, fr.yaw_moment])
 
     if guess is None:
         # the equilibrium line: pure rolling, Delta r(y) = (r_l + r_r) l0 / R0 (Section 3.4.1)
-        dr = np.interp(table.lateral_shift, table.lateral_shift,
-                       table.data["left_rolling_radius"] - table.data["right_rolling_radius"])
-        target = (table.data["left_rolling_radius"] + table.data["right_rolling_radius"]) * ws.half_gauge / curve.radius
-        i = int(np.argmin(np.abs(dr - target)))
+        left, right = table.data["left_rolling_radius"], table.data["right_rolling_radius"]
+        i = int(np.argmin(np.abs((left - right) - (left + right) * ws.half_gauge / curve.radius)))
         guess = (float(table.lateral_shift[i]), 0.0)
-    sol, info, ier, msg = fsolve(residual, np.array(guess) / scale, full_output=True, xtol=1e-10)
-    if ier != 1:
-        raise RuntimeError(f"no wheelset equilibrium found: {msg}")
-    y, psi = sol * scale
+    norm = np.array([ws.axle_load, ws.axle_load * ws.half_gauge])
+    y, psi = solve_equilibrium(forces, np.array(guess, dtype=float), norm, "wheelset")
     return float(y), float(psi), contact_forces(ws, table, curve, y, psi)
