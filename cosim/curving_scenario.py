@@ -4,13 +4,9 @@ The fields are documented in docs/scenarios.md (generated from CURVING_SCHEMA)."
 
 from __future__ import annotations
 
-import copy
-from pathlib import Path
+from components.yamlio import read_yaml
 
-from components.errors import InputError
-from components.yamlio import YamlDocument, read_yaml
-
-from .schema import Field, Section, set_path, validate
+from .schema import Field, Section, validate
 
 CURVING_SCHEMA = Section({
     "title": Field("str", required=True, doc="what the scenario is"),
@@ -42,23 +38,6 @@ CURVING_SCHEMA = Section({
 
 
 def load_curving(path, overrides: dict | None = None) -> dict:
-    doc = read_yaml(path)
-    if not isinstance(doc.data, dict):
-        raise InputError("a scenario must be a mapping of fields", file=doc.file)
-    if overrides:
-        data = copy.deepcopy(doc.data)
-        for k, v in overrides.items():
-            try:
-                set_path(data, k, v)
-            except (KeyError, IndexError, ValueError, TypeError):
-                raise InputError(f"cannot set {k}", file=doc.file, field=k) from None
-        doc = YamlDocument(data, doc.lines, doc.file)
-    return validate(doc, CURVING_SCHEMA)
+    from .scenario import apply_overrides
 
-
-def is_curving(path) -> bool:
-    try:
-        d = read_yaml(Path(path)).data
-    except InputError:
-        return False
-    return isinstance(d, dict) and d.get("kind") == "curving"
+    return validate(apply_overrides(read_yaml(path), overrides), CURVING_SCHEMA)

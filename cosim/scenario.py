@@ -187,6 +187,22 @@ CONTACT_SCHEMA = Section({
 })
 
 
+def apply_overrides(doc: YamlDocument, overrides: dict | None) -> YamlDocument:
+    """The document with `--set PATH=VALUE` overrides applied (the original is not changed); the
+    top level must be a mapping. Errors name the file and the path."""
+    if not isinstance(doc.data, dict):
+        raise InputError("a scenario must be a mapping of fields", file=doc.file)
+    if not overrides:
+        return doc
+    data = copy.deepcopy(doc.data)
+    for k, v in overrides.items():
+        try:
+            set_path(data, k, v)
+        except (KeyError, IndexError, ValueError, TypeError):
+            raise InputError(f"cannot set {k}", file=doc.file, field=k) from None
+    return YamlDocument(data, doc.lines, doc.file)
+
+
 @dataclass
 class Scenario:
     """A validated contact scenario."""
@@ -209,18 +225,7 @@ class Scenario:
 
     @classmethod
     def _from_doc(cls, doc: YamlDocument, path: Path, overrides: dict | None) -> Scenario:
-        if overrides:
-            if not isinstance(doc.data, dict):
-                raise InputError("a scenario must be a mapping of fields", file=doc.file)
-            data = copy.deepcopy(doc.data)
-            for k, v in overrides.items():
-                try:
-                    set_path(data, k, v)
-                except (KeyError, IndexError, ValueError, TypeError):
-                    raise InputError(f"cannot set {k}", file=doc.file, field=k) from None
-            doc = YamlDocument(data, doc.lines, doc.file)
-        if not isinstance(doc.data, dict):
-            raise InputError("a scenario must be a mapping of fields", file=doc.file)
+        doc = apply_overrides(doc, overrides)
         if doc.data.get("kind") == "curving":
             raise doc.error(("kind",), "this is a curving scenario: run it with `cosim curving FILE`")
         data = validate(doc, CONTACT_SCHEMA)
