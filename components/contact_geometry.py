@@ -121,6 +121,7 @@ class ContactGeometry:
         order = np.argsort(self._rail_eta)
         self._rail_eta, self._rail_h = self._rail_eta[order], self._rail_h[order]
         self._rail_y_local = y[order]
+        self._rail_slope = np.gradient(self._rail_h, self._rail_eta)
 
     # --- one side ------------------------------------------------------------------------------
     def _wheel_points(self, side: int, shift_mm: float, roll: float):
@@ -160,8 +161,7 @@ class ContactGeometry:
         f, f1, f2 = (float(np.atleast_1d(v)[0]) for v in self._profile(np.array([s_c])))
         # rail head coordinate and its slope in the track frame
         y_local = float(np.interp(eta_c, self._rail_eta, self._rail_y_local))
-        slope_rail = np.gradient(self._rail_h, self._rail_eta)
-        dh = float(np.interp(eta_c, self._rail_eta, slope_rail))
+        dh = float(np.interp(eta_c, self._rail_eta, self._rail_slope))
         delta = float(np.arctan(dh))          # the head rises outwards up to the crown: + towards the flange
         radius = (self._r0_mm + f) * 1e-3
         kappa_wheel = -f2 / (1 + f1 * f1) ** 1.5 * 1e3            # convex towards the rail > 0
