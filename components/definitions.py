@@ -142,3 +142,9 @@ def load_structure(path: str | Path) -> ModalStructure | RationalRail:
 def load_shipped(name: str):
     """A shipped definition by file name, e.g. ``load_shipped('class158_wheel_right.yaml')``."""
     return load_structure(DATA_DIR / name)
+
+
+def read_shipped(name: str) -> dict:
+    """The data of a shipped data file (components/data) as plain YAML, e.g. the thesis' curving
+    results; for structures use :func:`load_shipped`."""
+    return read_yaml(DATA_DIR / name).data

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import time
 
+from scenarios import SCENARIO_DIR
+
 
 def _best_time(fn, number: int, repeat: int = 5) -> float:
     best = float("inf")
@@ -26,12 +28,10 @@ def bench_fastsim() -> dict:
 
 
 def bench_stability() -> dict:
-    from pathlib import Path
-
     from .scenario import Scenario
     from .stability import analyse, blocks_from_scenario
 
-    sc = Scenario.load(Path(__file__).resolve().parent.parent / "scenarios" / "case01.yaml")
+    sc = Scenario.load(SCENARIO_DIR / "case01.yaml")
 
     def run():
         blocks = blocks_from_scenario(sc)
@@ -49,7 +49,6 @@ def bench_stability() -> dict:
 def bench_timedomain(fmu_seconds: float = 0.05) -> dict:
     """Case 1 with the default RK4 step: native compiled path (1 s) and three FMUs (a short run)."""
     import tracemalloc
-    from pathlib import Path
 
     from fmus.builder import build_scenario_fmus
 
@@ -60,7 +59,7 @@ def bench_timedomain(fmu_seconds: float = 0.05) -> dict:
     from .observers import Recorder
     from .scenario import Scenario
 
-    sc = Scenario.load(Path(__file__).resolve().parent.parent / "scenarios" / "case01.yaml")
+    sc = Scenario.load(SCENARIO_DIR / "case01.yaml")
     td = sc.data["time_domain"]
     h, dt_out = td["time_step_s"], td["output_interval_s"]
     pulse = [ForcePulse("wheel.force_lateral", 100.0, 0.0, 1e-4)]
@@ -112,12 +111,11 @@ def bench_bogie() -> dict:
     4 curves x 2 friction levels x 4 contacts, curving + stability + 1 s of time domain each) from
     scratch on a local Dask cluster (target 30 min). Only with `--only bogie`: it takes minutes."""
     import tempfile
-    from pathlib import Path
 
     from .bogie_scenario import load_bogie_squeal
     from .bogie_squeal import run_bogie_squeal
 
-    study = load_bogie_squeal(Path(__file__).resolve().parent.parent / "scenarios" / "bogie_squeal_class158.yaml")
+    study = load_bogie_squeal(SCENARIO_DIR / "bogie_squeal_class158.yaml")
     study["variants"] = []
     with tempfile.TemporaryDirectory() as tmp:
         s = run_bogie_squeal(study, tmp, quiet=True)

@@ -13,10 +13,74 @@ from pathlib import Path
 import yaml
 
 from components.errors import InputError
+from components.yamlio import read_yaml
+
+from .schema import Field, check_value, field_at
 
 
 class AnalysisError(RuntimeError):
     """The analysis could not be completed (exit status 1)."""
+
+
+def _number(kind: str = "float", option_field: Field | None = None, **bounds):
+    """An argparse type: a number of ``kind`` within ``bounds`` (those of a schema Field), so that a
+    bad option value exits with status 2 and a message naming the option, like a bad scenario field."""
+    spec = option_field or Field(kind, **bounds)
+
+    def convert(text: str):
+        try:
+            value = float(text) if spec.kind == "float" else int(text)
+        except ValueError:
+            word = "a number" if spec.kind == "float" else "a whole number"
+            raise argparse.ArgumentTypeError(f"must be {word} (got {text!r})") from None
+        try:
+            return check_value(spec, value, "")
+        except InputError as exc:
+            raise argparse.ArgumentTypeError(exc.reason) from None
+
+    convert.__name__ = spec.kind
+    convert.field = spec                  # the accepted domain, for --help texts and the tests
+    return convert
+
+
+def _scenario_field(dotted: str):
+    """An argparse type checked against the contact scenario's own field (one range, one place)."""
+    from .scenario import CONTACT_SCHEMA
+
+    return _number(option_field=field_at(CONTACT_SCHEMA, dotted))
+
+
+def _scenario_file(arg: str) -> Path:
+    """A scenario argument: a file, or the name of a shipped scenario (``case01``; `cosim scenarios`)."""
+    from scenarios import shipped_scenario
+
+    p = Path(arg)
+    if p.exists():
+        return p
+    shipped = shipped_scenario(arg)
+    if shipped is not None:
+        return shipped
+    raise InputError("file not found, and no shipped scenario has this name (`cosim scenarios` lists them)",
+                     file=arg)
+
+
+def _check_out(args) -> None:
+    """--out must name a folder that exists or can be made (checked before the analysis starts)."""
+    out = getattr(args, "out", None)
+    if not out:
+        return
+    target = Path(out).parent if args.command == "bench" else Path(out)
+    try:
+        is_file = target.exists() and not target.is_dir()
+    except (OSError, ValueError) as exc:
+        raise InputError(f"not a usable folder name ({exc})", field="--out") from None
+    if is_file:
+        raise InputError(f"{target} exists and is not a folder", field="--out")
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+    except (OSError, ValueError) as exc:          # ValueError: e.g. a NUL character in the name
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise InputError(f"cannot create the folder {target} ({reason})", field="--out") from None
 
 
 def _parse_sets(items) -> dict:
@@ -41,7 +105,7 @@ def _parse_sets(items) -> dict:
 def _load(args):
     from .scenario import Scenario
 
-    return Scenario.load(args.scenario, overrides=_parse_sets(getattr(args, "set", None)))
+    return Scenario.load(_scenario_file(args.scenario), overrides=_parse_sets(getattr(args, "set", None)))
 
 
 def _default_out(args, what: str) -> Path:
@@ -114,7 +178,7 @@ def cmd_fmus(args) -> int:
 
             from .scenario import Scenario
 
-            paths = list(build_scenario_fmus(Scenario.load(args.scenario)).values())
+            paths = list(build_scenario_fmus(Scenario.load(_scenario_file(args.scenario))).values())
         else:
             wheels = ["class158_wheel_right", "single_mode_wheel", "twin_disc_wheel_adjusted",
                       "twin_disc_wheel_original"]
@@ -155,7 +219,7 @@ def cmd_sweep(args) -> int:
     from .sweep import run_sweep
 
     out = Path(args.out) if args.out else Path("results") / f"{Path(args.sweep).stem}-sweep"
-    s = run_sweep(args.sweep, out, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
+    s = run_sweep(_scenario_file(args.sweep), out, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
     if not args.quiet:
         print(f"{s['title']}: {s['n_complete']} of {s['n_cases']} cases complete ({s['n_skipped']} skipped, "
               f"{s['n_failed']} failed); table: {out / 'table.csv'}")
@@ -201,7 +265,7 @@ def cmd_curving(args) -> int:
     if args.scenario:
         from .curving_scenario import curving_arguments, load_curving
 
-        kw = curving_arguments(load_curving(args.scenario, _parse_sets(args.set)))
+        kw = curving_arguments(load_curving(_scenario_file(args.scenario), _parse_sets(args.set)))
         default_out = f"results/{Path(args.scenario).stem}"
     else:
         kw = dict(vehicle=args.vehicle, radius=args.radius, speed=args.speed, cant_deg=args.cant_deg,
@@ -226,7 +290,7 @@ def cmd_bogie_squeal(args) -> int:
     from .bogie_scenario import load_bogie_squeal
     from .bogie_squeal import run_bogie_squeal
 
-    study = load_bogie_squeal(args.scenario, _parse_sets(args.set))
+    study = load_bogie_squeal(_scenario_file(args.scenario), _parse_sets(args.set))
     out = Path(args.out or f"results/{Path(args.scenario).stem}-bogie-squeal")
     s = run_bogie_squeal(study, out, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
     if not args.quiet:
@@ -256,8 +320,8 @@ def cmd_report(args) -> int:
     if args.folder == "validation":
         from .validation import write_validation
 
-        out = Path(args.out or "results/validation")
-        p = write_validation(out, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet,
+        p = write_validation(Path(args.out or "results/validation"), Path(args.work or "results/validation"),
+                             scheduler=args.scheduler, workers=args.workers, quiet=args.quiet,
                              with_sensitivity=not args.no_sensitivity)
         if not args.quiet:
             print(p)
@@ -268,6 +332,19 @@ def cmd_report(args) -> int:
     p = ResultsFolder(folder).write_text("report.html", render(folder))
     if not args.quiet:
         print(p)
+    return 0
+
+
+BENCH_NAMES = ("fastsim", "stability", "timedomain", "curving", "bogie")
+
+
+def cmd_scenarios(args) -> int:
+    from scenarios import shipped_scenario, shipped_scenario_names
+
+    for name in shipped_scenario_names():
+        path = shipped_scenario(name)
+        title = (read_yaml(path).data or {}).get("title", "")
+        print(f"{name:32} {title}" + (f"\n{'':32} {path}" if args.paths else ""))
     return 0
 
 
@@ -282,38 +359,58 @@ def cmd_bench(args) -> int:
     return 0
 
 
+QUIET_HELP = "print nothing but errors"
+POSITIVE = {"minimum": 0.0, "exclusive_minimum": True}
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cosim", description="Railway curve squeal: co-simulation of wheel, rail "
                                 "and contact (after Huang, ISVR 2007).")
-    p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument("--quiet", action="store_true", help=QUIET_HELP)
     sub = p.add_subparsers(dest="command", required=True)
 
-    def scenario_cmd(name, help_, func):
-        sp = sub.add_parser(name, help=help_, description=help_)
-        sp.add_argument("scenario", help="scenario YAML file (see docs/scenarios.md)")
-        sp.add_argument("--out", help="results folder (default results/<scenario>-<command>)")
-        sp.add_argument("--set", action="append", metavar="PATH=VALUE",
-                        help="override a scenario field for this run, e.g. contact.friction.mu0=0.4")
-        sp.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    def command(name, help_, func, description=None):
+        sp = sub.add_parser(name, help=help_, description=description or help_)
+        # SUPPRESS: a sub-command's --quiet adds to the global one instead of resetting it
+        sp.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS, help=QUIET_HELP)
         sp.set_defaults(func=func)
         return sp
 
+    def scenario_cmd(name, help_, func):
+        sp = command(name, help_, func)
+        sp.add_argument("scenario", help="scenario YAML file (docs/scenarios.md), or the name of a shipped one "
+                        "(`cosim scenarios`)")
+        sp.add_argument("--out", help="results folder (default results/<scenario>-<command>)")
+        sp.add_argument("--set", action="append", metavar="PATH=VALUE",
+                        help="override a scenario field for this run, e.g. contact.friction.mu0=0.4")
+        return sp
+
+    def workers(sp):
+        sp.add_argument("--scheduler", help="address of an existing Dask scheduler (default: a local cluster)")
+        sp.add_argument("--workers", type=_number("int", minimum=1, maximum=1024),
+                        help="worker processes of the local cluster (default: one per core)")
+
     c = scenario_cmd("curve", "draw the creep/friction curves of the scenario's contact", cmd_curve)
-    c.add_argument("--points", type=int, help="number of creepage points")
+    c.add_argument("--points", type=_scenario_field("curve.points"), help="number of creepage points")
 
     st = scenario_cmd("stability", "frequency-domain stability: unstable frequencies, Nyquist count, roots",
                       cmd_stability)
     st.add_argument("--no-plots", action="store_true", help="write no PNG plots")
-    st.add_argument("--density", type=float, default=1.0, help="multiply the frequency-grid density")
+    st.add_argument("--density", type=_number(minimum=0.05, maximum=20.0), default=1.0,
+                    help="multiply the frequency-grid density (0.05-20)")
 
     r = scenario_cmd("run", "time-domain co-simulation of the self-excited loop (limit cycle, spectra)", cmd_run)
-    r.add_argument("--duration", type=float, help="simulated time [s] (default: the scenario's)")
+    r.add_argument("--duration", type=_scenario_field("time_domain.duration_s"),
+                   help="simulated time [s] (default: the scenario's)")
     g = r.add_mutually_exclusive_group()
     g.add_argument("--native", action="store_true", help="native blocks (the compiled fast path), not FMUs")
     g.add_argument("--fmu", action="store_true", help="the FMUs (default unless the scenario says native)")
     r.add_argument("--no-plots", action="store_true")
 
-    fm = sub.add_parser("fmus", help="build (or check) the FMUs", description="build (or check) the FMUs")
+    sc = command("scenarios", "list the shipped scenarios (usable by name, e.g. `cosim run case01`)", cmd_scenarios)
+    sc.add_argument("--paths", action="store_true", help="print each file's path too")
+
+    fm = command("fmus", "build (or check) the FMUs", cmd_fmus)
     fm.add_argument("action", choices=["build", "check"],
                     help="build: write the FMUs to fmus/build/; check: test an FMU against docs/fmu-interface.md")
     fm.add_argument("fmu", nargs="?", help="check: the FMU file")
@@ -323,87 +420,81 @@ def build_parser() -> argparse.ArgumentParser:
     fm.add_argument("--scenario", help="build only what this scenario needs")
     fm.add_argument("--wheel", action="append", help="wheel definition file(s)")
     fm.add_argument("--rail", action="append", help="rail definition file(s)")
-    fm.add_argument("--quiet", action="store_true")
-    fm.set_defaults(func=cmd_fmus)
 
-    sw = sub.add_parser("sweep", help="run many cases of a base scenario in parallel on Dask",
-                        description="run the cases of a sweep file (docs/scenarios.md) on Dask; re-running resumes")
+    sw = command("sweep", "run many cases of a base scenario in parallel on Dask", cmd_sweep,
+                 "run the cases of a sweep file (docs/scenarios.md) on Dask; re-running resumes")
     sw.add_argument("sweep", help="sweep YAML file")
     sw.add_argument("--out", help="results folder (default results/<sweep>-sweep)")
-    sw.add_argument("--scheduler", help="address of an existing Dask scheduler (default: a local cluster)")
-    sw.add_argument("--workers", type=int, help="workers of the local cluster (default: one per core)")
-    sw.add_argument("--quiet", action="store_true")
-    sw.set_defaults(func=cmd_sweep)
+    workers(sw)
 
-    tk = sub.add_parser("track", help="analytical track mobilities, their rational fits and a fitted rail",
-                        description="analytical track mobilities (default: the UIC 60 track of Table E-1), vector "
-                                    "fits, rail_fitted.yaml")
+    tk = command("track", "analytical track mobilities, their rational fits and a fitted rail", cmd_track,
+                 "analytical track mobilities (default: the UIC 60 track of Table E-1), vector fits, rail_fitted.yaml")
     tk.add_argument("track", nargs="?", help="a track definition like components/data/uic60_track.yaml "
                     "(docs/track.md); default the shipped UIC 60 track")
     tk.add_argument("--out", help="results folder (default results/track)")
-    tk.add_argument("--max-error-db", type=float, default=1.0, help="fit tolerance over 50 Hz-5 kHz (dB)")
-    tk.add_argument("--quiet", action="store_true")
-    tk.set_defaults(func=cmd_track)
-    ge = sub.add_parser("geometry", help="S1002 / UIC 60 wheel-rail contact geometry against the lateral shift",
-                        description="rigid contact search with the roll iteration (thesis 3.2.1): contact "
-                                    "positions, rolling radii, contact angles, roll, Hertz semi-axes, conicity")
-    ge.add_argument("--inclination", type=float, default=20.0, help="rail inclination 1:N (default 20; 40 common)")
+    tk.add_argument("--max-error-db", type=_number(minimum=0.01, maximum=20.0), default=1.0,
+                    help="fit tolerance over 50 Hz-5 kHz (dB)")
+
+    ge = command("geometry", "S1002 / UIC 60 wheel-rail contact geometry against the lateral shift", cmd_geometry,
+                 "rigid contact search with the roll iteration (thesis 3.2.1): contact positions, rolling radii, "
+                 "contact angles, roll, Hertz semi-axes, conicity")
+    ge.add_argument("--inclination", type=_number(minimum=5.0, maximum=1000.0), default=20.0,
+                    help="rail inclination 1:N (default 20; 40 common)")
     ge.add_argument("--rail", default="uic60", choices=["uic60", "uic60_manchester"])
-    ge.add_argument("--max-shift-mm", type=float, default=10.0)
-    ge.add_argument("--normal-load", type=float, default=42500.0, help="for the Hertz semi-axes [N]")
+    ge.add_argument("--max-shift-mm", type=_number(**POSITIVE, maximum=15.0), default=10.0,
+                    help="largest lateral shift of the wheelset [mm]")
+    ge.add_argument("--normal-load", type=_number(**POSITIVE, maximum=1e6), default=42500.0,
+                    help="for the Hertz semi-axes [N]")
     ge.add_argument("--out")
-    ge.add_argument("--quiet", action="store_true")
-    ge.set_defaults(func=cmd_geometry)
-    cv = sub.add_parser("curving", help="steady-state curving of the 17-DOF vehicle (Tables 7-1/7-2)",
-                        description="RK4 from rest, then Newton to the steady state of Eq 3.21; per contact of "
-                                    "the leading bogie the columns of Tables 7-1/7-2")
-    cv.add_argument("scenario", nargs="?", help="a curving scenario (kind: curving); without it the options below")
+
+    cv = command("curving", "steady-state curving of the 17-DOF vehicle (Tables 7-1/7-2)", cmd_curving,
+                 "RK4 from rest, then Newton to the steady state of Eq 3.21; per contact of the leading bogie the "
+                 "columns of Tables 7-1/7-2")
+    cv.add_argument("scenario", nargs="?", help="a curving scenario (kind: curving), or a shipped one by name; "
+                    "without it the options below")
     cv.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override a scenario field")
     cv.add_argument("--vehicle", default="class158", choices=["class158", "wickens"])
-    cv.add_argument("--radius", type=float, default=150.0, help="curve radius [m] (right-hand curve)")
-    cv.add_argument("--speed", type=float, default=6.0, help="[m/s]")
-    cv.add_argument("--cant-deg", type=float, default=1.4)
-    cv.add_argument("--friction", type=float, default=0.3)
-    cv.add_argument("--inclination", type=float, default=20.0, help="rail inclination 1:N")
-    cv.add_argument("--settle", type=float, default=0.5, help="seconds of RK4 before the Newton iteration")
+    cv.add_argument("--radius", type=_number(minimum=50.0, maximum=1e5), default=150.0,
+                    help="curve radius [m] (right-hand curve)")
+    cv.add_argument("--speed", type=_number(**POSITIVE, maximum=100.0), default=6.0, help="[m/s]")
+    cv.add_argument("--cant-deg", type=_number(minimum=-10.0, maximum=10.0), default=1.4)
+    cv.add_argument("--friction", type=_number(**POSITIVE, maximum=1.0), default=0.3)
+    cv.add_argument("--inclination", type=_number(minimum=5.0, maximum=1000.0), default=20.0,
+                    help="rail inclination 1:N")
+    cv.add_argument("--settle", type=_number(**POSITIVE, maximum=60.0), default=0.5,
+                    help="seconds of RK4 before the Newton iteration")
     cv.add_argument("--out")
-    cv.add_argument("--quiet", action="store_true")
-    cv.set_defaults(func=cmd_curving)
-    bs = sub.add_parser("bogie-squeal", help="squeal of the four wheels of the leading bogie on curves "
-                        "(Tables 7-4 to 7-6)", description="curving -> four contacts as squeal cases -> stability, "
-                        "time domain and SPL per wheel, on Dask; re-running resumes")
-    bs.add_argument("scenario", help="a bogie squeal study (kind: bogie_squeal) or one curving scenario")
+
+    bs = command("bogie-squeal", "squeal of the four wheels of the leading bogie on curves (Tables 7-4 to 7-6)",
+                 cmd_bogie_squeal, "curving -> four contacts as squeal cases -> stability, time domain and SPL per "
+                 "wheel, on Dask; re-running resumes")
+    bs.add_argument("scenario", help="a bogie squeal study (kind: bogie_squeal) or one curving scenario, or a "
+                    "shipped one by name")
     bs.add_argument("--out", help="results folder (default results/<file>-bogie-squeal)")
     bs.add_argument("--set", action="append", metavar="PATH=VALUE", help="override a field of the file")
-    bs.add_argument("--scheduler", help="address of an existing Dask scheduler (default: a local cluster)")
-    bs.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
-    bs.add_argument("--quiet", action="store_true")
-    bs.set_defaults(func=cmd_bogie_squeal)
-    ft = sub.add_parser("fit", help="fit a measured mobility (CSV: frequency_hz, real, imag)",
-                        description="rational fit of a measured mobility to a stable model, with a fit report")
+    workers(bs)
+
+    ft = command("fit", "fit a measured mobility (CSV: frequency_hz, real, imag)", cmd_fit,
+                 "rational fit of a measured mobility to a stable model, with a fit report")
     ft.add_argument("csv")
     ft.add_argument("--direction", default="lateral", choices=["longitudinal", "lateral", "vertical", "spin"])
-    ft.add_argument("--max-error-db", type=float, default=1.0)
+    ft.add_argument("--max-error-db", type=_number(minimum=0.01, maximum=20.0), default=1.0)
     ft.add_argument("--out")
-    ft.add_argument("--quiet", action="store_true")
-    ft.set_defaults(func=cmd_fit)
 
-    rp = sub.add_parser("report", help="(re)write the one-page HTML report of a results folder",
-                        description="(re)write report.html of a results folder from its summary.json and plots")
+    rp = command("report", "(re)write the one-page HTML report of a results folder", cmd_report,
+                 "(re)write report.html of a results folder from its summary.json and plots")
     rp.add_argument("folder", help="a results folder written by run, stability, curve or sweep; or 'validation': "
-                    "run the thesis' cases and write docs/validation.md")
-    rp.add_argument("--out", help="validation: where the case results go (default results/validation)")
-    rp.add_argument("--scheduler", help="validation: an existing Dask scheduler")
-    rp.add_argument("--workers", type=int, help="validation: workers of the local Dask cluster")
+                    "run the thesis' cases and write validation.md with its plots")
+    rp.add_argument("--out", help="validation: the folder for validation.md and its plots (default "
+                    "results/validation; `--out docs` regenerates docs/validation.md)")
+    rp.add_argument("--work", help="validation: where the case results go (default OUT/cases-work)")
+    workers(rp)
     rp.add_argument("--no-sensitivity", action="store_true", help="validation: skip the sensitivity study")
-    rp.add_argument("--quiet", action="store_true")
-    rp.set_defaults(func=cmd_report)
 
-    b = sub.add_parser("bench", help="speed figures as JSON", description="speed figures as JSON")
-    b.add_argument("--only", action="append", help="run only this benchmark (fastsim, stability, timedomain, "
-                   "curving; bogie, the whole bogie squeal table, only when named)")
-    b.add_argument("--out", help="also write the JSON here")
-    b.set_defaults(func=cmd_bench)
+    b = command("bench", "speed figures as JSON", cmd_bench)
+    b.add_argument("--only", action="append", choices=sorted(BENCH_NAMES),
+                   help="run only this benchmark (bogie, the whole bogie squeal table, only when named)")
+    b.add_argument("--out", help="also write the JSON to this file")
     return p
 
 
@@ -427,11 +518,18 @@ def _exit_after_fmus(rc: int) -> None:
         os._exit(rc)
 
 
+def parse_args(argv=None) -> argparse.Namespace:
+    """The parsed and checked command line: a bad option exits with status 2 (argparse names it), a
+    bad --out raises InputError naming --out. Nothing is run."""
+    args = build_parser().parse_args(argv)
+    args.quiet = bool(getattr(args, "quiet", False))
+    _check_out(args)
+    return args
+
+
 def _main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    args.quiet = getattr(args, "quiet", False)
     try:
+        args = parse_args(argv)
         return int(args.func(args) or 0)
     except InputError as exc:
         print(f"cosim: error: {exc}", file=sys.stderr)

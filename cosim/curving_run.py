@@ -11,7 +11,6 @@ the right wheel's contact angle change sign, wheel/rail lateral positions are mi
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -29,20 +28,16 @@ COLUMNS = ("gamma1_pct", "gamma2_pct", "gamma6_per_m", "N0_kN", "a_mm", "b_mm", 
 
 
 def thesis_row(radius, speed, friction):
-    """The matching rows of Tables 7-1/7-2 (../shared/thesis/tables/curving_results.yaml), or None."""
-    import yaml
+    """The matching rows of Tables 7-1/7-2 (shipped as components/data/thesis_curving_results.yaml), or None."""
+    from components.definitions import read_shipped
 
-    path = Path(__file__).resolve().parents[2] / "shared" / "thesis" / "tables" / "curving_results.yaml"
-    if not path.exists():
-        return None
-    data = yaml.safe_load(path.read_text())
-    cols = data["columns"]
+    data = read_shipped("thesis_curving_results.yaml")
     for case in data["cases"]:
         c = case["curve"]
         if abs(c["R_m"] - radius) < 1e-6 and abs(c["V_m_s"] - speed) < 1e-6:
             rows = case.get(f"mu0_{friction:g}")
             if rows:
-                return {k: dict(zip(cols, v, strict=True)) for k, v in rows.items()}
+                return {k: dict(v) for k, v in rows.items()}
     return None
 
 

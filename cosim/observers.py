@@ -82,9 +82,10 @@ class Progress(Observer):
             self.last = now
             frac = (t - self.t0) / max(self.t_end - self.t0, 1e-300)
             el = now - self.w0
-            rem = el * (1 - frac) / max(frac, 1e-9)
+            # no estimate before 1 % is simulated: the start (compilation, FMU loading) would dominate it
+            rem = f"{el * (1 - frac) / frac:6.1f} s remaining" if frac >= 0.01 else "estimating time left"
             self.stream.write(f"\r  simulated {t:.4f} s of {self.t_end:.4f} s ({100 * frac:4.1f} %), "
-                              f"{el:6.1f} s elapsed, {rem:6.1f} s remaining ")
+                              f"{el:6.1f} s elapsed, {rem} ")
             self.stream.flush()
             self.printed = True
         return None

@@ -166,6 +166,32 @@ def _defaults(spec):
     raise AssertionError(spec)  # pragma: no cover
 
 
+class _OptionDoc:
+    """Stands in for a YAML document when a single value (a command-line option) is checked."""
+
+    def __init__(self, option: str):
+        self.option = option
+
+    def error(self, path, msg):
+        return InputError(msg, field=self.option)
+
+
+def check_value(spec: Field, value, name: str):
+    """``value`` checked against one field's type and range; an error names ``name`` (for example a
+    command-line option, ``--duration``) instead of a file and line."""
+    return _validate_field(_OptionDoc(name), (), spec, value)
+
+
+def field_at(schema: Section, dotted: str) -> Field:
+    """The field of ``schema`` at ``a.b.c``."""
+    spec = schema
+    for k in dotted.split("."):
+        spec = spec.fields[k]
+    if not isinstance(spec, Field):
+        raise KeyError(dotted)
+    return spec
+
+
 def validate(doc: YamlDocument, schema: Section) -> dict:
     return _validate(doc, (), schema, doc.data)
 
@@ -225,4 +251,5 @@ def describe(schema: Section, prefix: str = "") -> list[str]:
     return lines
 
 
-__all__ = ["Field", "Section", "ListOf", "validate", "set_path", "describe", "format_path", "InputError"]
+__all__ = ["Field", "Section", "ListOf", "validate", "check_value", "field_at", "set_path", "describe", "format_path",
+           "InputError"]

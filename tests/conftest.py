@@ -8,6 +8,10 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 REPO = Path(__file__).resolve().parent.parent
 SCENARIOS = REPO / "scenarios"
 SHARED = REPO.parent / "shared"
+needs_shared = pytest.mark.skipif(
+    not (SHARED / "thesis" / "tables").is_dir(),
+    reason="../shared/thesis/tables is not beside this checkout (a user's machine): the comparison of the shipped "
+           "data with the thesis tables runs only where they are; every physics test uses the shipped data")
 
 
 @pytest.fixture

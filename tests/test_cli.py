@@ -102,3 +102,107 @@ def test_stability_bad_input_exits_2(tmp_path, setting, field):
     r = cosim("stability", SCENARIOS / "case01.yaml", "--out", tmp_path / "o", "--set", setting)
     assert r.returncode == 2
     assert field in r.stderr and "Traceback" not in r.stderr
+
+
+# ---- command-line options are input too ----------------------------------------------------------
+
+@pytest.mark.parametrize("args,option", [
+    (["run", "case01", "--duration", "-1"], "--duration"),
+    (["stability", "case01", "--density", "-3"], "--density"),
+    (["curve", "case01", "--points", "many"], "--points"),
+    (["run", "case01", "--out", "/proc/no/such/folder"], "--out"),
+    (["sweep", "x.yaml", "--workers", "0"], "--workers"),
+    (["bench", "--only", "everything"], "--only"),
+])
+def test_bad_option_exits_2_and_names_the_option(tmp_path, args, option):
+    r = cosim(*args, cwd=tmp_path)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert option in r.stderr and "Traceback" not in r.stderr
+
+
+def test_global_quiet_is_not_reset_by_the_sub_command(tmp_path):
+    loud = cosim("curve", "case01", "--out", tmp_path / "a", "--points", 21, cwd=tmp_path)
+    quiet = cosim("--quiet", "curve", "case01", "--out", tmp_path / "b", "--points", 21, cwd=tmp_path)
+    assert loud.returncode == quiet.returncode == 0, loud.stderr + quiet.stderr
+    assert "turning point" in loud.stdout and quiet.stdout == ""
+
+
+def _options():
+    """(sub-command, its positional arguments, option action) for every option of every sub-command
+    that takes a value, read from the parser itself (a new option is covered without editing this)."""
+    import argparse
+
+    from cosim.cli import build_parser
+
+    positionals = {"scenario": "case01", "sweep": "sweep.yaml", "action": "build", "fmu": None, "track": None,
+                   "csv": "measured.csv", "folder": "results-folder"}
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    out = []
+    for name, sp in sub.choices.items():
+        pos = [positionals[a.dest] for a in sp._actions if not a.option_strings and positionals.get(a.dest)]
+        for a in sp._actions:
+            if a.option_strings and a.nargs != 0 and a.dest != "help":
+                out.append((name, pos, a))
+    return out
+
+
+OPTIONS = _options()
+
+
+def test_every_sub_command_with_options_is_covered():
+    assert {c for c, _, _ in OPTIONS} >= {"run", "stability", "curve", "curving", "geometry", "track", "fit",
+                                         "sweep", "bogie-squeal", "report", "bench", "fmus", "scenarios"} - {"scenarios"}
+
+
+def _value_text():
+    from hypothesis import strategies as st
+
+    numbers = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10 ** 12, 10 ** 12))
+    return st.one_of(numbers.map(repr), numbers.map(str), st.text(max_size=12),
+                     st.sampled_from(["0", "-0", "1e309", "nan", "inf", "-inf", "0x10", "1_000", "", " 3", "1e-300"]))
+
+
+@pytest.mark.parametrize("command,positional,action", OPTIONS,
+                         ids=[f"{c} {a.option_strings[0]}" for c, _, a in OPTIONS])
+def test_random_option_values_are_accepted_in_their_domain_or_exit_2_naming_the_option(
+        tmp_path, monkeypatch, capsys, command, positional, action):
+    """Property: whatever text an option gets, the command line either accepts it (and then a
+    numeric value lies in the option's declared domain, a choice is one of its choices) or stops
+    with exit status 2 and a message that names the option: never another exception."""
+    from hypothesis import HealthCheck, given, settings
+
+    from components.errors import InputError
+    from cosim.cli import parse_args
+
+    monkeypatch.chdir(tmp_path)                  # --out folders are made here
+    option = action.option_strings[-1]
+
+    @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+    @given(_value_text())
+    def check(text):
+        argv = [command, *positional, f"{option}={text}"]
+        try:
+            args = parse_args(argv)
+        except SystemExit as exc:
+            assert exc.code == 2
+            err = capsys.readouterr().err
+            assert option in err, err
+            return
+        except InputError as exc:
+            assert option in str(exc), str(exc)
+            return
+        value = getattr(args, action.dest)
+        value = value[-1] if isinstance(value, list) else value
+        spec = getattr(action.type, "field", None)
+        if spec is not None:
+            import math
+
+            assert math.isfinite(value)
+            if spec.minimum is not None:
+                assert value > spec.minimum if spec.exclusive_minimum else value >= spec.minimum
+            if spec.maximum is not None:
+                assert value < spec.maximum if spec.exclusive_maximum else value <= spec.maximum
+        if action.choices is not None:
+            assert value in action.choices
+
+    check()

@@ -9,12 +9,13 @@ import pytest
 from components.definitions import load_structure
 from components.errors import DefinitionError
 
-from .conftest import REPO
+from .conftest import REPO, needs_shared
 
 GOOD_MODE = "{label: '(2,0)', frequency_hz: 418.0, modal_mass_kg: 0.5, damping_ratio: 1.0e-4, " \
             "modeshape: [0.0, 0.081, 0.0, -0.42, -0.069, -0.3]}"
 
 
+@needs_shared
 def test_data_files_are_up_to_date_with_the_thesis_tables():
     r = subprocess.run([sys.executable, "-m", "components.data.convert_thesis_tables", "--check"], cwd=REPO,
                        capture_output=True, text=True)

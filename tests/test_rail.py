@@ -4,10 +4,9 @@ import numpy as np
 import pytest
 import yaml
 
+from components import DATA_DIR
 from components.definitions import load_shipped
 from components.rail import DIRECTION_KEYS
-
-from .conftest import SHARED
 
 
 @pytest.fixture(scope="module")
@@ -16,7 +15,9 @@ def rail():
 
 
 def table_l1():
-    return yaml.safe_load((SHARED / "thesis" / "tables" / "uic60_rail_equivalent_systems.yaml").read_text())
+    """Table L-1's polynomial coefficients as shipped (the raw file, not the realised rail)."""
+    d = yaml.safe_load((DATA_DIR / "uic60_rail.yaml").read_text())["directions"]
+    return {k: {"a": v["denominator"], "b": v["numerator"]} for k, v in d.items()}
 
 
 def test_realisation_reproduces_table_l1_transfer_functions(rail):

@@ -181,6 +181,26 @@ def vehicle_parameters(tables: Path) -> dict:
             "units": t["units"], "vehicles": vehicles, "note": t.get("note", "")}
 
 
+def thesis_curving_results(tables: Path) -> dict:
+    """Tables 7-1/7-2 as shipped data: the thesis' steady-state curving per contact, for comparison
+    and as tabulated squeal-case input (vehicle-dynamics sign convention, as printed)."""
+    t = yaml.safe_load((tables / "curving_results.yaml").read_text())
+    cols = list(t["columns"])
+    cases = []
+    for case in t["cases"]:
+        entry = {"curve": {k: _f(v) for k, v in case["curve"].items()}}
+        for key, rows in case.items():
+            if key.startswith("mu0_"):
+                entry[key] = {name: {c: _f(v) for c, v in zip(cols, row, strict=True)} for name, row in rows.items()}
+        cases.append(entry)
+    return {"kind": "curving_results",
+            **_header("thesis_curving_results", "Steady-state curving of the Class 158 DMU per contact of the "
+                      "leading bogie (Tables 7-1, 7-2)", t["source"], "curving_results.yaml"),
+            "convention": "vehicle dynamics (creepages opposite to the squeal model's); gamma1, gamma2 in %, gamma6 "
+                          "in 1/m, N0 in kN, a, b in mm, delta in deg, positions ly, lz in mm (wheel and rail)",
+            "columns": cols, "cases": cases}
+
+
 def build_all(tables: Path, reference: Path) -> dict[str, dict]:
     return {
         "class158_wheel_right.yaml": class158_wheel(tables, all_modes=False),
@@ -195,6 +215,7 @@ def build_all(tables: Path, reference: Path) -> dict[str, dict]:
         "kalker_creep_coefficients.yaml": kalker(reference),
         "fastsim_reference_contact.yaml": fastsim_reference_contact(tables),
         "vehicle_parameters.yaml": vehicle_parameters(tables),
+        "thesis_curving_results.yaml": thesis_curving_results(tables),
     }
 
 

@@ -1,0 +1,132 @@
+"""The project as a new user gets it: declared dependencies only, an installed (not editable)
+package that runs from any folder without the checkout or ../shared, and lint."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import venv
+from pathlib import Path
+
+import pytest
+
+from .conftest import REPO, SHARED
+
+BIN = Path(sys.executable).parent
+
+
+def _tool(name: str) -> str:
+    exe = BIN / name
+    if not exe.exists():
+        found = shutil.which(name)
+        if found is None:
+            pytest.fail(f"{name} is in the test extra but not installed: pip install -e '.[test]'")
+        return found
+    return str(exe)
+
+
+def test_every_import_of_the_package_is_a_declared_dependency():
+    r = subprocess.run([_tool("deptry"), "--no-ansi", "."], cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_every_import_of_the_tests_is_declared():
+    first_party = "components,cosim,fmus,scenarios,tests,build_c_wheel,build_c_fmus"
+    r = subprocess.run([_tool("deptry"), "--no-ansi", "tests", "--optional-dependencies-dev-groups", "",
+                        "--ignore", "DEP002", "--known-first-party", first_party],
+                       cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_the_dependency_check_catches_an_undeclared_import(tmp_path):
+    """The configuration in pyproject.toml does not hide a missing dependency (e.g. one only a
+    developer's machine has), nor a test-only one imported by the package."""
+    shutil.copy(REPO / "pyproject.toml", tmp_path / "pyproject.toml")
+    for pkg in ("components", "cosim", "fmus", "scenarios"):
+        (tmp_path / pkg).mkdir()
+        (tmp_path / pkg / "__init__.py").write_text("")
+    (tmp_path / "cosim" / "uses.py").write_text(
+        "import dask\nimport fmpy\nimport matplotlib\nimport numba\nimport numpy\nimport pythonfmu3\nimport scipy\n"
+        "import yaml\nimport requests\nimport hypothesis\n")
+    r = subprocess.run([_tool("deptry"), "--no-ansi", "."], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 1
+    assert "DEP001 'requests' imported but missing" in r.stdout + r.stderr
+    assert "DEP004 'hypothesis' imported but declared as a dev dependency" in r.stdout + r.stderr
+
+
+def test_ruff_is_clean():
+    r = subprocess.run([_tool("ruff"), "check", "."], cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def _hide_checkout(cmd: list[str]) -> list[str]:
+    """``cmd`` inside a private mount namespace with empty tmpfs over the checkout and ../shared, as
+    on a machine that has neither; unchanged where unshare is not permitted."""
+    probe = subprocess.run(["unshare", "-m", "true"], capture_output=True)
+    if probe.returncode != 0:
+        return cmd
+    hide = [str(REPO)] + ([str(SHARED)] if SHARED.exists() else [])
+    mounts = " && ".join(f"mount -t tmpfs none '{p}'" for p in hide)
+    quoted = " ".join(f"'{c}'" for c in cmd)
+    return ["unshare", "-m", "sh", "-c", f"{mounts} && test -z \"$(ls -A '{REPO}')\" && exec {quoted}"]
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory):
+    """The wheel of this checkout installed (not editable) with its declared dependencies into a
+    new virtual environment (pip's cache makes this about a minute)."""
+    root = tmp_path_factory.mktemp("installed")
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(root / "dist"), str(REPO)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stdout + r.stderr
+    wheel = next((root / "dist").glob("curve_squeal_cosim-*.whl"))
+    venv.create(root / "venv", with_pip=True)
+    py = root / "venv" / "bin" / "python"
+    r = subprocess.run([str(py), "-m", "pip", "install", "-q", "--disable-pip-version-check", str(wheel)],
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    work = root / "elsewhere"
+    work.mkdir()
+    return {"cosim": str(root / "venv" / "bin" / "cosim"), "python": str(py), "work": work}
+
+
+def _run_installed(installed, *args, timeout=600):
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    env["MPLBACKEND"] = "Agg"
+    return subprocess.run(_hide_checkout([installed["cosim"], *args]), cwd=installed["work"], capture_output=True,
+                          text=True, timeout=timeout, env=env)
+
+
+def test_installed_package_lives_outside_the_checkout(installed):
+    r = subprocess.run([installed["python"], "-c", "import components, cosim, fmus, scenarios; "
+                        "print(components.__file__, cosim.__file__, fmus.__file__, scenarios.__file__)"],
+                       cwd=installed["work"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    for f in r.stdout.split():
+        assert "site-packages" in f and not f.startswith(str(REPO)), f
+
+
+def test_installed_cosim_runs_a_shipped_scenario_by_name_from_any_folder(installed):
+    r = _run_installed(installed, "scenarios")
+    assert r.returncode == 0, r.stderr
+    assert "case01" in r.stdout and "bogie_squeal_class158" in r.stdout
+    r = _run_installed(installed, "stability", "case01", "--out", "stab", "--no-plots", "--quiet")
+    assert r.returncode == 0, r.stdout + r.stderr
+    s = json.loads((installed["work"] / "stab" / "summary.json").read_text())
+    assert s["nyquist_unstable_count"] > 0
+    # the FMUs are built from the installed package (its components, its data) and run
+    r = _run_installed(installed, "run", "case01", "--duration", "0.01", "--out", "run", "--quiet")
+    assert r.returncode == 0, r.stdout + r.stderr
+    s = json.loads((installed["work"] / "run" / "summary.json").read_text())
+    assert s["complete"] and s["blocks"] == "fmu"
+    assert (installed["work"] / "run" / "report.html").exists()
+    r = _run_installed(installed, "bench", "--only", "fastsim")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["fastsim_us"] > 0
+    r = _run_installed(installed, "curving", "curving_R150_V6", "--settle", "0.05", "--out", "curv", "--quiet")
+    assert r.returncode in (0, 1), r.stderr                # 1: roll balance not reached in so short a settle
+    s = json.loads((installed["work"] / "curv" / "summary.json").read_text())
+    assert s["thesis_tables_7_1_7_2"]["leading_outer"]["delta_deg"] == 39.0   # Table 7-1, shipped as data
