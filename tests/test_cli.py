@@ -151,7 +151,7 @@ OPTIONS = _options()
 
 def test_every_sub_command_with_options_is_covered():
     assert {c for c, _, _ in OPTIONS} >= {"run", "stability", "curve", "curving", "geometry", "track", "fit",
-                                         "sweep", "bogie-squeal", "report", "bench", "fmus", "scenarios"} - {"scenarios"}
+                                         "sweep", "bogie-squeal", "report", "bench", "fmus"}
 
 
 def _value_text():
