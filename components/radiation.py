@@ -51,6 +51,17 @@ def band_centres(x) -> np.ndarray:
     return 1000.0 * 10 ** (np.asarray(x, dtype=float) / 10)
 
 
+R10 = (1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0)
+
+
+def nominal_band_centre(fm: float) -> float:
+    """The nominal frequency (IEC 61260-1, the R10 preferred numbers) of an exact base-10 band
+    centre, the one printed on a sound level meter: 158.5 -> 160, 316.2 -> 315, 794 -> 800."""
+    decade = 10.0 ** np.floor(np.log10(fm) + 1e-9)
+    mantissa = fm / decade
+    return float(decade * min((*R10, 10.0), key=lambda r: abs(np.log(mantissa / r))))
+
+
 def band_edges(x) -> tuple[np.ndarray, np.ndarray]:
     fm = band_centres(x)
     return fm * 10 ** (-0.05), fm * 10 ** 0.05

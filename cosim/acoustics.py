@@ -22,6 +22,7 @@ from components.radiation import (
     band_indices,
     directivity_index_db,
     mode_type,
+    nominal_band_centre,
     power_level_db,
     pressure_level_db,
     sound_power,
@@ -104,7 +105,8 @@ def band_plot(res, scenario, sound):
     ax.bar(pos - 0.2, np.maximum(lp, floor) - floor, 0.4, bottom=floor, label="SPL [dB]")
     ax.bar(pos + 0.2, np.maximum(lpa, floor) - floor, 0.4, bottom=floor, label="A-weighted [dB(A)]")
     ax.set_xticks(pos)
-    ax.set_xticklabels([f"{f:.0f}" if f < 1000 else f"{f / 1000:.2g}k" for f in fm], rotation=90, fontsize=7)
+    nominal = [nominal_band_centre(f) for f in fm]
+    ax.set_xticklabels([f"{f:g}" if f < 1000 else f"{f / 1000:g}k" for f in nominal], rotation=90, fontsize=7)
     ax.set_xlabel("one-third-octave band centre frequency [Hz]")
     ax.set_ylabel(f"sound pressure level at {sound['distance_m']:g} m")
     ax.set_title(f"{scenario.title}\nwheel radiation: {sound['spl_db']:.1f} dB, {sound['spl_dba']:.1f} dB(A)")

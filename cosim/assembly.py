@@ -38,14 +38,7 @@ def contact_dynamics(scenario) -> ContactDynamics:
 
 
 def native_system(scenario) -> InterconnectedSystem:
-    wheel = scenario.wheel()
-    rail = scenario.rail()
-    blocks = [StructureBlock("wheel", wheel.state_space(), description=wheel.name)]
-    if rail is not None:
-        blocks.append(StructureBlock("rail", rail.state_space(), description=getattr(rail, "name", "rail")))
-    blocks.append(ContactBlock("contact", contact_dynamics(scenario)))
-    conns, fixed = standard_connections(rail is not None)
-    return InterconnectedSystem(blocks, conns, fixed, name=scenario.title)
+    return loop_system(scenario, dict.fromkeys(("wheel", "rail", "contact"), "native"), {})
 
 
 def wheel_fmu_parameters(scenario) -> dict:
@@ -106,25 +99,42 @@ def convert_units(conns: list, blocks: dict) -> list:
 
 
 def fmu_system(scenario, fmu_paths: dict) -> InterconnectedSystem:
-    """The same topology with FMU blocks: ``fmu_paths`` {role: path} for wheel, rail (if any), contact.
+    """The loop with FMU blocks: ``fmu_paths`` {role: path} for wheel, rail (if any), contact."""
+    return loop_system(scenario, dict.fromkeys(("wheel", "rail", "contact"), "fmu"), fmu_paths)
+
+
+def loop_system(scenario, kinds: dict, fmu_paths: dict) -> InterconnectedSystem:
+    """The standard loop with each block an FMU or native, as ``kinds`` {role: "fmu" | "native"}
+    says; ``fmu_paths`` {role: path} for the FMU blocks.
 
     A wheel or rail FMU named by the scenario (third-party) gets its own parameters and the mapping
     from the roles of docs/fmu-interface.md to its variable names (``fmu_variables``); unit
-    conversions sit on the connections."""
-    from .fmu_block import FmuBlock
+    conversions sit on the connections. A native block and an FMU block of the same component give
+    the same signals to round-off (tests/test_fmus.py)."""
+    def fmu(role, params):
+        from .fmu_block import FmuBlock
 
-    def structure(role, params):
-        d = scenario.data[role]
-        if d["fmu"] is not None:
+        d = scenario.data.get(role, {})
+        if d.get("fmu") is not None:
             return FmuBlock(role, fmu_paths[role], dict(d["fmu_parameters"]), names=dict(d["fmu_variables"]))
         return FmuBlock(role, fmu_paths[role], params)
 
-    blocks = [structure("wheel", wheel_fmu_parameters(scenario))]
-    has_rail = "rail" in fmu_paths and (scenario.data["rail"]["definition"] is not None
-                                        or scenario.data["rail"]["fmu"] is not None)
+    has_rail = scenario.data["rail"]["definition"] is not None or scenario.data["rail"]["fmu"] is not None
+    if kinds["wheel"] == "fmu":
+        blocks = [fmu("wheel", wheel_fmu_parameters(scenario))]
+    else:
+        wheel = scenario.wheel()
+        blocks = [StructureBlock("wheel", wheel.state_space(), description=wheel.name)]
     if has_rail:
-        blocks.append(structure("rail", rail_fmu_parameters(scenario)))
-    blocks.append(FmuBlock("contact", fmu_paths["contact"], contact_fmu_parameters(scenario)))
+        if kinds["rail"] == "fmu":
+            blocks.append(fmu("rail", rail_fmu_parameters(scenario)))
+        else:
+            rail = scenario.rail()
+            blocks.append(StructureBlock("rail", rail.state_space(), description=getattr(rail, "name", "rail")))
+    if kinds["contact"] == "fmu":
+        blocks.append(fmu("contact", contact_fmu_parameters(scenario)))
+    else:
+        blocks.append(ContactBlock("contact", contact_dynamics(scenario)))
     conns, fixed = standard_connections(has_rail)
     conns = convert_units(conns, {b.name: b for b in blocks})
     return InterconnectedSystem(blocks, conns, fixed, name=scenario.title)

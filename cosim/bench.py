@@ -52,7 +52,7 @@ def bench_timedomain(fmu_seconds: float = 0.05) -> dict:
 
     from fmus.builder import build_scenario_fmus
 
-    from .assembly import fmu_system, native_system
+    from .assembly import fmu_system, loop_system, native_system
     from .integrators import run_rk4
     from .manipulators import ForcePulse
     from .native_fast import run_fast_rk4
@@ -85,8 +85,19 @@ def bench_timedomain(fmu_seconds: float = 0.05) -> dict:
         calls = sum(b.call_count for b in fs.blocks.values()) - calls0
     finally:
         fs.terminate()
-    rt_native, rt_fmu = 1.0 / wall_native, fmu_seconds / wall_fmu
-    return {"td_native_case1_rt": rt_native, "td_fmu_case1_rt": rt_fmu, "td_fmu_native_ratio": rt_fmu / rt_native,
+    # a user's wheel FMU with our native rail and contact (time_domain.blocks: {wheel: fmu, ...})
+    ms = loop_system(sc, {"wheel": "fmu", "rail": "native", "contact": "native"},
+                     build_scenario_fmus(sc, roles=("wheel",)))
+    try:
+        run_rk4(ms, ms.initial_states(), 0.0, 1e-3, h, dt_out, [Recorder()], pulse)      # warm up
+        t0 = time.perf_counter()
+        run_rk4(ms, ms.initial_states(), 0.0, fmu_seconds, h, dt_out, [Recorder()], pulse)
+        wall_mixed = time.perf_counter() - t0
+    finally:
+        ms.terminate()
+    rt_native, rt_fmu, rt_mixed = 1.0 / wall_native, fmu_seconds / wall_fmu, fmu_seconds / wall_mixed
+    return {"td_native_case1_rt": rt_native, "td_fmu_case1_rt": rt_fmu, "td_wheel_fmu_only_case1_rt": rt_mixed,
+            "td_fmu_native_ratio": rt_fmu / rt_native,
             "td_fmi_calls_per_rhs": calls / st.n_rhs, "td_time_step_s": h,
             "td_recording_1s_20khz_peak_mb": peak / 2 ** 20}
 

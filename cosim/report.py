@@ -85,6 +85,8 @@ def render(folder: Path) -> str:
     if kind in ("sweep", "bogie_squeal") and (folder / "table.html").exists():
         parts += ["<h2>Cases</h2>", (folder / "table.html").read_text()]
     for png in sorted(folder.glob("*.png")):
+        if png.name == "report.png":          # a screenshot of this report, not a result
+            continue
         parts += [f"<h2>{html.escape(png.stem.replace('_', ' '))}</h2>", image(png)]
     v = s.get("versions", {})
     parts += ["<h2>Versions</h2>", table([(k, val) for k, val in v.items()], ["component", "version / hash"]),

@@ -136,8 +136,10 @@ CONTACT_SCHEMA = Section({
         "integrator": Field("str", default="rk4", choices=("rk4", "RK45", "DOP853", "Radau", "BDF", "LSODA")),
         "rtol": Field("float", default=1e-7, minimum=1e-14, maximum=1e-2, doc="adaptive integrators only"),
         "atol": Field("float", default=1e-12, minimum=1e-20, maximum=1.0, doc="adaptive integrators only"),
-        "blocks": Field("str", default="fmu", choices=("fmu", "native"),
-                        doc="run the FMUs (built into fmus/build) or the native blocks (the fast path)"),
+        "blocks": Field("any", default="fmu",
+                        doc="fmu: the FMUs (built into fmus/build); native: the native blocks (the fast path); or "
+                            "per block, e.g. {wheel: fmu, rail: native, contact: native} (a third-party wheel FMU "
+                            "with our fast rail and contact)"),
         "disturbance": Section({
             "target": Field("str", default="wheel.force_lateral", doc="input that receives the force pulse"),
             "value": Field("float", default=100.0, unit="N", doc="pulse height"),
@@ -187,6 +189,37 @@ CONTACT_SCHEMA = Section({
 })
 
 
+BLOCK_ROLES = ("wheel", "rail", "contact")
+BLOCK_KINDS = ("fmu", "native")
+
+
+def block_kinds(choice) -> dict:
+    """{role: "fmu" | "native"} from ``time_domain.blocks`` (one word for all blocks, or a mapping
+    per role; roles left out of a mapping are native)."""
+    if isinstance(choice, str):
+        if choice not in BLOCK_KINDS:
+            raise ValueError(f"must be fmu, native or a mapping of {', '.join(BLOCK_ROLES)} to them (got {choice!r})")
+        return dict.fromkeys(BLOCK_ROLES, choice)
+    if isinstance(choice, dict):
+        unknown = set(choice) - set(BLOCK_ROLES)
+        if unknown:
+            raise ValueError(f"unknown block {sorted(unknown)[0]!r}; blocks are {', '.join(BLOCK_ROLES)}")
+        bad = {k: v for k, v in choice.items() if v not in BLOCK_KINDS}
+        if bad:
+            k, v = next(iter(bad.items()))
+            raise ValueError(f"{k}: must be fmu or native (got {v!r})")
+        return {r: choice.get(r, "native") for r in BLOCK_ROLES}
+    raise ValueError(f"must be fmu, native or a mapping of {', '.join(BLOCK_ROLES)} to them (got {choice!r})")
+
+
+def describe_blocks(kinds: dict) -> str:
+    """"fmu" or "native" when all blocks are of one kind, else "wheel fmu, rail native, contact native"."""
+    values = set(kinds.values())
+    if len(values) == 1:
+        return values.pop()
+    return ", ".join(f"{r} {k}" for r, k in kinds.items())
+
+
 def apply_overrides(doc: YamlDocument, overrides: dict | None) -> YamlDocument:
     """The document with `--set PATH=VALUE` overrides applied (the original is not changed); the
     top level must be a mapping. Errors name the file and the path."""
@@ -232,6 +265,13 @@ class Scenario:
         fr = data["frequency"]["range_hz"]
         if not fr[1] > fr[0]:
             raise doc.error(("frequency", "range_hz"), f"must be an increasing pair (got {fr})")
+        try:
+            block_kinds(data["time_domain"]["blocks"])
+        except ValueError as exc:
+            raise doc.error(("time_domain", "blocks"), str(exc)) from None
+        for body in ("wheel", "rail"):
+            if data[body]["fmu"] is not None and block_kinds(data["time_domain"]["blocks"])[body] == "native":
+                raise doc.error(("time_domain", "blocks"), f"{body}.fmu names an FMU: the {body} block must be fmu")
         sc = cls(data, path, yaml.safe_dump(doc.data, sort_keys=False))
         sc._doc = doc
         sc._check_definitions()
@@ -321,6 +361,10 @@ class Scenario:
         if pos["lateral"] or pos["vertical"] or ang:
             s = s.at_contact(pos["lateral"], pos["vertical"], ang)
         return s
+
+    def block_kinds(self, override=None) -> dict:
+        """{role: "fmu" | "native"}: ``override`` (e.g. --native) or the scenario's time_domain.blocks."""
+        return block_kinds(override if override is not None else self.data["time_domain"]["blocks"])
 
     def fmu_file(self, body: str):
         """The FMU file a scenario names for the wheel or rail, or None (then it is built)."""

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from .assembly import fmu_system, native_system
+from .assembly import loop_system
 from .fmu_block import FmuError
 from .integrators import SCIPY_METHODS, run_rk4, run_scipy
 from .manipulators import ForcePulse
@@ -21,6 +21,7 @@ from .native_fast import can_run_fast, run_fast_rk4
 from .observers import DivergenceGuard, LimitCycleDetector, Progress, Recorder
 from .plotting import figure
 from .results import ResultsFolder
+from .scenario import describe_blocks
 from .spectra import amplitude_spectrum
 
 DIRS = ("longitudinal", "lateral", "normal")
@@ -31,17 +32,21 @@ class RunFailed(RuntimeError):
     """The run did not complete (the command exits with status 1); results were kept."""
 
 
-def build_system(scenario, blocks: str):
-    if blocks == "native":
-        return native_system(scenario), []
-    from fmus.builder import build_scenario_fmus
+def build_system(scenario, blocks=None):
+    """The loop for ``blocks`` ("fmu", "native", a mapping per role, or None: the scenario's), and
+    the FMU files it uses."""
+    kinds = scenario.block_kinds(blocks)
+    has_rail = scenario.data["rail"]["definition"] is not None or scenario.data["rail"]["fmu"] is not None
+    wanted = [r for r, k in kinds.items() if k == "fmu" and (r != "rail" or has_rail)]
+    paths = {}
+    if wanted:
+        from fmus.builder import build_scenario_fmus
 
-    paths = build_scenario_fmus(scenario)
-    for body in ("wheel", "rail"):
-        own = scenario.fmu_file(body)
-        if own is not None:
-            paths[body] = own
-    return fmu_system(scenario, paths), list(paths.values())
+        own = {body: scenario.fmu_file(body) for body in ("wheel", "rail") if body in wanted}
+        own = {k: v for k, v in own.items() if v is not None}
+        paths = build_scenario_fmus(scenario, roles=[r for r in wanted if r not in own])
+        paths.update(own)
+    return loop_system(scenario, kinds, paths), list(paths.values())
 
 
 def initial_states_for(system, scenario, lateral_displacement: float, lateral_creepage: float) -> np.ndarray:
@@ -67,7 +72,7 @@ def integrate(system, scenario, x0, duration, observers, pulses, blocks):
     h, dt_out = td["time_step_s"], td["output_interval_s"]
     bounds = {f"{b}.{VEL[d]}": td["max_velocity_m_s"] for b in ("wheel", "rail") if b in system.blocks for d in DIRS}
     if td["integrator"] == "rk4":
-        if blocks == "native" and can_run_fast(system):
+        if can_run_fast(system):                     # all native: the compiled path
             return run_fast_rk4(system, x0, 0.0, duration, h, dt_out, observers, pulses, bounds=bounds)
         observers = [*observers, DivergenceGuard(bounds)]
         return run_rk4(system, x0, 0.0, duration, h, dt_out, observers, pulses)
@@ -248,6 +253,7 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
                     quiet: bool = False, plots: bool = True) -> dict:
     td = scenario.data["time_domain"]
     blocks = blocks or td["blocks"]
+    label = describe_blocks(scenario.block_kinds(blocks))
     duration = float(duration or td["duration_s"])
     res = ResultsFolder(out_dir, scenario)
     w0 = time.perf_counter()
@@ -277,7 +283,7 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
     res.write_csv("time_histories.csv", ["t_s"] + names, np.column_stack([t, y]) if len(t) else np.zeros((0, 1 +
                                                                                                           len(names))))
     res.write_mat("time_histories.mat", t=t, y=y, names=np.array(names, dtype=object))
-    summary = {"analysis": "run", "title": scenario.title, "blocks": blocks, "duration_s": duration,
+    summary = {"analysis": "run", "title": scenario.title, "blocks": label, "duration_s": duration,
                "simulated_s": float(t[-1]) if len(t) else 0.0}
     if len(t) > 8:
         s, spectra = analyse_run(scenario, names, t, y, detectors)

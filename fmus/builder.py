@@ -107,16 +107,16 @@ def build_fmu(kind: str, definition: str | Path | None = None, out_dir: str | Pa
     return final
 
 
-def build_scenario_fmus(scenario, out_dir: str | Path = BUILD_DIR) -> dict:
-    """The FMUs a scenario needs (wheel, rail if any, contact), built if missing or older than
-    their sources. Returns {role: path}."""
+def build_scenario_fmus(scenario, out_dir: str | Path = BUILD_DIR, roles=("wheel", "rail", "contact")) -> dict:
+    """The FMUs a scenario needs (wheel, rail if any, contact; or only ``roles``), built if missing
+    or older than their sources. Returns {role: path}."""
     from components.definitions import resolve_definition_path
 
     out = {}
     sources = [HERE / f for f in (*SCRIPTS.values(), "squeal_fmu_common.py", "builder.py")]
     sources += list((REPO / "components").rglob("*.py"))
     newest = max(p.stat().st_mtime for p in sources)
-    for role in ("wheel", "rail", "contact"):
+    for role in roles:
         if role == "contact":
             d = None
         else:

@@ -77,3 +77,11 @@ def test_spl_of_a_single_tone_by_hand():
     assert s["spl_dba"] == pytest.approx(lp + a_weighting_db([1000.0])[0], abs=0.01)
     k = s["bands"]["centre_hz"].index(1000.0)
     assert s["bands"]["axial_mean_square_m2_s2"][k] == pytest.approx(amp ** 2 / 2, rel=1e-9)
+
+
+def test_band_labels_are_the_nominal_frequencies_of_iec_61260():
+    from components.radiation import band_centres, band_indices, nominal_band_centre
+
+    nominal = [20, 25, 31.5, 40, 50, 63, 80, 100, 125, 160, 200, 250, 315, 400, 500, 630, 800, 1000, 1250, 1600,
+               2000, 2500, 3150, 4000, 5000, 6300, 8000, 10000, 12500, 16000, 20000]
+    assert [nominal_band_centre(f) for f in band_centres(band_indices(20, 20000))] == nominal

@@ -23,6 +23,7 @@ from cosim.curving_run import contact_row
 from cosim.scenario import Scenario
 from cosim.stability import blocks_from_scenario
 
+from .browser import assert_report_renders
 from .conftest import REPO, SCENARIOS
 
 
@@ -162,6 +163,10 @@ variants:
     assert min(abs(f - u["frequency_hz"]) / u["frequency_hz"] for u in stab["unstable"]) < 0.02
     for name in ("tables.md", "table.csv", "squeal_table.png", "bogie_example.png", "curving_comparison.png"):
         assert (out / name).stat().st_size > 0
+    # the study's report as a person sees it: every plot loaded in a real browser, the case table on the page
+    plots = [p for p in out.glob("*.png") if p.name != "report.png"]
+    seen = assert_report_renders(out / "report.html", expect_images=len(plots))
+    assert base["id"] in seen.text
     damped = next(c for c in s["cases"] if c["variant"] == "damping_x50")
     assert damped["stability.nyquist_unstable_count"] <= base["stability.nyquist_unstable_count"]
     # a curving solution is reused for the same file and overrides, recomputed for others

@@ -92,11 +92,24 @@ FLANGE_OF_A_LEFT_WHEEL = {   # a leading outer wheel of the bogie pipeline: mirr
     "contact.creepages.lateral": -0.011, "contact.creepages.spin_per_m": -1.41}
 
 
-@pytest.mark.parametrize("overrides", [None, FLANGE_OF_A_LEFT_WHEEL], ids=["case01", "left_wheel_flange"])
-def test_fmu_run_equals_native_run(built, overrides):
+ALL_FMU = {"wheel": "fmu", "rail": "fmu", "contact": "fmu"}
+WHEEL_FMU = {"wheel": "fmu", "rail": "native", "contact": "native"}
+CONTACT_FMU = {"wheel": "native", "rail": "native", "contact": "fmu"}
+
+
+@pytest.mark.parametrize("overrides,kinds", [(None, ALL_FMU), (FLANGE_OF_A_LEFT_WHEEL, ALL_FMU), (None, WHEEL_FMU),
+                                             (FLANGE_OF_A_LEFT_WHEEL, WHEEL_FMU), (None, CONTACT_FMU)],
+                         ids=["case01", "left_wheel_flange", "case01-wheel-fmu-only", "left_wheel_flange-wheel-fmu-only",
+                              "case01-contact-fmu-only"])
+def test_fmu_run_equals_native_run(built, overrides, kinds):
+    """All FMUs, or a mix of FMU and native blocks (a user's wheel FMU with our fast rail and contact),
+    give the all-native run to round-off."""
+    from cosim.assembly import loop_system
+
     sc = Scenario.load(SCENARIOS / "case01.yaml", overrides=overrides)
-    paths = {k: built[k] for k in ("wheel", "rail", "contact")}
-    fs, ns = fmu_system(sc, paths), native_system(sc)
+    paths = {k: built[k] for k in ("wheel", "rail", "contact") if kinds[k] == "fmu"}
+    fs, ns = loop_system(sc, kinds, paths), native_system(sc)
+    assert [type(fs.blocks[k]).__name__ == "FmuBlock" for k in kinds] == [v == "fmu" for v in kinds.values()]
     pulse = ForcePulse("wheel.force_lateral", 100.0, 0.0, 1e-4)
     out = []
     for s in (fs, ns):
@@ -254,3 +267,28 @@ def test_loop_solver_resolves_an_algebraic_loop():
     s = InterconnectedSystem([Half("a")], [Connection("a.y", "a.u")], loop_solver={"tolerance": 1e-14})
     y = s.evaluate(0.0, np.zeros(0))
     assert y[0] == pytest.approx(2.0, rel=1e-12)
+
+
+def test_mixed_blocks_from_the_command_line_equal_the_compiled_native_run(tmp_path):
+    mixed = "time_domain.blocks={wheel: fmu, rail: native, contact: native}"
+    runs = {}
+    for name, extra in (("mixed", ["--set", mixed]), ("native", ["--native"])):
+        r = subprocess.run([sys.executable, "-m", "cosim.cli", "run", "case01", "--duration", "0.01", "--out",
+                            str(tmp_path / name), "--quiet", "--no-plots", *extra], cwd=REPO, capture_output=True,
+                           text=True, timeout=600)
+        assert r.returncode == 0, r.stderr
+        runs[name] = (json.loads((tmp_path / name / "summary.json").read_text()),
+                      np.load(tmp_path / name / "time_histories.npz")["y"])
+    assert runs["mixed"][0]["blocks"] == "wheel fmu, rail native, contact native"
+    assert runs["native"][0]["blocks"] == "native"
+    ym, yn = runs["mixed"][1], runs["native"][1]
+    assert np.max(np.abs(ym - yn) / np.maximum(np.abs(yn).max(axis=0), 1e-300)) < 1e-9
+
+
+@pytest.mark.parametrize("value,words", [("fmus", "must be fmu, native or a mapping"),
+                                         ("{wheel: fmu, axle: native}", "unknown block 'axle'"),
+                                         ("{wheel: compiled}", "wheel: must be fmu or native")])
+def test_bad_block_choice_exits_2_naming_the_field(tmp_path, value, words):
+    r = subprocess.run([sys.executable, "-m", "cosim.cli", "run", "case01", "--out", str(tmp_path), "--set",
+                        f"time_domain.blocks={value}"], cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and "time_domain.blocks" in r.stderr and words in r.stderr, r.stderr
