@@ -99,8 +99,8 @@ CONTACT_FMU = {"wheel": "native", "rail": "native", "contact": "fmu"}
 
 @pytest.mark.parametrize("overrides,kinds", [(None, ALL_FMU), (FLANGE_OF_A_LEFT_WHEEL, ALL_FMU), (None, WHEEL_FMU),
                                              (FLANGE_OF_A_LEFT_WHEEL, WHEEL_FMU), (None, CONTACT_FMU)],
-                         ids=["case01", "left_wheel_flange", "case01-wheel-fmu-only", "left_wheel_flange-wheel-fmu-only",
-                              "case01-contact-fmu-only"])
+                         ids=["case01", "left_wheel_flange", "case01-wheel-fmu-only",
+                              "left_wheel_flange-wheel-fmu-only", "case01-contact-fmu-only"])
 def test_fmu_run_equals_native_run(built, overrides, kinds):
     """All FMUs, or a mix of FMU and native blocks (a user's wheel FMU with our fast rail and contact),
     give the all-native run to round-off."""
