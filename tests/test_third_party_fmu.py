@@ -1,5 +1,5 @@
-"""A genuinely foreign wheel FMU: a modal wheel in C (FMI 2.0 ME, own names, kN and mm/s), compiled
-with gcc here, as a drop-in for our Class 158 wheel; the conformance check; faults."""
+"""A genuinely foreign wheel FMU: a modal wheel in C (FMI 2.0 and FMI 3.0 ME, own names, kN and mm/s),
+compiled with gcc here, as a drop-in for our Class 158 wheel; the conformance check; faults."""
 
 import json
 import subprocess
@@ -29,7 +29,8 @@ MAP = {"force_longitudinal": "Fx", "force_lateral": "Fy", "force_normal": "Fz", 
 def cfmu(tmp_path_factory):
     out = tmp_path_factory.mktemp("cfmu")
     d = DATA_DIR / "class158_wheel_right.yaml"
-    return {"ok": build_c_wheel(d, out), "escape": build_c_wheel(d, out, escape_entry=True, name="escape"),
+    return {"ok": build_c_wheel(d, out), "ok3": build_c_wheel(d, out, fmi_version=3),
+            "escape": build_c_wheel(d, out, escape_entry=True, name="escape"),
             "active": build_c_wheel(d, out, negative_damping=True, name="active"),
             "feedthrough": build_c_wheel(d, out, feedthrough=True, name="feedthrough"), "dir": out}
 
@@ -50,17 +51,24 @@ def cosim(*args):
                           text=True, timeout=600)
 
 
-def test_c_fmu_is_valid_fmi2(cfmu):
+VERSIONS = pytest.mark.parametrize("which", ["ok", "ok3"], ids=["fmi2", "fmi3"])
+
+
+@VERSIONS
+def test_c_fmu_is_valid(cfmu, which):
+    from fmpy import read_model_description
     from fmpy.validation import validate_fmu
 
-    assert validate_fmu(str(cfmu["ok"])) == []
+    assert validate_fmu(str(cfmu[which])) == []
+    assert read_model_description(str(cfmu[which])).fmiVersion == {"ok": "2.0", "ok3": "3.0"}[which]
 
 
 def test_conformance_check(cfmu):
     maps = [a for k, v in MAP.items() for a in ("--map", f"{k}={v}")]
-    r = cosim("fmus", "check", cfmu["ok"], "--role", "wheel", *maps)
-    assert r.returncode == 0, r.stdout + r.stderr
-    assert "FMI 2.0" in r.stdout and "kN converted to N (x 1000)" in r.stdout
+    for which, version in (("ok", "FMI 2.0"), ("ok3", "FMI 3.0")):
+        r = cosim("fmus", "check", cfmu[which], "--role", "wheel", *maps)
+        assert r.returncode == 0, r.stdout + r.stderr
+        assert version in r.stdout and "kN converted to N (x 1000)" in r.stdout
     r = cosim("fmus", "check", cfmu["ok"], "--role", "wheel")
     assert r.returncode == 2
     lines = [ln for ln in r.stdout.splitlines() if ln.startswith("problem:")]
@@ -71,9 +79,10 @@ def test_conformance_check(cfmu):
     assert r.returncode == 2 and "not passive" in r.stdout
 
 
-def test_drop_in_gives_the_same_stability_result(cfmu, tmp_path):
+@VERSIONS
+def test_drop_in_gives_the_same_stability_result(cfmu, tmp_path, which):
     own = blocks_from_scenario(Scenario.load(SCENARIOS / "case01.yaml"))
-    foreign = blocks_from_scenario(Scenario.load(scenario_with(tmp_path, cfmu["ok"])))
+    foreign = blocks_from_scenario(Scenario.load(scenario_with(tmp_path, cfmu[which])))
     r1, r2 = analyse(own, (0, 5000)), analyse(foreign, (0, 5000))
     assert r1.nyquist_unstable_count == r2.nyquist_unstable_count > 0
     assert len(r1.unstable) == len(r2.unstable)
@@ -83,8 +92,9 @@ def test_drop_in_gives_the_same_stability_result(cfmu, tmp_path):
         assert a["loop_gain"] == pytest.approx(b["loop_gain"], rel=1e-6)
 
 
-def test_drop_in_gives_the_same_time_domain_response(cfmu, tmp_path):
-    p = scenario_with(tmp_path, cfmu["ok"])
+@VERSIONS
+def test_drop_in_gives_the_same_time_domain_response(cfmu, tmp_path, which):
+    p = scenario_with(tmp_path, cfmu[which])
     a = cosim("run", p, "--duration", "0.02", "--out", tmp_path / "c", "--quiet", "--no-plots")
     b = cosim("run", SCENARIOS / "case01.yaml", "--native", "--duration", "0.02", "--out", tmp_path / "n", "--quiet",
               "--no-plots")
@@ -95,13 +105,17 @@ def test_drop_in_gives_the_same_time_domain_response(cfmu, tmp_path):
     assert np.max(np.abs(ya - yb) / scale) < 1e-6          # recorded in SI whatever the FMU's units
 
 
-@pytest.mark.parametrize("fault,words", [(1, "GetReal (outputs) returned Error"),
-                                         (2, "GetDerivatives returned Discard"), (3, "non-finite outputs")])
-def test_fmu_faults_stop_with_a_clear_message_and_partial_results(cfmu, tmp_path, fault, words):
-    p = scenario_with(tmp_path, cfmu["ok"], {"fault": fault, "fault_time": 0.005})
+@pytest.mark.parametrize("which,fault,words", [("ok", 1, "GetReal (outputs) returned Error"),
+                                               ("ok", 2, "GetDerivatives returned Discard"),
+                                               ("ok", 3, "non-finite outputs"),
+                                               ("ok3", 1, "GetFloat64 (outputs) returned Error"),
+                                               ("ok3", 2, "GetContinuousStateDerivatives returned Discard"),
+                                               ("ok3", 3, "non-finite outputs")])
+def test_fmu_faults_stop_with_a_clear_message_and_partial_results(cfmu, tmp_path, which, fault, words):
+    p = scenario_with(tmp_path, cfmu[which], {"fault": fault, "fault_time": 0.005})
     before = set(Path(tempfile.gettempdir()).glob("cosim_wheel_*"))
     r = cosim("run", p, "--duration", "0.02", "--out", tmp_path / "o", "--quiet", "--no-plots")
-    assert r.returncode == 1 and words in r.stderr and "modal_wheel_c.fmu" in r.stderr
+    assert r.returncode == 1 and words in r.stderr and cfmu[which].name in r.stderr, r.stderr
     assert "Traceback" not in r.stderr
     s = json.loads((tmp_path / "o" / "summary.json").read_text())
     assert s["complete"] is False and words in s["reason"]

@@ -5,22 +5,16 @@
  * Parameter fault (Integer): 0 none, 1 fmi2GetReal returns fmi2Error after t > fault_time,
  * 2 fmi2GetDerivatives returns fmi2Discard after t > fault_time, 3 NaN outputs after fault_time,
  * 4 fmi2Instantiate fails. */
-#include <math.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 #include "fmi2Functions.h"
+#include "modal_wheel_core.h"
 
-#define MAXN 64
-#define NIN 4
-#define NOUT 5
 /* value references: 0..3 inputs Fx Fy Fz Mz [kN, kN.m]; 4..8 outputs vx vy vz wz [mm/s, rad/s], uz [mm];
  * 9 fault (Integer), 10 fault_time (Real); 11.. states (2n), then derivatives (2n) */
 #define VR_STATES 11
 
 typedef struct {
+    Modes modes;
     int n;
-    double w[MAXN], z[MAXN], phi[6][MAXN];
     double x[2 * MAXN];
     double u[NIN];
     double time, fault_time;
@@ -28,8 +22,6 @@ typedef struct {
     fmi2CallbackFunctions cb;
     char name[128];
 } Wheel;
-
-static const int ROW[4] = {0, 1, 2, 5};   /* contact directions 1, 2, 3, 6 in the 6-row modeshape */
 
 static void log_msg(Wheel *m, fmi2Status s, const char *msg) {
     if (m->cb.logger) m->cb.logger(m->cb.componentEnvironment, m->name, s, "logAll", msg);
@@ -42,25 +34,10 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean l, size_t n, const f
 fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String resources,
                               const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
     Wheel *m = calloc(1, sizeof(Wheel));
-    char path[4096];
-    const char *p = resources;
-    if (strncmp(p, "file://", 7) == 0) p += 7;
-    if (strncmp(p, "localhost", 9) == 0) p += 9;
-    snprintf(path, sizeof path, "%s/modes.txt", p);
     if (cb) m->cb = *cb;
     snprintf(m->name, sizeof m->name, "%s", name ? name : "wheel");
-    FILE *f = fopen(path, "r");
-    if (!f) { log_msg(m, fmi2Error, "cannot open resources/modes.txt"); free(m); return NULL; }
-    if (fscanf(f, "%d", &m->n) != 1 || m->n < 1 || m->n > MAXN) { fclose(f); free(m); return NULL; }
-    for (int i = 0; i < m->n; i++) {
-        double fr, zeta, mass, ph[6];
-        if (fscanf(f, "%lf %lf %lf %lf %lf %lf %lf %lf %lf", &fr, &zeta, &mass, &ph[0], &ph[1], &ph[2], &ph[3],
-                   &ph[4], &ph[5]) != 9) { fclose(f); free(m); return NULL; }
-        m->w[i] = 2.0 * M_PI * fr;
-        m->z[i] = zeta;
-        for (int k = 0; k < 6; k++) m->phi[k][i] = ph[k] / sqrt(mass);
-    }
-    fclose(f);
+    if (read_modes(&m->modes, resources)) { log_msg(m, fmi2Error, "cannot read resources/modes.txt"); free(m); return NULL; }
+    m->n = m->modes.n;
     if (getenv("MODAL_WHEEL_FAIL_INSTANTIATE")) { free(m); return NULL; }
     return m;
 }
@@ -74,15 +51,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) { return fmi2OK; }
 fmi2Status fmi2Terminate(fmi2Component c) { return fmi2OK; }
 fmi2Status fmi2Reset(fmi2Component c) { Wheel *m = c; memset(m->x, 0, sizeof m->x); return fmi2OK; }
 
-static double output(Wheel *m, int k) {
-    double s = 0.0;
-    if (k < 4) {
-        for (int i = 0; i < m->n; i++) s += m->phi[ROW[k]][i] * m->x[i];
-        return k < 3 ? 1000.0 * s : s;          /* mm/s; rad/s */
-    }
-    for (int i = 0; i < m->n; i++) s += m->phi[2][i] * m->x[m->n + i];
-    return 1000.0 * s;                          /* mm */
-}
+static double output(Wheel *m, int k) { return modal_output(&m->modes, m->x, k); }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     Wheel *m = c;
@@ -151,14 +120,7 @@ fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t nx) {
     int n = m->n;
     if ((int)nx != 2 * n) return fmi2Error;
     if (m->fault == 2 && m->time > m->fault_time) { log_msg(m, fmi2Discard, "deliberate Discard"); return fmi2Discard; }
-    double f[4];
-    f[0] = 1000.0 * m->u[0]; f[1] = 1000.0 * m->u[1]; f[2] = 1000.0 * m->u[2]; f[3] = 1000.0 * m->u[3];  /* kN -> N */
-    for (int i = 0; i < n; i++) {
-        double q = 0.0;
-        for (int k = 0; k < 4; k++) q += m->phi[ROW[k]][i] * f[k];
-        dx[i] = -2.0 * m->z[i] * m->w[i] * m->x[i] - m->w[i] * m->w[i] * m->x[n + i] + q;
-        dx[n + i] = m->x[i];
-    }
+    modal_derivatives(&m->modes, m->x, m->u, dx);
     return fmi2OK;
 }
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real e[], size_t ni) { return fmi2OK; }

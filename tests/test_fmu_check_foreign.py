@@ -1,0 +1,66 @@
+"""`cosim fmus check` on FMUs that are not wheels: each gets a clear list of problems and exit
+status 2, never a traceback. FMPy's own FMI 3.0 template model (compiled here with gcc), the same
+relabelled as Model Exchange, our FMI 3.0 C wheel checked for the wrong role, broken archives."""
+
+import subprocess
+import sys
+
+import pytest
+
+from components import DATA_DIR
+
+from .conftest import REPO
+
+sys.path.insert(0, str(REPO / "tests" / "fmu_sources"))
+sys.path.insert(0, str(REPO / "tests" / "fmu_sources" / "c_wheel"))
+from build_c_fmus import broken_archives, build_fmpy_template  # noqa: E402
+from build_c_wheel import build_c_wheel  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def foreign(tmp_path_factory):
+    out = tmp_path_factory.mktemp("foreign")
+    return {"template": build_fmpy_template(out), "template_me": build_fmpy_template(out, claim_model_exchange=True),
+            "c_wheel_fmi3": build_c_wheel(DATA_DIR / "class158_wheel_right.yaml", out, fmi_version=3),
+            **broken_archives(out)}
+
+
+def check(fmu, *args):
+    return subprocess.run([sys.executable, "-m", "cosim.cli", "fmus", "check", str(fmu), *args], cwd=REPO,
+                          capture_output=True, text=True, timeout=300)
+
+
+def problems(r):
+    return [ln[len("problem: "):] for ln in r.stdout.splitlines() if ln.startswith("problem: ")]
+
+
+@pytest.mark.parametrize("which,role,expected", [
+    ("template", "wheel", ["no Model-Exchange interface: the master integrates FMUs itself"]),
+    ("template_me", "wheel", ["missing input force_lateral", "missing output displacement_normal"]),
+    ("template_me", "contact", ["missing input wheel_velocity_lateral", "missing output force_lateral"]),
+    ("c_wheel_fmi3", "contact", ["missing input rail_velocity_normal", "missing output creepage_lateral"]),
+    ("c_wheel_fmi3", "rail", ["missing input force_normal", "missing output velocity_normal"]),
+    ("not_a_zip", "wheel", ["cannot read the model description: File is not a zip file"]),
+    ("no_model_description", "wheel", ["cannot read the model description"]),
+    ("missing", "wheel", ["cannot read the model description"]),
+])
+def test_not_a_wheel_gets_a_list_of_problems_and_exit_2(foreign, which, role, expected):
+    r = check(foreign[which], "--role", role)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "Traceback" not in r.stdout + r.stderr
+    found = problems(r)
+    for words in expected:
+        assert any(p.startswith(words) for p in found), (words, found)
+    if which.startswith("template_me"):
+        # every role variable is named once, not only the first missing one
+        assert len(found) == {"wheel": 9, "contact": 18}[role]
+
+
+def test_a_mapped_template_is_refused_for_each_mismatching_variable(foreign):
+    maps = {"force_longitudinal": "u0", "force_lateral": "u1", "force_normal": "u2", "moment_spin": "p0",
+            "velocity_longitudinal": "y0", "velocity_lateral": "y1", "velocity_normal": "y2",
+            "angular_velocity_spin": "x0", "displacement_normal": "x1"}
+    r = check(foreign["template_me"], "--role", "wheel", *[a for k, v in maps.items() for a in ("--map", f"{k}={v}")])
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert set(problems(r)) == {"p0: causality parameter, expected input", "p0: variability fixed, expected continuous",
+                                "x0: causality local, expected output", "x1: causality local, expected output"}
