@@ -47,6 +47,13 @@ def check_fmu(path, role: str, names: dict | None = None, dynamic: bool = True) 
     else:
         need_in, need_out, units = CONTACT_INPUTS, CONTACT_OUTPUTS, CONTACT_UNITS
     by_name = {v.name: v for v in md.modelVariables}
+    roles_of = {}
+    for r in (*need_in, *need_out):
+        roles_of.setdefault(names.get(r, r), []).append(r)
+    for fmu_name, roles in roles_of.items():
+        if len(roles) > 1:
+            problems.append(f"{fmu_name}: mapped to {len(roles)} roles ({', '.join(roles)}); each role needs its own "
+                            "variable")
     for r in (*need_in, *need_out):
         fmu_name = names.get(r, r)
         v = by_name.get(fmu_name)
@@ -60,6 +67,10 @@ def check_fmu(path, role: str, names: dict | None = None, dynamic: bool = True) 
             problems.append(f"{fmu_name}: variability {v.variability}, expected continuous")
         if v.type not in ("Real", "Float64"):
             problems.append(f"{fmu_name}: type {v.type}, expected Real/Float64")
+        if getattr(v, "dimensions", None):
+            problems.append(f"{fmu_name}: an array ({len(v.dimensions)} dimension(s)); each role is one scalar "
+                            "variable")
+    problems = list(dict.fromkeys(problems))        # a variable mapped to several roles: say each problem once
     mapped = {names.get(r, r) for r in (*need_in, *need_out)}
     extra = [v.name for v in md.modelVariables if v.causality in ("input", "output") and v.name not in mapped]
     if extra:

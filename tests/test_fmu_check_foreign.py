@@ -64,3 +64,14 @@ def test_a_mapped_template_is_refused_for_each_mismatching_variable(foreign):
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert set(problems(r)) == {"p0: causality parameter, expected input", "p0: variability fixed, expected continuous",
                                 "x0: causality local, expected output", "x1: causality local, expected output"}
+
+
+def test_one_variable_for_several_roles_is_refused(foreign):
+    """Each role needs its own variable: one FMU output cannot be both the lateral and the normal velocity."""
+    maps = {"force_longitudinal": "Fx", "force_lateral": "Fy", "force_normal": "Fz", "moment_spin": "Mz",
+            "velocity_longitudinal": "vx", "velocity_lateral": "vy", "velocity_normal": "vy",
+            "angular_velocity_spin": "wz", "displacement_normal": "uz"}
+    r = check(foreign["c_wheel_fmi3"], "--role", "wheel", *[a for k, v in maps.items() for a in ("--map", f"{k}={v}")])
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert problems(r) == ["vy: mapped to 2 roles (velocity_lateral, velocity_normal); each role needs its own "
+                           "variable"]
