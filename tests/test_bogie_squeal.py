@@ -166,7 +166,7 @@ variants:
     # the study's report as a person sees it: every plot loaded in a real browser, the case table on the page
     plots = [p for p in out.glob("*.png") if p.name != "report.png"]
     seen = assert_report_renders(out / "report.html", expect_images=len(plots))
-    assert base["id"] in seen.text
+    assert base["curve_id"] in seen.text and "leading_inner" in seen.text    # the case table is on the page
     damped = next(c for c in s["cases"] if c["variant"] == "damping_x50")
     assert damped["stability.nyquist_unstable_count"] <= base["stability.nyquist_unstable_count"]
     # a curving solution is reused for the same file and overrides, recomputed for others
