@@ -56,22 +56,27 @@ def test_not_a_wheel_gets_a_list_of_problems_and_exit_2(foreign, which, role, ex
         assert len(found) == {"wheel": 9, "contact": 18}[role]
 
 
+WHEEL_ROLES = ("force_longitudinal", "force_lateral", "force_normal", "moment_spin", "velocity_longitudinal",
+               "velocity_lateral", "velocity_normal", "angular_velocity_spin", "displacement_normal")
+
+
+def check_wheel_mapped(fmu, variables: str):
+    """`fmus check --role wheel` with the wheel's roles mapped, in order, to these FMU variables;
+    it must refuse the FMU (exit 2) without a traceback."""
+    maps = [a for role, v in zip(WHEEL_ROLES, variables.split(), strict=True) for a in ("--map", f"{role}={v}")]
+    r = check(fmu, "--role", "wheel", *maps)
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stdout + r.stderr
+    return r
+
+
 def test_a_mapped_template_is_refused_for_each_mismatching_variable(foreign):
-    maps = {"force_longitudinal": "u0", "force_lateral": "u1", "force_normal": "u2", "moment_spin": "p0",
-            "velocity_longitudinal": "y0", "velocity_lateral": "y1", "velocity_normal": "y2",
-            "angular_velocity_spin": "x0", "displacement_normal": "x1"}
-    r = check(foreign["template_me"], "--role", "wheel", *[a for k, v in maps.items() for a in ("--map", f"{k}={v}")])
-    assert r.returncode == 2 and "Traceback" not in r.stderr
+    r = check_wheel_mapped(foreign["template_me"], "u0 u1 u2 p0 y0 y1 y2 x0 x1")
     assert set(problems(r)) == {"p0: causality parameter, expected input", "p0: variability fixed, expected continuous",
                                 "x0: causality local, expected output", "x1: causality local, expected output"}
 
 
 def test_one_variable_for_several_roles_is_refused(foreign):
     """Each role needs its own variable: one FMU output cannot be both the lateral and the normal velocity."""
-    maps = {"force_longitudinal": "Fx", "force_lateral": "Fy", "force_normal": "Fz", "moment_spin": "Mz",
-            "velocity_longitudinal": "vx", "velocity_lateral": "vy", "velocity_normal": "vy",
-            "angular_velocity_spin": "wz", "displacement_normal": "uz"}
-    r = check(foreign["c_wheel_fmi3"], "--role", "wheel", *[a for k, v in maps.items() for a in ("--map", f"{k}={v}")])
-    assert r.returncode == 2 and "Traceback" not in r.stderr
+    r = check_wheel_mapped(foreign["c_wheel_fmi3"], "Fx Fy Fz Mz vx vy vy wz uz")
     assert problems(r) == ["vy: mapped to 2 roles (velocity_lateral, velocity_normal); each role needs its own "
                            "variable"]
