@@ -103,6 +103,11 @@ def fmu_system(scenario, fmu_paths: dict) -> InterconnectedSystem:
     return loop_system(scenario, dict.fromkeys(("wheel", "rail", "contact"), "fmu"), fmu_paths)
 
 
+def has_rail_block(scenario) -> bool:
+    """The loop has a rail block (a definition or a rail FMU); without one the rail is rigid."""
+    return scenario.data["rail"]["definition"] is not None or scenario.data["rail"]["fmu"] is not None
+
+
 def loop_system(scenario, kinds: dict, fmu_paths: dict) -> InterconnectedSystem:
     """The standard loop with each block an FMU or native, as ``kinds`` {role: "fmu" | "native"}
     says; ``fmu_paths`` {role: path} for the FMU blocks.
@@ -119,7 +124,7 @@ def loop_system(scenario, kinds: dict, fmu_paths: dict) -> InterconnectedSystem:
             return FmuBlock(role, fmu_paths[role], dict(d["fmu_parameters"]), names=dict(d["fmu_variables"]))
         return FmuBlock(role, fmu_paths[role], params)
 
-    has_rail = scenario.data["rail"]["definition"] is not None or scenario.data["rail"]["fmu"] is not None
+    has_rail = has_rail_block(scenario)
     if kinds["wheel"] == "fmu":
         blocks = [fmu("wheel", wheel_fmu_parameters(scenario))]
     else:

@@ -75,30 +75,27 @@ def bench_timedomain(fmu_seconds: float = 0.05) -> dict:
     run_fast_rk4(ns, ns.initial_states(), 0.0, 1.0, h, 5e-5, [rec], pulse)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    fs = fmu_system(sc, build_scenario_fmus(sc))
-    try:
-        run_rk4(fs, fs.initial_states(), 0.0, 1e-3, h, dt_out, [Recorder()], pulse)      # warm up
-        calls0 = sum(b.call_count for b in fs.blocks.values())
-        t0 = time.perf_counter()
-        _, st = run_rk4(fs, fs.initial_states(), 0.0, fmu_seconds, h, dt_out, [Recorder()], pulse)
-        wall_fmu = time.perf_counter() - t0
-        calls = sum(b.call_count for b in fs.blocks.values()) - calls0
-    finally:
-        fs.terminate()
+    def generic_run(system):
+        """Wall time of ``fmu_seconds`` on the generic master after a warm-up, and FMI calls per RHS."""
+        try:
+            run_rk4(system, system.initial_states(), 0.0, 1e-3, h, dt_out, [Recorder()], pulse)      # warm up
+            calls0 = sum(getattr(b, "call_count", 0) for b in system.blocks.values())
+            t0 = time.perf_counter()
+            _, st = run_rk4(system, system.initial_states(), 0.0, fmu_seconds, h, dt_out, [Recorder()], pulse)
+            wall = time.perf_counter() - t0
+            calls = sum(getattr(b, "call_count", 0) for b in system.blocks.values()) - calls0
+        finally:
+            system.terminate()
+        return wall, calls / st.n_rhs
+
+    wall_fmu, fmi_calls_per_rhs = generic_run(fmu_system(sc, build_scenario_fmus(sc)))
     # a user's wheel FMU with our native rail and contact (time_domain.blocks: {wheel: fmu, ...})
-    ms = loop_system(sc, {"wheel": "fmu", "rail": "native", "contact": "native"},
-                     build_scenario_fmus(sc, roles=("wheel",)))
-    try:
-        run_rk4(ms, ms.initial_states(), 0.0, 1e-3, h, dt_out, [Recorder()], pulse)      # warm up
-        t0 = time.perf_counter()
-        run_rk4(ms, ms.initial_states(), 0.0, fmu_seconds, h, dt_out, [Recorder()], pulse)
-        wall_mixed = time.perf_counter() - t0
-    finally:
-        ms.terminate()
+    wall_mixed, _ = generic_run(loop_system(sc, {"wheel": "fmu", "rail": "native", "contact": "native"},
+                                            build_scenario_fmus(sc, roles=("wheel",))))
     rt_native, rt_fmu, rt_mixed = 1.0 / wall_native, fmu_seconds / wall_fmu, fmu_seconds / wall_mixed
     return {"td_native_case1_rt": rt_native, "td_fmu_case1_rt": rt_fmu, "td_wheel_fmu_only_case1_rt": rt_mixed,
             "td_fmu_native_ratio": rt_fmu / rt_native,
-            "td_fmi_calls_per_rhs": calls / st.n_rhs, "td_time_step_s": h,
+            "td_fmi_calls_per_rhs": fmi_calls_per_rhs, "td_time_step_s": h,
             "td_recording_1s_20khz_peak_mb": peak / 2 ** 20}
 
 

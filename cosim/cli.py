@@ -15,6 +15,7 @@ import yaml
 from components.errors import InputError
 from components.yamlio import read_yaml
 
+from .bench import BENCHES
 from .schema import Field, check_value, field_at
 
 
@@ -335,9 +336,6 @@ def cmd_report(args) -> int:
     return 0
 
 
-BENCH_NAMES = ("fastsim", "stability", "timedomain", "curving", "bogie")
-
-
 def cmd_scenarios(args) -> int:
     from scenarios import shipped_scenario, shipped_scenario_names
 
@@ -487,12 +485,13 @@ def build_parser() -> argparse.ArgumentParser:
                     "run the thesis' cases and write validation.md with its plots")
     rp.add_argument("--out", help="validation: the folder for validation.md and its plots (default "
                     "results/validation; `--out docs` regenerates docs/validation.md)")
-    rp.add_argument("--work", help="validation: where the case results go (default OUT/cases-work)")
+    rp.add_argument("--work", help="validation: where the case results go (default results/validation); complete "
+                    "cases there are reused")
     workers(rp)
     rp.add_argument("--no-sensitivity", action="store_true", help="validation: skip the sensitivity study")
 
     b = command("bench", "speed figures as JSON", cmd_bench)
-    b.add_argument("--only", action="append", choices=sorted(BENCH_NAMES),
+    b.add_argument("--only", action="append", choices=sorted(BENCHES),
                    help="run only this benchmark (bogie, the whole bogie squeal table, only when named)")
     b.add_argument("--out", help="also write the JSON to this file")
     return p

@@ -196,9 +196,7 @@ BLOCK_KINDS = ("fmu", "native")
 def block_kinds(choice) -> dict:
     """{role: "fmu" | "native"} from ``time_domain.blocks`` (one word for all blocks, or a mapping
     per role; roles left out of a mapping are native)."""
-    if isinstance(choice, str):
-        if choice not in BLOCK_KINDS:
-            raise ValueError(f"must be fmu, native or a mapping of {', '.join(BLOCK_ROLES)} to them (got {choice!r})")
+    if isinstance(choice, str) and choice in BLOCK_KINDS:
         return dict.fromkeys(BLOCK_ROLES, choice)
     if isinstance(choice, dict):
         unknown = set(choice) - set(BLOCK_ROLES)
@@ -266,11 +264,11 @@ class Scenario:
         if not fr[1] > fr[0]:
             raise doc.error(("frequency", "range_hz"), f"must be an increasing pair (got {fr})")
         try:
-            block_kinds(data["time_domain"]["blocks"])
+            kinds = block_kinds(data["time_domain"]["blocks"])
         except ValueError as exc:
             raise doc.error(("time_domain", "blocks"), str(exc)) from None
         for body in ("wheel", "rail"):
-            if data[body]["fmu"] is not None and block_kinds(data["time_domain"]["blocks"])[body] == "native":
+            if data[body]["fmu"] is not None and kinds[body] == "native":
                 raise doc.error(("time_domain", "blocks"), f"{body}.fmu names an FMU: the {body} block must be fmu")
         sc = cls(data, path, yaml.safe_dump(doc.data, sort_keys=False))
         sc._doc = doc

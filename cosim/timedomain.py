@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from .assembly import loop_system
+from .assembly import has_rail_block, loop_system
 from .fmu_block import FmuError
 from .integrators import SCIPY_METHODS, run_rk4, run_scipy
 from .manipulators import ForcePulse
@@ -36,14 +36,13 @@ def build_system(scenario, blocks=None):
     """The loop for ``blocks`` ("fmu", "native", a mapping per role, or None: the scenario's), and
     the FMU files it uses."""
     kinds = scenario.block_kinds(blocks)
-    has_rail = scenario.data["rail"]["definition"] is not None or scenario.data["rail"]["fmu"] is not None
-    wanted = [r for r, k in kinds.items() if k == "fmu" and (r != "rail" or has_rail)]
+    wanted = [r for r, k in kinds.items() if k == "fmu" and (r != "rail" or has_rail_block(scenario))]
     paths = {}
     if wanted:
         from fmus.builder import build_scenario_fmus
 
-        own = {body: scenario.fmu_file(body) for body in ("wheel", "rail") if body in wanted}
-        own = {k: v for k, v in own.items() if v is not None}
+        own = {body: scenario.fmu_file(body) for body in ("wheel", "rail")
+               if body in wanted and scenario.fmu_file(body) is not None}
         paths = build_scenario_fmus(scenario, roles=[r for r in wanted if r not in own])
         paths.update(own)
     return loop_system(scenario, kinds, paths), list(paths.values())
@@ -67,7 +66,7 @@ def initial_states_for(system, scenario, lateral_displacement: float, lateral_cr
     return x0
 
 
-def integrate(system, scenario, x0, duration, observers, pulses, blocks):
+def integrate(system, scenario, x0, duration, observers, pulses):
     td = scenario.data["time_domain"]
     h, dt_out = td["time_step_s"], td["output_interval_s"]
     bounds = {f"{b}.{VEL[d]}": td["max_velocity_m_s"] for b in ("wheel", "rail") if b in system.blocks for d in DIRS}
@@ -229,7 +228,7 @@ def _phase_plane(res, scenario, blocks, quiet):
         try:
             x0 = initial_states_for(system, scenario, ic["lateral_displacement_m"], ic["lateral_creepage"])
             rec = Recorder()
-            integrate(system, scenario, x0, min(td["duration_s"], 0.5), [rec], [], blocks)
+            integrate(system, scenario, x0, min(td["duration_s"], 0.5), [rec], [])
         finally:
             system.terminate()
         t, y, _ = rec.result()
@@ -252,8 +251,8 @@ def _phase_plane(res, scenario, blocks, quiet):
 def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks: str | None = None,
                     quiet: bool = False, plots: bool = True) -> dict:
     td = scenario.data["time_domain"]
-    blocks = blocks or td["blocks"]
-    label = describe_blocks(scenario.block_kinds(blocks))
+    blocks = scenario.block_kinds(blocks)              # {role: "fmu" | "native"}
+    label = describe_blocks(blocks)
     duration = float(duration or td["duration_s"])
     res = ResultsFolder(out_dir, scenario)
     w0 = time.perf_counter()
@@ -270,7 +269,7 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
         rec = Recorder()
         observers = [rec, *detectors, Progress(enabled=not quiet)]
         try:
-            _, stats = integrate(system, scenario, system.initial_states(), duration, observers, pulses, blocks)
+            _, stats = integrate(system, scenario, system.initial_states(), duration, observers, pulses)
             reason = stats.reason
         except FmuError as exc:
             stats, reason = None, f"FMU error: {exc}"
