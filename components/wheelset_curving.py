@@ -6,15 +6,30 @@ LEFT, z up. The curve turns to the RIGHT (centre on the -y side, radius R0): the
 outer one, y > 0 is outward. Yaw psi of the wheelset relative to the track's radial line is positive
 counterclockwise seen from above (it turns the wheelset's heading outwards).
 
-Creepages, vehicle-dynamics sign (wheel minus rail, divided by V0; thesis Eqs 3.9-3.20):
-    longitudinal  xi1_left  =  l0/R0 - (r_l - r_r)/(r_l + r_r) - l0 psi'/V0          (Eq 3.9)
-                  xi1_right = -l0/R0 + (r_l - r_r)/(r_l + r_r) + l0 psi'/V0          (Eq 3.10)
-    lateral       xi2 = (y'/V0 - psi) cos(delta)                                   (Eqs 3.17, 3.18)
-    spin          xi6 = -+(2/(r_l + r_r)) sin(delta) - cos(delta)/R0   about the contact normal,
-                  - on the left, + on the right wheel (Eqs 3.19, 3.20 in our frame: the wheelset
-                  spins about +y and the normal leans towards the track centre at a flange contact,
-                  n_left = (0, -sin, cos), n_right = (0, +sin, cos); the thesis' z-down frame flips
-                  the sign). The track's yaw rate term cos(delta)/R0 is kept.
+Creepages, vehicle-dynamics sign (wheel minus rail, divided by V0; thesis Eqs 3.9-3.20), derived
+from the rigid-body velocity of the wheel material at the contact point (docs/curving.md,
+"Creepages at a contact with a contact angle"). The wheelset (centre shifted by y, rolled by phi,
+yawed by psi, spinning at omega = 2 V0 / (r_l + r_r), Eq 3.8) runs in a track frame that turns at
+-V0/R0; the rail is at rest. On a yawed wheel the contact point on a surface inclined at delta lies
+ahead of (left wheel) or behind the axle by r psi tan(delta) (contact-point lead), where the wheel's
+rotation gives it a vertical velocity -V0 psi tan(delta): projected on the contact plane together
+with the horizontal -V0 psi this is -V0 psi / cos(delta), and the normal velocity is zero. To first
+order in psi, phi and the rates, with r_m = (r_l + r_r)/2, y_c the contact's lateral position in the
+track frame, l = y_c - y its arm from the axle centre and delta the contact angle in the track
+frame (delta - side phi: its angle on the wheel):
+    longitudinal  xi1 = y_c/R0 - (r - r_m)/r_m - l psi'/V0                 (Eqs 3.9, 3.10; the thesis
+                  writes the half gauge l0 for y_c)
+    lateral       xi2 = (y' + r phi')/(V0 cos delta) - (r/r_m) psi cos(phi)/cos(delta - side phi)
+                  (Eqs 3.17, 3.18: -psi/cos(delta); the rates move the contact point along the
+                  contact plane, the two-point contact constraining the heave and roll, phi' =
+                  (dphi/dy) y' from the contact table)
+    spin          xi6 = -side (2/(r_l + r_r)) sin(delta - side phi) + (psi' - V0/R0) cos(delta)/V0
+                  about the contact normal (Eqs 3.19, 3.20; side = +1 left, -1 right; the normals
+                  n_left = (0, -sin, cos), n_right = (0, +sin, cos) lean towards the track centre at
+                  a flange contact, the thesis' z-down frame flips the sign; the track's yaw rate term
+                  cos(delta)/R0 is kept).
+tests/test_wheelset_curving.py checks these against the velocity of the wheel material at the
+contact point found by a three-dimensional search on the yawed, rolled, shifted wheelset.
 The curving model uses FASTSIM without the falling law (Section 3.2.4). FASTSIM's frame is
 (forward, lateral, normal into the rail) with rail-minus-wheel creepages (docs/conventions.md),
 so it receives (-xi1, xi2, xi6) with its lateral axis = -t2 and its normal = -n, and the forces on
@@ -60,7 +75,7 @@ class ContactTable:
             zone = np.arange(lo, hi + fine / 2, fine)
             shifts = np.unique(np.round(np.concatenate([shifts, zone, -zone]), 12))
         tab = geometry.table(shifts)
-        data = {"roll_angle": tab["roll_angle"]}
+        data = {"roll_angle": tab["roll_angle"], "roll_per_shift": np.gradient(tab["roll_angle"], shifts)}
         for side in ("left", "right"):
             for k in _KEYS:
                 data[f"{side}_{k}"] = tab[f"{side}_{k}"]
@@ -133,6 +148,27 @@ class WheelsetForces:
     roll_balance: bool = True      # False: one wheel unloaded (see contact_forces)
 
 
+SIDE_SIGN = {"left": 1.0, "right": -1.0}
+
+
+def contact_creepages(contact: dict, side: str, y: float, psi: float, y_dot: float, psi_dot: float,
+                      speed: float, radius: float) -> tuple[float, float, float]:
+    """(xi1, xi2, xi6) of one contact, vehicle-dynamics sign (module docstring, Eqs 3.9-3.20), from
+    the tabulated contact quantities at lateral shift y (ContactTable.at)."""
+    sgn = SIDE_SIGN[side]
+    r = contact[f"{side}_rolling_radius"]
+    r_mean = 0.5 * (contact["left_rolling_radius"] + contact["right_rolling_radius"])
+    delta = contact[f"{side}_contact_angle"]
+    phi = contact["roll_angle"]
+    y_c = contact[f"{side}_track_lateral_position"]
+    xi1 = y_c / radius - (r - r_mean) / r_mean - (y_c - y) * psi_dot / speed
+    roll_rate = contact.get("roll_per_shift", 0.0) * y_dot
+    xi2 = (y_dot + r * roll_rate) / (speed * np.cos(delta)) \
+        - (r / r_mean) * psi * np.cos(phi) / np.cos(delta - sgn * phi)
+    xi6 = -sgn * np.sin(delta - sgn * phi) / r_mean + (psi_dot - speed / radius) * np.cos(delta) / speed
+    return float(xi1), float(xi2), float(xi6)
+
+
 def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y: float, psi: float,
                    y_dot: float = 0.0, psi_dot: float = 0.0, vertical_load: float | None = None,
                    roll_moment: float = 0.0, tol: float = 1.0, max_iter: int = 20) -> WheelsetForces:
@@ -145,10 +181,7 @@ def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y:
     v0, r0c = curve.speed, curve.radius
     rl, rr = c["left_rolling_radius"], c["right_rolling_radius"]
     dl, dr = c["left_contact_angle"], c["right_contact_angle"]
-    rsum = rl + rr
-    xi1 = ws.half_gauge / r0c - (rl - rr) / rsum - ws.half_gauge * psi_dot / v0
-    creep = {"left": (xi1, (y_dot / v0 - psi) * np.cos(dl), -2.0 / rsum * np.sin(dl) - np.cos(dl) / r0c),
-             "right": (-xi1, (y_dot / v0 - psi) * np.cos(dr), 2.0 / rsum * np.sin(dr) - np.cos(dr) / r0c)}
+    creep = {side: contact_creepages(c, side, y, psi, y_dot, psi_dot, v0, r0c) for side in ("left", "right")}
     if vertical_load is None:
         vertical_load = ws.axle_load * (np.cos(curve.cant) + curve.speed ** 2 / (r0c * GRAVITY) * np.sin(curve.cant))
     arm_l = c["left_track_lateral_position"] - y          # lateral lever arms from the axle centre

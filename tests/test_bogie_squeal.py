@@ -1,7 +1,7 @@
 """Curving contacts as squeal cases (cosim/bogie_cases.py) and the bogie squeal pipeline.
 
 Physics checked: the sign flip and the frames (the squeal case's steady creep forces are the curving
-model's forces on the rail; its lateral creepage is minus the angle of attack, Eq 3.17), mirror
+model's forces on the rail; its lateral creepage is the brute-force sliding of the yawed wheel, -psi / cos(delta), Eq 3.17), mirror
 symmetry (a left wheel is the mirror image of a right wheel: same closed-loop roots), and, end to
 end, that the time-domain squeal frequency of a bogie contact is one the frequency domain finds
 unstable.
@@ -24,6 +24,7 @@ from cosim.scenario import Scenario
 from cosim.stability import blocks_from_scenario
 
 from .browser import assert_report_renders
+from .wheelset_kinematics import WheelsetKinematics
 from .conftest import REPO, SCENARIOS
 
 
@@ -72,18 +73,33 @@ def test_squeal_case_forces_are_the_curving_forces_on_the_rail(table, where):
             assert sc.data["wheel"]["contact_position_m"]["vertical"] > 0.002   # lower: larger radius
 
 
-def test_squeal_lateral_creepage_is_minus_the_angle_of_attack(table):
-    """Eq 3.17 in the steady state: gamma2 (rail minus wheel, squeal frame) = -psi cos(delta) on
-    both wheels, and the creep force pushes the rails towards the curve centre (gauge spreading on
-    the inner rail)."""
+def test_squeal_lateral_creepage_is_the_sliding_of_the_yawed_wheel(table):
+    """Eqs 3.17/3.18 through the whole mapping: the squeal case's lateral creepage (rail minus wheel,
+    squeal frame, the left wheel mirrored) is the lateral sliding velocity of the yawed wheel at its
+    contact point computed by brute force (tests/wheelset_kinematics.py), at a tread and at a flange
+    contact; it is -psi / cos(delta), larger at the flange, and the creep force pushes the rails
+    towards the curve centre (gauge spreading on the inner rail)."""
+    geo = ContactGeometry(TrackGeometry())
+    kin = WheelsetKinematics(geo)
     ws = Wheelset(mass=1500.0, yaw_inertia=600.0, axle_load=120e3)
-    psi = 6e-3
-    f = contact_forces(ws, table, CurveConditions(radius=300.0, speed=12.0), y=1e-3, psi=psi)
-    for side, contact in (("left", "leading_outer"), ("right", "leading_inner")):
+    psi, curve = 6e-3, CurveConditions(radius=300.0, speed=12.0)
+    y = _flange_shift(table, 35.0)
+    f = contact_forces(ws, table, curve, y=y, psi=psi)
+    w = geo.solve(y)
+    spin = 2 * curve.speed / (w.left.rolling_radius + w.right.rolling_radius)
+    gammas = {}
+    for side, sgn, pt, contact in (("left", 1, w.left, "leading_outer"), ("right", -1, w.right, "leading_inner")):
         st = f.contacts[side]
         sc = _scenario(contact_row(st, side), contact, ws)
-        assert sc.steady_creepages()[1] == pytest.approx(-psi * np.cos(st.contact_angle), rel=1e-9)
+        k = kin.contact(sgn, y, w.roll_angle, psi, pt.wheel_lateral_position, sgn * psi * np.tan(pt.contact_angle),
+                        speed=curve.speed, radius=curve.radius, spin=spin)
+        gammas[side] = sc.steady_creepages()[1]
+        # the table interpolates the geometry at y; the squeal case rounds to the table's digits
+        assert gammas[side] == pytest.approx(k.creepages[1], rel=1e-2)
+        assert gammas[side] == pytest.approx(-psi / np.cos(st.contact_angle), rel=2e-2)
         assert sc.contact_model().forces(*sc.steady_creepages())[1] > 0.0    # on the rail, towards +y (right)
+    assert f.contacts["left"].contact_angle > np.radians(30.0) > f.contacts["right"].contact_angle
+    assert abs(gammas["left"]) > 1.2 * abs(gammas["right"])                # "the larger contact angle ..."
 
 
 def _mirror(row):
