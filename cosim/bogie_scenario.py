@@ -45,6 +45,15 @@ BOGIE_SQUEAL_SCHEMA = Section({
                        doc="Coulomb friction coefficients mu0 at which every curve is run (curving and squeal)"),
     "contacts": ListOf(Field("str", choices=CONTACT_NAMES), default=list(CONTACT_NAMES),
                        doc="the contacts of the leading bogie to analyse"),
+    "contacts_from": Field("str", default="curving", choices=("curving", "table"),
+                           doc="curving: the contacts of our steady-state curving of each curve; table: the "
+                               "contacts (creepages, N, a, b, delta, ly, lz per wheel) read from `contact_table` "
+                               "for each curve's radius, speed and friction, so that the squeal half of the "
+                               "pipeline runs on given contacts"),
+    "contact_table": Field("str", nullable=True, default=None,
+                           doc="a curving-results file (kind: curving_results, the layout of "
+                               "components/data/thesis_curving_results.yaml) relative to this file; null: the "
+                               "thesis' Tables 7-1/7-2 shipped with the package"),
     "squeal": SQUEAL,
     "variants": ListOf(Section({
         "name": Field("str", required=True),
@@ -60,8 +69,9 @@ BOGIE_SQUEAL_SCHEMA = Section({
 })
 
 
-def load_bogie_squeal(path, overrides: dict | None = None) -> dict:
-    """A validated bogie squeal study; a curving scenario becomes a study of that one curve."""
+def load_bogie_squeal(path, overrides: dict | None = None, contacts_from: str | None = None) -> dict:
+    """A validated bogie squeal study; a curving scenario becomes a study of that one curve.
+    contacts_from ("curving" or "table") overrides the study's field of that name."""
     from .curving_scenario import load_curving
     from .scenario import apply_overrides
 
@@ -72,13 +82,17 @@ def load_bogie_squeal(path, overrides: dict | None = None) -> dict:
         cur = load_curving(path, overrides)
         study = {"title": f"Bogie squeal: {cur['title']}", "source": cur["source"], "kind": "bogie_squeal",
                  "curves": [path.name], "frictions": [cur["curve"]["friction"]]}
+        if contacts_from is not None:
+            study["contacts_from"] = contacts_from
         d = validate(YamlDocument(study, doc.lines, doc.file), BOGIE_SQUEAL_SCHEMA)
         d["curve_overrides"] = dict(overrides or {})
     else:
         if kind != "bogie_squeal":
             raise InputError("not a bogie squeal study (kind: bogie_squeal) nor a curving scenario "
                              "(kind: curving)", file=str(path), field="kind")
-        d = validate(apply_overrides(doc, overrides), BOGIE_SQUEAL_SCHEMA)
+        d = validate(apply_overrides(doc, {**(overrides or {}), **({"contacts_from": contacts_from}
+                                                                   if contacts_from is not None else {})}),
+                     BOGIE_SQUEAL_SCHEMA)
         d["curve_overrides"] = {}
     if not d["curves"]:
         raise doc.error(("curves",), "must name at least one curving scenario")
@@ -97,5 +111,42 @@ def load_bogie_squeal(path, overrides: dict | None = None) -> dict:
     names = [v["name"] for v in d["variants"]]
     if len(set(names)) != len(names) or "base" in names:
         raise doc.error(("variants",), "variant names must be unique and not 'base'")
+    d["contact_rows"] = _contact_rows(d, path, doc) if d["contacts_from"] == "table" else None
     d["file"] = str(path)
     return d
+
+
+def _contact_rows(study: dict, path: Path, doc) -> dict:
+    """The contact table as data: {(R, V, mu0): {contact: row}} (rows in the columns of Tables 7-1/7-2)."""
+    from components.definitions import read_shipped
+
+    if study["contact_table"] is None:
+        table, where = read_shipped("thesis_curving_results.yaml"), "the thesis' Tables 7-1/7-2"
+    else:
+        p = (path.parent / study["contact_table"]).resolve()
+        if not p.exists():
+            raise doc.error(("contact_table",), f"contact table not found: {study['contact_table']}")
+        table, where = read_yaml(p).data, str(p)
+    if not isinstance(table, dict) or table.get("kind") != "curving_results":
+        raise doc.error(("contact_table",), f"{where} is not a curving-results file (kind: curving_results)")
+    from .curving_run import COLUMNS
+
+    rows = {}
+    for i, case in enumerate(table.get("cases") or []):
+        try:
+            c = case["curve"]
+            key0 = (float(c["R_m"]), float(c["V_m_s"]))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(f"case {i}: needs curve: {{R_m, V_m_s}} ({exc})", file=where, field="cases") from None
+        for k, contacts in case.items():
+            if not k.startswith("mu0_"):
+                continue
+            mu = float(k[4:])
+            for name, row in contacts.items():
+                missing = [col for col in COLUMNS if not isinstance((row or {}).get(col), (int, float))]
+                if name not in CONTACT_NAMES or missing:
+                    raise InputError(f"case {i} {k} {name}: " + (f"unknown contact (one of {', '.join(CONTACT_NAMES)})"
+                                     if name not in CONTACT_NAMES else f"missing or not numbers: {', '.join(missing)}"),
+                                     file=where, field="cases")
+            rows[key0 + (mu,)] = {n: {col: float(r[col]) for col in COLUMNS} for n, r in contacts.items()}
+    return {"source": where, "rows": rows}

@@ -53,6 +53,32 @@ def run_curving_case(curving_path: str, overrides: dict, out_dir: str) -> dict:
         return {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
 
 
+def tabulated_curving(study: dict, curving_path: str, friction: float) -> dict:
+    """A curving summary whose contacts are the study's contact table's (contacts_from: table) for the
+    radius and speed of the curving scenario at this friction, or {status: failed, reason}."""
+    from .curving_scenario import load_curving
+
+    cur = load_curving(curving_path, {**study["curve_overrides"], "curve.friction": friction})
+    radius, speed = cur["curve"]["radius_m"], cur["curve"]["speed_m_s"]
+    table = study["contact_rows"]
+    rows = next((r for (rr, vv, mu), r in table["rows"].items()
+                 if abs(rr - radius) < 1e-6 and abs(vv - speed) < 1e-6 and abs(mu - friction) < 1e-9), None)
+    if rows is None:
+        return {"status": "failed", "reason": f"no contacts for R {radius:g} m, {speed:g} m/s, mu0 {friction:g} "
+                                              f"in {table['source']}"}
+    missing = [c for c in study["contacts"] if c not in rows]
+    if missing:
+        return {"status": "failed", "reason": f"{table['source']} has no {', '.join(missing)} for R {radius:g} m, "
+                                              f"{speed:g} m/s, mu0 {friction:g}"}
+    from components.wheelset_curving import Wheelset
+
+    steel = Wheelset(mass=1.0, yaw_inertia=1.0, axle_load=1.0)     # the curving model's steel
+    return {"analysis": "curving", "complete": True, "vehicle": f"contacts from {table['source']}",
+            "curve": {"radius_m": radius, "speed_m_s": speed, "cant_deg": cur["curve"]["cant_deg"]},
+            "contacts": rows, "roll_balance": True, "residual_max_N": 0.0, "tabulated": True,
+            "material": {"shear_modulus_Pa": steel.shear_modulus, "poisson_ratio": steel.poisson}}
+
+
 def _curve_label(c: dict) -> str:
     return f"R {c['radius_m']:g} m, {c['speed_m_s']:g} m/s"
 
@@ -113,18 +139,27 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
         if not quiet:
             print(f"{study['title']}: {len(jobs)} curving solution(s), then up to {n_cases} squeal case(s)",
                   flush=True)
-        futs = {(p, mu): client.submit(run_curving_case, p, {**study["curve_overrides"], "curve.friction": mu},
-                                       str(out / "curving" / f"{Path(p).stem}_mu{mu:g}"), pure=False,
-                                       key=f"curving-{Path(p).stem}-{mu:g}")
-                for p, mu in jobs}
+        if study["contacts_from"] == "table":
+            futs = {(p, mu): None for p, mu in jobs}
+            if not quiet:
+                print(f"  contacts from {study['contact_rows']['source']} (no curving)", flush=True)
+        else:
+            futs = {(p, mu): client.submit(run_curving_case, p, {**study["curve_overrides"], "curve.friction": mu},
+                                           str(out / "curving" / f"{Path(p).stem}_mu{mu:g}"), pure=False,
+                                           key=f"curving-{Path(p).stem}-{mu:g}")
+                    for p, mu in jobs}
         curvings = {}
         for k, (job, fut) in enumerate(futs.items(), start=1):
-            curvings[job] = fut.result()
+            curvings[job] = tabulated_curving(study, *job) if fut is None else fut.result()
             if not quiet:
                 s = curvings[job]
-                state = "failed: " + s["reason"] if s.get("status") == "failed" else \
-                    f"steady state, residual {s['residual_max_N']:.1e} N" + ("" if s["roll_balance"] else
-                                                                             ", NO ROLL BALANCE")
+                if s.get("status") == "failed":
+                    state = "failed: " + s["reason"]
+                elif s.get("tabulated"):
+                    state = "contacts from the table"
+                else:
+                    state = f"steady state, residual {s['residual_max_N']:.1e} N" + \
+                        ("" if s["roll_balance"] else ", NO ROLL BALANCE")
                 print(f"  curving [{k}/{len(jobs)}] {Path(job[0]).stem} mu0 {job[1]:g}: {state}", flush=True)
         t_curving = time.perf_counter() - t0
         cases, meta = plan(study, curvings, out)
@@ -150,6 +185,8 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
     plot_curving_comparison(res, study, curvings, out)
     failed = [{"id": e["id"], "reason": e.get("reason")} for e in table if e.get("status") != "complete"]
     summary = {"analysis": "bogie_squeal", "title": study["title"], "squeal_threshold_dBA": thr,
+               "contacts_from": study["contacts_from"] if study["contacts_from"] == "curving"
+               else f"table: {study['contact_rows']['source']}",
                "n_curving": len(jobs), "n_cases": len(table),
                "n_complete": sum(1 for e in table if e.get("status") == "complete"),
                "n_squeal": sum(1 for e in table if e["squeal"]), "failed": failed,
@@ -225,7 +262,11 @@ def tables_markdown(study, table) -> str:
              f"wheel mode (n,m) and A-weighted SPL at 7.5 m; **bold** = squeal (SPL above {thr:g} dB(A) and not "
              f"decaying); 'stable' = the vibration decays (in brackets the Nyquist count if the frequency domain "
              f"still finds unstable poles). Last column: the energy sum of the wheels' levels, each taken at 7.5 m "
-             f"(a rough figure for the bogie: the wheels are not at one point).", "", "## Base case", "",
+             f"(a rough figure for the bogie: the wheels are not at one point).", "",
+             "Contacts: " + ("our steady-state curving of each curve (`cosim curving`)."
+                             if study["contacts_from"] == "curving" else
+                             f"tabulated, from {study['contact_rows']['source']} (no curving run)."),
+             "", "## Base case", "",
              head[:-1] + "| bogie (sum) |", sep + "---|"]
     for (_cid, mu), ent in _rows(study, table, "base").items():
         lines.append(f"| {_curve_text(ent)} | {mu:g} | " + " | ".join(cell(ent.get(c)) for c in contacts)

@@ -291,7 +291,7 @@ def cmd_bogie_squeal(args) -> int:
     from .bogie_scenario import load_bogie_squeal
     from .bogie_squeal import run_bogie_squeal
 
-    study = load_bogie_squeal(_scenario_file(args.scenario), _parse_sets(args.set))
+    study = load_bogie_squeal(_scenario_file(args.scenario), _parse_sets(args.set), contacts_from=args.contacts_from)
     out = Path(args.out or f"results/{Path(args.scenario).stem}-bogie-squeal")
     s = run_bogie_squeal(study, out, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
     if not args.quiet:
@@ -485,6 +485,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "run the thesis' cases and write validation.md with its plots")
     rp.add_argument("--out", help="validation: the folder for validation.md and its plots (default "
                     "results/validation; `--out docs` regenerates docs/validation.md)")
+    bs.add_argument("--contacts-from", choices=("curving", "table"), default=None,
+                    help="curving: contacts from our steady-state curving (default of the study); table: from "
+                         "the study's contact_table (default the thesis' Tables 7-1/7-2), no curving run")
     rp.add_argument("--work", help="validation: where the case results go (default results/validation); complete "
                     "cases there are reused")
     workers(rp)

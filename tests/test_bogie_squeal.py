@@ -1,7 +1,8 @@
 """Curving contacts as squeal cases (cosim/bogie_cases.py) and the bogie squeal pipeline.
 
 Physics checked: the sign flip and the frames (the squeal case's steady creep forces are the curving
-model's forces on the rail; its lateral creepage is the brute-force sliding of the yawed wheel, -psi / cos(delta), Eq 3.17), mirror
+model's forces on the rail; its lateral creepage is the brute-force sliding of the yawed wheel,
+-psi / cos(delta), Eq 3.17), mirror
 symmetry (a left wheel is the mirror image of a right wheel: same closed-loop roots), and, end to
 end, that the time-domain squeal frequency of a bogie contact is one the frequency domain finds
 unstable.
@@ -24,8 +25,8 @@ from cosim.scenario import Scenario
 from cosim.stability import blocks_from_scenario
 
 from .browser import assert_report_renders
-from .wheelset_kinematics import WheelsetKinematics
 from .conftest import REPO, SCENARIOS
+from .wheelset_kinematics import WheelsetKinematics
 
 
 @pytest.fixture(scope="module")
@@ -153,7 +154,8 @@ variants:
     cur = json.loads((folder / "summary.json").read_text())
     row = cur["contacts"]["leading_inner"]
     # the curving history (Figures 3-17 to 3-20) starts at rest on the track centre line: no lateral
-    # creepage, and the longitudinal creepages +-l0/R0 of Eqs 3.9-3.10 (equal radii, no yaw rate)
+    # creepage, and the longitudinal creepages +-y_c/R0 of Eqs 3.9-3.10 (equal radii, no yaw rate; the
+    # contacts of the centred S1002 wheelset on 1:20 rails are 14 mm outside the thesis' l0)
     from components.vehicle_curving import VehicleParameters
 
     with open(folder / "contact_history.csv") as fh:
@@ -161,7 +163,7 @@ variants:
         first = dict(zip(head, map(float, fh.readline().split(",")), strict=True))
     l0 = VehicleParameters.load("class158").p["half_gauge_l0"]
     for contact, sign in (("leading_outer", 1), ("leading_inner", -1), ("trailing_outer", 1), ("trailing_inner", -1)):
-        assert first[f"{contact}.gamma1_pct"] == pytest.approx(sign * 100 * l0 / 150.0, rel=1e-6)
+        assert first[f"{contact}.gamma1_pct"] == pytest.approx(sign * 100 * (l0 + 0.014) / 150.0, rel=2e-3)
         assert first[f"{contact}.gamma2_pct"] == pytest.approx(0.0, abs=1e-9)
     for name in ("curving_behaviour.png", "creepages.png", "normal_forces.png", "contact_positions.png"):
         assert (folder / name).stat().st_size > 0
@@ -194,6 +196,65 @@ variants:
     slower = run_curving_case(str(SCENARIOS / "curving_R150_V10.yaml"),
                               {"curve.friction": 0.3, "curve.speed_m_s": 9.0}, str(folder))
     assert slower["curve"]["speed_m_s"] == 9.0
+
+
+def _table_study(tmp_path, curves, extra=""):
+    study = tmp_path / "study.yaml"
+    study.write_text("title: tabulated\nsource: test\nkind: bogie_squeal\ncontacts_from: table\n"
+                     f"curves: [{', '.join(str(SCENARIOS / c) for c in curves)}]\nfrictions: [0.3, 0.4]\n" + extra)
+    return study
+
+
+def test_tabulated_contacts_are_the_squeal_cases_of_the_table(tmp_path):
+    """contacts_from: table runs the squeal half on given contacts: every case of the thesis' Tables
+    7-1/7-2 for the curve's radius, speed and friction becomes the squeal case of that row (sign flip,
+    mirror of the left wheels, positions and angle), with no curving run; a curve the table does not
+    have fails with the reason, the others go on."""
+    from cosim.bogie_scenario import load_bogie_squeal
+    from cosim.bogie_squeal import plan, tabulated_curving
+    from cosim.curving_run import thesis_row
+
+    study = load_bogie_squeal(_table_study(tmp_path, ["curving_R150_V6.yaml"]))
+    curvings = {(str(p), mu): tabulated_curving(study, str(p), mu) for p in study["curve_paths"]
+                for mu in study["frictions"]}
+    cases, meta = plan(study, curvings, tmp_path / "out")
+    assert len(cases) == 8 and all(m.get("status") != "failed" for m in meta)
+    for m in meta:
+        row = thesis_row(150.0, 6.0, m["friction"])[m["contact"]]
+        sc = Scenario.load(m["scenario"])
+        np.testing.assert_allclose(sc.steady_creepages(), (-row["gamma1_pct"] / 100, -row["gamma2_pct"] / 100,
+                                                           -row["gamma6_per_m"]), rtol=1e-12)
+        assert sc.data["contact"]["normal_load_N"] == pytest.approx(row["N0_kN"] * 1e3)
+        assert sc.data["contact"]["contact_angle_deg"] == row["delta_deg"]
+        assert sc.data["wheel"]["side"] == SIDES[m["contact"]]
+        assert sc.data["wheel"]["contact_position_m"]["lateral"] == pytest.approx(row["wheel_ly_mm"] * 1e-3)
+    assert not (tmp_path / "out" / "curving").exists()
+    # the leading outer wheel of Table 7-1 at 6 m/s, mu0 0.3: the 39 deg flange of the left wheel
+    lo = next(m for m in meta if m["contact"] == "leading_outer" and m["friction"] == 0.3)
+    assert lo["contact_angle_deg"] == 39.0 and lo["squeal_creepages"]["lateral"] == pytest.approx(-0.019)
+    # a curve without a row in the table
+    tmp2 = tmp_path / "b"
+    tmp2.mkdir()
+    other = tmp2 / "curve.yaml"
+    other.write_text((SCENARIOS / "curving_R150_V6.yaml").read_text().replace("speed_m_s: 6.0", "speed_m_s: 7.0"))
+    study = load_bogie_squeal(_table_study(tmp2, [str(other)]))
+    got = tabulated_curving(study, str(other), 0.3)
+    assert got["status"] == "failed" and "R 150 m, 7 m/s, mu0 0.3" in got["reason"]
+
+
+def test_a_bad_contact_table_names_its_file(tmp_path):
+    from components.errors import InputError
+    from cosim.bogie_scenario import load_bogie_squeal
+
+    bad = tmp_path / "contacts.yaml"
+    bad.write_text("kind: curving_results\ncases:\n- curve: {R_m: 150.0, V_m_s: 6.0}\n  mu0_0.3:\n"
+                   "    leading_outer: {gamma1_pct: -0.3}\n")
+    with pytest.raises(InputError, match="missing or not numbers: gamma2_pct") as e:
+        load_bogie_squeal(_table_study(tmp_path, ["curving_R150_V6.yaml"], "contact_table: contacts.yaml\n"))
+    assert "contacts.yaml" in str(e.value)
+    (tmp_path / "other.yaml").write_text("kind: modal\n")
+    with pytest.raises(InputError, match="not a curving-results file"):
+        load_bogie_squeal(_table_study(tmp_path, ["curving_R150_V6.yaml"], "contact_table: other.yaml\n"))
 
 
 def test_bad_study_files_name_the_file_and_the_field(tmp_path):

@@ -72,14 +72,16 @@ class WheelsetKinematics:
         return all(self._gap(side, s + ds, theta + dt, rot, u) > g0
                    for ds, dt in ((step_mm, 0), (-step_mm, 0), (0, d_theta), (0, -d_theta)))
 
-    def contact(self, side: int, shift: float, roll: float, yaw: float, start_s: float, start_theta: float = 0.0, *, speed: float,
-                radius: float, spin: float, shift_rate: float = 0.0, yaw_rate: float = 0.0, roll_rate: float = 0.0,
+    def contact(self, side: int, shift: float, roll: float, yaw: float, start_s: float, start_theta: float = 0.0,
+                *, speed: float, radius: float, spin: float, shift_rate: float = 0.0, yaw_rate: float = 0.0,
+                roll_rate: float = 0.0,
                 heave_rate: float = 0.0) -> KinematicContact:
         """side +1 left, -1 right; shift (m, + left), roll (rad, + raises the left wheel), yaw (rad, +
         counterclockwise from above); start_s: where to start the search on the wheel profile (m from
-        the taping line) and at which angle about the axle (rad, + ahead); spin: the wheelset's angular speed about its axle (rad/s); the curve turns to
-        the right with radius `radius` (the track frame turns at -speed/radius); rates of the shift,
-        yaw, roll and of the axle's height (m/s, rad/s)."""
+        the taping line) and at which angle about the axle (rad, + ahead); spin: the wheelset's angular
+        speed about its axle (rad/s); the curve turns to the right with radius `radius` (the track
+        frame turns at -speed/radius); rates of the shift, yaw, roll and of the axle's height (m/s,
+        rad/s)."""
         rot = _rotation(yaw, roll)
         u = shift * 1e3
 
