@@ -99,9 +99,10 @@ def mode_type(label: str) -> ModeType:
     return ModeType("axial", n)
 
 
-def radiation_ratio(f, radius: float, mode: ModeType) -> np.ndarray:
-    """Approximate radiation ratio of a wheel mode (module docstring)."""
-    ka = 2 * math.pi * np.asarray(f, dtype=float) * radius / C0
+def radiation_ratio(f, radius: float, mode: ModeType, corner_factor: float = 1.0) -> np.ndarray:
+    """Approximate radiation ratio of a wheel mode (module docstring); corner_factor scales the
+    corner (k a)_c (a sensitivity check: 2 puts the onset of efficient radiation an octave higher)."""
+    ka = 2 * math.pi * np.asarray(f, dtype=float) * radius / C0 / corner_factor
     n = mode.nodal_diameters
     if mode.kind == "axial":
         q, kac = 2 * n + 4, max((27 * math.pi ** 2 / 8) ** 0.25, n + 1.0)
@@ -109,6 +110,20 @@ def radiation_ratio(f, radius: float, mode: ModeType) -> np.ndarray:
         q, kac = 2 * n + 2, max(1.0, float(n))
     x = (ka / kac) ** q
     return x / (1.0 + x)
+
+
+def _unity(f, radius: float, mode: ModeType) -> np.ndarray:
+    return np.ones_like(np.asarray(f, dtype=float))
+
+
+#: named radiation-ratio models (acoustics.radiation_ratio of a scenario): the approximation of the
+#: module docstring, sigma = 1 (every mode radiates efficiently: the upper bound), and the
+#: approximation with its corner an octave higher (a late onset: the lower side of its uncertainty)
+RADIATION_RATIOS = {
+    "approximate": radiation_ratio,
+    "unity": _unity,
+    "late_onset": lambda f, radius, mode: radiation_ratio(f, radius, mode, corner_factor=2.0),
+}
 
 
 @dataclass(frozen=True)

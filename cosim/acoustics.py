@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from components.radiation import (
+    RADIATION_RATIOS,
     ModeType,
     WheelRadiator,
     a_weighting_db,
@@ -79,18 +80,22 @@ def wheel_sound(scenario, t, wheel_lateral, wheel_vertical) -> dict:
         levels = []
         for ms, kind in ((ms_a[k], "axial"), (ms_r[k], "radial")):
             mt = _band_mode(wheel, kind, lo[k], hi[k], fm[k])
-            w = float(sound_power(ms, fm[k], rad, mt))
+            w = float(sound_power(ms, fm[k], rad, mt, RADIATION_RATIOS[ac["radiation_ratio"]]))
             lw = float(power_level_db(w))
             lw_total.append(w)
             di = directivity_index_db(kind, ac["angle_deg"], ac["directivity"])
             levels.append(float(pressure_level_db(lw, ac["distance_m"], di)))
         lp[k] = total_level_db(levels)
     lpa = lp + a_weighting_db(fm)
-    return {"distance_m": ac["distance_m"], "spl_db": total_level_db(lp), "spl_dba": total_level_db(lpa),
+    return {"distance_m": ac["distance_m"], "angle_deg": ac["angle_deg"], "directivity": ac["directivity"],
+            "radiation_ratio": ac["radiation_ratio"], "axial_mean_square_ratio": ac["axial_mean_square_ratio"],
+            "spl_db": total_level_db(lp), "spl_dba": total_level_db(lpa),
             "sound_power_level_db": float(power_level_db(sum(lw_total))),
             "bands": {"centre_hz": fm.tolist(), "spl_db": lp.tolist(), "spl_dba": lpa.tolist(),
                       "axial_mean_square_m2_s2": ms_a.tolist(), "radial_mean_square_m2_s2": ms_r.tolist()},
-            "method": "Appendix G with approximate radiation ratios (components/radiation.py)"}
+            "method": f"Appendix G, radiation ratios {ac['radiation_ratio']} (components/radiation.py), "
+                      + (f"dipole directivity of axial modes at {ac['angle_deg']:g} deg from the axle"
+                         if ac["directivity"] else "point source without directivity")}
 
 
 def band_plot(res, scenario, sound):

@@ -16,6 +16,8 @@ Case 11 of Section 5.7.1.3). So:
   wheel, the depth below the crown on the rail);
 - the normal load and the Hertz semi-axes come from the curving solution; the Hertz stiffness
   follows from the ellipse and the load (Appendix B); the rolling speed is the vehicle speed;
+- the sound is that of a point source at 7.5 m without directivity, as in the parametric study
+  (Section 5.7.2.3);
 - the steel (G, nu) is the curving model's, so that with the falling ratio at zero the squeal case's
   steady creep forces are the curving's forces on the rail (tests/test_bogie_squeal.py).
 """
@@ -58,4 +60,6 @@ def contact_scenario(row: dict, contact: str, *, speed: float, friction: float, 
             "material": {"shear_modulus_Pa": shear_modulus, "poisson_ratio": poisson},
         },
         "time_domain": {"blocks": "native"},
+        # as the parametric study (Section 5.7.2.3): a point source at 7.5 m, no directivity
+        "acoustics": {"distance_m": 7.5, "directivity": False},
     }

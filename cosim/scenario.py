@@ -167,7 +167,10 @@ CONTACT_SCHEMA = Section({
                             doc="receiver distance (7.5 m; 1 m for the twin-disc rig)"),
         "angle_deg": Field("float", default=0.0, minimum=-90, maximum=90, unit="deg",
                            doc="receiver direction from the axle axis (dipole directivity of axial modes)"),
-        "directivity": Field("bool", default=True, doc="false: point source without directivity"),
+        "directivity": Field("bool", default=True,
+                             doc="true: dipole directivity 10 lg(3 cos^2 angle) for axial modes (Eq G.20); false: "
+                                 "point source without directivity (the thesis' parametric and bogie studies, "
+                                 "Section 5.7.2.3)"),
         "wheel_radius_m": Field("float", default=0.42, minimum=0, exclusive_minimum=True, unit="m"),
         "hub_radius_m": Field("float", default=0.10, minimum=0, unit="m"),
         "tyre_width_m": Field("float", default=0.135, minimum=0, exclusive_minimum=True, unit="m"),
@@ -175,6 +178,9 @@ CONTACT_SCHEMA = Section({
                                          doc="web/tyre mean-square axial velocity over the contact's (Eq G.6)"),
         "radial_mean_square_ratio": Field("float", default=1.0, minimum=0, exclusive_minimum=True, maximum=10,
                                           doc="tread mean-square radial velocity over the contact's (Eq G.8)"),
+        "radiation_ratio": Field("str", default="approximate", choices=("approximate", "unity", "late_onset"),
+                                 doc="radiation-ratio model (components/radiation.py): the approximation; 1 "
+                                     "for every mode (upper bound); the approximation an octave later"),
     }, doc="wheel sound radiation (Appendix G)"),
     "curve": Section({
         "direction": Field("str", default="lateral", choices=("longitudinal", "lateral", "spin")),

@@ -106,6 +106,47 @@ def sensitivity_cases(bases=SENSITIVITY_BASES) -> list[dict]:
     return out
 
 
+# sound only: recomputed from the stored time histories of the case (the same vibration)
+SOUND_SENSITIVITY = {
+    "case01": (("axial mean-square ratio 0.25 (0.5 shipped)", {"acoustics.axial_mean_square_ratio": 0.25}),
+               ("axial mean-square ratio 1.0", {"acoustics.axial_mean_square_ratio": 1.0}),
+               ("radiation ratio 1 for every mode", {"acoustics.radiation_ratio": "unity"}),
+               ("radiation ratio onset an octave higher", {"acoustics.radiation_ratio": "late_onset"}),
+               ("dipole directivity, receiver on the axle axis (before: the default)",
+                {"acoustics.directivity": True, "acoustics.angle_deg": 0.0})),
+    "twin_dry_0.02": (("axial mean-square ratio 0.25 (0.5 shipped)", {"acoustics.axial_mean_square_ratio": 0.25}),
+                      ("axial mean-square ratio 1.0", {"acoustics.axial_mean_square_ratio": 1.0}),
+                      ("radiation ratio 1 for every mode", {"acoustics.radiation_ratio": "unity"}),
+                      ("radiation ratio onset an octave higher", {"acoustics.radiation_ratio": "late_onset"}),
+                      ("point source, no directivity", {"acoustics.directivity": False}),
+                      ("dipole directivity, receiver on the axle axis (before)", {"acoustics.angle_deg": 0.0})),
+}
+
+
+def sound_sensitivity(out_dir, cases: list[dict]) -> list[tuple]:
+    """(case, change, SPL dB, SPL dB(A), distance) for SOUND_SENSITIVITY, from each case's stored run."""
+    import numpy as np
+
+    from .acoustics import wheel_sound
+    from .scenario import Scenario
+
+    by_id = {c["id"]: c for c in cases}
+    rows = []
+    for cid, changes in SOUND_SENSITIVITY.items():
+        npz = Path(out_dir) / "cases" / cid / "run" / "time_histories.npz"
+        if cid not in by_id or not npz.exists():
+            continue
+        z = np.load(npz)
+        names = [str(n) for n in z["names"]]
+        lat = z["y"][:, names.index("wheel.velocity_lateral")]
+        ver = z["y"][:, names.index("wheel.velocity_normal")]
+        for label, extra in (("(as shipped)", {}),) + changes:
+            sc = Scenario.load(by_id[cid]["base"], overrides={**by_id[cid]["set"], **extra})
+            snd = wheel_sound(sc, z["t"], lat, ver)
+            rows.append((cid, label, snd["spl_db"], snd["spl_dba"], snd["distance_m"]))
+    return rows
+
+
 def _load(out, cid, analysis):
     p = Path(out) / "cases" / cid / analysis / "summary.json"
     return json.loads(p.read_text()) if p.exists() else None
@@ -264,6 +305,16 @@ def write_validation(doc_dir, out_dir, scheduler=None, workers=None, quiet=False
                 if r is None and rows.get(c["id"], {}).get("status") != "complete":
                     r = {"complete": False, "reason": rows.get(c["id"], {}).get("reason")}
                 lines.append(f"| {b} | {c['label']} | {_stab_text(s)} | {_run_text(r)} | {_spl_text(r)} |")
+    snd = sound_sensitivity(out_dir, cases)
+    if snd:
+        lines += ["", "## What moves the sound level", "",
+                  "The same vibration (the stored time histories of the case), radiated differently: the web/tyre "
+                  "mean-square axial velocity ratio (an assumption, Eq G.6), the radiation-ratio approximation "
+                  "(components/radiation.py) and the receiver. Shipped: Case 1 a point source at 7.5 m without "
+                  "directivity (Section 5.7.2.3); the twin-disc rig 1 m from the contact, 30 deg to the disc "
+                  "planes (60 deg from the axle, Section 6.2), with the dipole directivity of axial modes.", "",
+                  "| case | change | SPL | SPL A-weighted |", "|---|---|---|---|"]
+        lines += [f"| {c} | {label} | {db:.1f} dB | {dba:.1f} dB(A) at {dist:g} m |" for c, label, db, dba, dist in snd]
     lines += _bogie_section(out_dir, figs, scheduler, workers, quiet)
     lines += ["", "## Notes", "",
               "- Material: Table 5-1 does not give G and nu; the scenarios use Table C-1's (79 GPa, 0.27) with "
@@ -275,6 +326,8 @@ def write_validation(doc_dir, out_dir, scheduler=None, workers=None, quiet=False
               "- A time-domain run that has not reached its limit cycle within 1 s (slow growth) reports a low SPL: "
               "the growth rate is given; longer runs (`--duration`) show the saturated level.",
               "- Sound: radiation ratios are an approximation (components/radiation.py), not Thompson & Jones' "
-              "formulae; receiver on the axle axis with dipole directivity for axial modes.", ""]
+              "formulae (see \"What moves the sound level\"). The parametric and bogie cases are a point source at "
+              "7.5 m without directivity, as Section 5.7.2.3 defines them; the twin-disc receiver is where "
+              "Section 6.2 put the sound level meter, 1 m away at 30 deg to the disc planes.", ""]
     Path(doc_path).write_text("\n".join(lines))
     return Path(doc_path)

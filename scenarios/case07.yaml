@@ -2,7 +2,8 @@
 title: 'Case 7 of the parametric study: right-hand Class 158 wheel on a UIC 60 rail'
 source: Huang (2007) Section 5.7.1, Table 5-1 (parameters not listed there are the nominal ones)
 description: 'gamma10 = 0.0, gamma20 = 0.02, gamma60 = 1.5 1/m; wheel ly = 0.0 m, rail ly = 0.0 m, contact angle
-  0.0 deg. Material (G = 79 GPa, nu = 0.27) as Table C-1: Table 5-1 does not give it.'
+  0.0 deg. Material (G = 79 GPa, nu = 0.27) as Table C-1: Table 5-1 does not give it. Sound: point source at 7.5
+  m without directivity (Section 5.7.2.3).'
 wheel:
   definition: class158_wheel_right.yaml
   side: right
@@ -21,3 +22,4 @@ contact:
   material: {shear_modulus_Pa: 79000000000.0, poisson_ratio: 0.27}
 frequency:
   range_hz: [0.0, 5000.0]
+acoustics: {distance_m: 7.5, directivity: false}

@@ -2,8 +2,9 @@
 title: 'Case 11 of the parametric study: right-hand Class 158 wheel on a UIC 60 rail'
 source: Huang (2007) Section 5.7.1, Table 5-1 (parameters not listed there are the nominal ones)
 description: 'gamma10 = 0.0, gamma20 = 0.02, gamma60 = 1.5 1/m; wheel ly = -0.03 m, rail ly = -0.03 m, contact angle
-  -30 deg. Material (G = 79 GPa, nu = 0.27) as Table C-1: Table 5-1 does not give it. Note: Section 5.7.1.3 describes
-  the flange contact with -45 deg; Table 5-1 and Figure 5-40 give -30 deg'
+  -30 deg. Material (G = 79 GPa, nu = 0.27) as Table C-1: Table 5-1 does not give it. Sound: point source at 7.5
+  m without directivity (Section 5.7.2.3). Note: Section 5.7.1.3 describes the flange contact with -45 deg; Table
+  5-1 and Figure 5-40 give -30 deg'
 wheel:
   definition: class158_wheel_right.yaml
   side: right
@@ -22,3 +23,4 @@ contact:
   material: {shear_modulus_Pa: 79000000000.0, poisson_ratio: 0.27}
 frequency:
   range_hz: [0.0, 5000.0]
+acoustics: {distance_m: 7.5, directivity: false}

@@ -41,7 +41,9 @@ def parametric_cases(tables: Path) -> dict[str, dict]:
                             f"gamma60 = {case['gamma60']} 1/m; "
                             f"wheel ly = {wheel_ly} m, rail ly = {rail_ly} m, contact angle "
                             f"{case.get('contact_angle_deg', nom['contact_angle_deg'])} deg. Material (G = 79 GPa, "
-                            "nu = 0.27) as Table C-1: Table 5-1 does not give it."
+                            "nu = 0.27) as Table C-1: Table 5-1 does not give it. Sound: point source at 7.5 m "
+                            "without directivity "
+                            "(Section 5.7.2.3)."
                             + (f" Note: {case['note']}" if "note" in case else "")),
             "wheel": {"definition": "class158_wheel_right.yaml", "side": "right",
                       "contact_position_m": {"lateral": wheel_ly, "vertical": 0.0}},
@@ -58,6 +60,9 @@ def parametric_cases(tables: Path) -> dict[str, dict]:
                 "material": {"shear_modulus_Pa": 7.9e10, "poisson_ratio": 0.27},
             },
             "frequency": {"range_hz": [_f(x) for x in nom["frequency_range_hz"]]},
+            # Section 5.7.2.3: "the wheel is assumed a point source and the directivity of sound
+            # radiation is not considered here", at 7.5 m
+            "acoustics": {"distance_m": 7.5, "directivity": False},
         }
         if "wheel_damping_factor" in case:
             d["variants"] = [{"name": f"damping_x{int(f)}",
@@ -93,7 +98,10 @@ def twin_disc(tables: Path) -> dict[str, dict]:
                             f"and stiffness from Hertz at {n0:g} N (a = {hz.a * 1e3:.3f} mm, b = {hz.b * 1e3:.3f} mm). "
                             f"{masses} modal masses. Lateral creepage {creepage} from the yaw angle (Eq 6.3). "
                             "Acoustic radiator: radius of the disc, hub radius 0.03 m and tyre width 0.03 m (assumed: "
-                            "the thesis does not give them); receiver at 1 m."
+                            "the thesis does not give them); receiver 1 m from the contact, inclined about 30 deg to "
+                            "the disc "
+                            "planes (Section 6.2), i.e. 60 deg from the axle, with the dipole directivity of the "
+                            "axial modes (Appendix G)."
                             + (f" Note: {fr['note']}" if "note" in fr else "")),
             "wheel": {"definition": f"twin_disc_wheel_{masses}.yaml"},
             "rail": {"definition": f"twin_disc_rail_{masses}.yaml"},
@@ -108,7 +116,8 @@ def twin_disc(tables: Path) -> dict[str, dict]:
                 "material": {"shear_modulus_Pa": g, "poisson_ratio": nu},
             },
             "frequency": {"range_hz": [0.0, 10000.0]},
-            "acoustics": {"distance_m": 1.0, "wheel_radius_m": _f(geo["wheel_disc"]["radius_m"]), "hub_radius_m": 0.03,
+            "acoustics": {"distance_m": 1.0, "angle_deg": 60.0, "directivity": True,
+                          "wheel_radius_m": _f(geo["wheel_disc"]["radius_m"]), "hub_radius_m": 0.03,
                           "tyre_width_m": 0.03},
         }
 

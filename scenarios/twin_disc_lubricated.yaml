@@ -4,7 +4,9 @@ source: 'Huang (2007) Chapter 6: Tables 6-1/6-2, rigid modes of Section 6.4.2, f
 description: 'Wheel disc (r = 0.155 m, flat) on rail disc (r = 0.145 m, transverse radius 0.1 m), lateral modes
   only. Contact ellipse and stiffness from Hertz at 2200 N (a = 0.995 mm, b = 1.206 mm). adjusted modal masses.
   Lateral creepage 0.02 from the yaw angle (Eq 6.3). Acoustic radiator: radius of the disc, hub radius 0.03 m and
-  tyre width 0.03 m (assumed: the thesis does not give them); receiver at 1 m.'
+  tyre width 0.03 m (assumed: the thesis does not give them); receiver 1 m from the contact, inclined about 30 deg
+  to the disc planes (Section 6.2), i.e. 60 deg from the axle, with the dipole directivity of the axial modes (Appendix
+  G).'
 wheel: {definition: twin_disc_wheel_adjusted.yaml}
 rail: {definition: twin_disc_rail_adjusted.yaml}
 contact:
@@ -17,4 +19,4 @@ contact:
   material: {shear_modulus_Pa: 79000000000.0, poisson_ratio: 0.27}
 frequency:
   range_hz: [0.0, 10000.0]
-acoustics: {distance_m: 1.0, wheel_radius_m: 0.155, hub_radius_m: 0.03, tyre_width_m: 0.03}
+acoustics: {distance_m: 1.0, angle_deg: 60.0, directivity: true, wheel_radius_m: 0.155, hub_radius_m: 0.03, tyre_width_m: 0.03}

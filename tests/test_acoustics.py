@@ -57,9 +57,11 @@ def test_radiation_ratio_limits():
 
 
 def test_spl_of_a_single_tone_by_hand():
-    """A lateral tone V sin(2 pi f t) at the contact of the Class 158 wheel, receiver at 7.5 m on the
-    axle axis: W = rho c S_a sigma eta V^2/2, L_p = L_W - 20 lg r + 10 lg 3 - 11."""
+    """A lateral tone V sin(2 pi f t) at the contact of the Class 158 wheel, Case 1's point source at
+    7.5 m (Section 5.7.2.3, no directivity): W = rho c S_a sigma eta V^2/2, L_p = L_W - 20 lg r - 11;
+    with the dipole directivity of an axial mode, + 10 lg(3 cos^2 theta) from the axle axis."""
     sc = Scenario.load(SCENARIOS / "case01.yaml")
+    assert sc.data["acoustics"]["directivity"] is False
     fs, f, amp = 20000.0, 1100.0, 0.2
     t = np.arange(0, 1.0, 1 / fs)
     v = amp * np.sin(2 * math.pi * f * t)
@@ -72,8 +74,16 @@ def test_spl_of_a_single_tone_by_hand():
     xq = (ka / 4.0) ** 10
     sigma = xq / (1 + xq)
     w = RHO0 * C0 * area * sigma * ac["axial_mean_square_ratio"] * amp ** 2 / 2
-    lp = 10 * math.log10(w / 1e-12) - 20 * math.log10(7.5) + 10 * math.log10(3.0) - 11.0
+    lp = 10 * math.log10(w / 1e-12) - 20 * math.log10(7.5) - 11.0
     assert s["spl_db"] == pytest.approx(lp, abs=0.01)
+    for theta, di in ((0.0, 10 * math.log10(3.0)), (60.0, 10 * math.log10(0.75)), (90.0, None)):
+        dip = Scenario.load(SCENARIOS / "case01.yaml", overrides={"acoustics.directivity": True,
+                                                                  "acoustics.angle_deg": theta})
+        got = wheel_sound(dip, t, v, np.zeros_like(v))["spl_db"]
+        if di is None:
+            assert got < lp - 60.0                       # in the dipole's null plane
+        else:
+            assert got == pytest.approx(lp + di, abs=0.01)
     assert s["spl_dba"] == pytest.approx(lp + a_weighting_db([1000.0])[0], abs=0.01)
     k = s["bands"]["centre_hz"].index(1000.0)
     assert s["bands"]["axial_mean_square_m2_s2"][k] == pytest.approx(amp ** 2 / 2, rel=1e-9)
@@ -85,3 +95,20 @@ def test_band_labels_are_the_nominal_frequencies_of_iec_61260():
     nominal = [20, 25, 31.5, 40, 50, 63, 80, 100, 125, 160, 200, 250, 315, 400, 500, 630, 800, 1000, 1250, 1600,
                2000, 2500, 3150, 4000, 5000, 6300, 8000, 10000, 12500, 16000, 20000]
     assert [nominal_band_centre(f) for f in band_centres(band_indices(20, 20000))] == nominal
+
+
+def test_radiation_ratio_models_bracket_the_approximation():
+    """sigma = 1 is the upper bound of a radiation ratio; the approximation with its onset an octave
+    later radiates less below the corner and the same far above it."""
+    sc = {m: Scenario.load(SCENARIOS / "case01.yaml", overrides={"acoustics.radiation_ratio": m})
+          for m in ("unity", "approximate", "late_onset")}
+    fs, amp = 20000.0, 0.2
+    t = np.arange(0, 1.0, 1 / fs)
+    for f, close in ((150.0, False), (8000.0, True)):
+        v = amp * np.sin(2 * math.pi * f * t)
+        lp = {m: wheel_sound(s, t, v, np.zeros_like(v))["spl_db"] for m, s in sc.items()}
+        assert lp["unity"] >= lp["approximate"] >= lp["late_onset"]
+        if close:
+            assert lp["unity"] - lp["late_onset"] < 0.5
+        else:
+            assert lp["approximate"] - lp["late_onset"] > 10.0
