@@ -84,6 +84,46 @@ def test_mirror(wheel):
     assert prepare_wheel(wheel, side="left").side == "left"
 
 
+def test_mirrored_wheel_at_its_flange_by_three_paths(wheel):
+    """The left wheel at the 39 deg flange contact of Table 7-1 (ly 35 mm, lz 6.2 mm): its mobilities
+    from the mirrored, rigidly transformed modeshapes (the model's path) equal (i) the full 6 x 6
+    modal mobility of the right wheel at the nominal point, mirrored and transformed as a matrix
+    (Eq 5.26 with the rotations about 1 and 2), and (ii) the right wheel's at the mirrored contact
+    (-ly, lz, -delta), mirrored. The rotations about 1 and 2 at the nominal point carry a third of
+    it: without them (as the rail's mobilities have to be transformed, Section 5.2.2) it is another
+    wheel. At the flange the radial modes get lateral components like the axial modes'."""
+    from components.transform import CONTACT_ROWS, mirror_matrix
+
+    ly, lz, delta = 0.035, 0.0062, np.radians(39.0)
+    left = prepare_wheel(wheel, side="left", lateral_offset=ly, vertical_offset=lz, contact_angle_deg=39.0)
+    om = 2 * np.pi * np.linspace(100.0, 5000.0, 981)
+    pn = wheel.mass_normalised_modeshape
+    wr, z = wheel.omega, wheel.damping_ratio
+    h = 1j * om[:, None] / (wr[None, :] ** 2 - om[:, None] ** 2 + 2j * z[None, :] * wr[None, :] * om[:, None])
+    y6 = np.einsum("in,fn,jn->fij", pn, h, pn)
+    m = mirror_matrix()
+    pick = np.ix_(range(len(om)), CONTACT_ROWS, CONTACT_ROWS)
+    t = rigid_transformation(ly, lz, delta)
+    by_matrix = (t @ m @ y6 @ m @ t.T)[pick]
+    t_mirror = rigid_transformation(-ly, lz, -delta)
+    by_right_wheel = (m @ t_mirror @ y6 @ t_mirror.T @ m)[pick]
+    y = left.mobility(om)
+    scale = np.max(np.abs(y))
+    assert np.max(np.abs(y - by_matrix)) < 1e-12 * scale
+    assert np.max(np.abs(y - by_right_wheel)) < 1e-12 * scale
+    m4 = m[np.ix_(CONTACT_ROWS, CONTACT_ROWS)]
+    truncated = transform_mobility(m4 @ wheel.mobility(om) @ m4, t)
+    assert np.max(np.abs(y - truncated)) > 0.2 * scale
+    nominal = prepare_wheel(wheel, side="left").contact_modeshape
+    for mode in ("(2,r)", "(3,r)", "(4,r)"):
+        i = wheel.labels.index(mode)
+        assert abs(left.contact_modeshape[1, i]) > 3 * abs(nominal[1, i])       # lateral
+    for mode in ("(2,0)", "(3,0)", "(4,0)"):
+        i = wheel.labels.index(mode)
+        assert abs(left.contact_modeshape[1, i]) < 0.8 * abs(nominal[1, i])     # lateral
+        assert abs(left.contact_modeshape[2, i]) > 10 * abs(nominal[2, i])      # normal
+
+
 def test_damping_treatment(wheel):
     treated = wheel.with_damping_factor(50, cap=0.01)
     for k, z0, z1 in zip(wheel.kinds, wheel.damping_ratio, treated.damping_ratio, strict=True):
