@@ -223,22 +223,28 @@ SECTION_7_6 = ("squeal is prone to occur at the leading wheels of a bogie, mainl
                "effective.")
 
 
-def _bogie_section(out_dir, figs: Path, scheduler=None, workers=None, quiet=False) -> list[str]:
-    """Curving (Tables 7-1/7-2) and bogie squeal (Tables 7-4 to 7-6) of the shipped study."""
-    from .bogie_scenario import load_bogie_squeal
-    from .bogie_squeal import run_bogie_squeal, tables_markdown
-
-    study = load_bogie_squeal(SCEN / "bogie_squeal_class158.yaml")
-    folder = Path(out_dir) / "bogie"
-    s = run_bogie_squeal(study, folder, scheduler=scheduler, workers=workers, quiet=quiet)
-    lines = _curving_section(study, folder)
-    table = s["cases"]
+def _squeal_counts(table) -> dict:
+    """{contact: [base cases, squealing]}."""
     counts = {}
     for e in table:
         if e["variant"] == "base":
             counts.setdefault(e["contact"], [0, 0])
             counts[e["contact"]][0] += 1
             counts[e["contact"]][1] += bool(e["squeal"])
+    return counts
+
+
+def _bogie_section(out_dir, figs: Path, scheduler=None, workers=None, quiet=False) -> list[str]:
+    """Curving (Tables 7-1/7-2) and bogie squeal (Tables 7-4 to 7-6) of the shipped study."""
+    from .bogie_scenario import load_bogie_squeal
+    from .bogie_squeal import cell, run_bogie_squeal, tables_markdown
+
+    study = load_bogie_squeal(SCEN / "bogie_squeal_class158.yaml")
+    folder = Path(out_dir) / "bogie"
+    s = run_bogie_squeal(study, folder, scheduler=scheduler, workers=workers, quiet=quiet)
+    lines = _curving_section(study, folder)
+    table = s["cases"]
+    counts = _squeal_counts(table)
     md = tables_markdown(study, table).splitlines()
     lines += ["", "## Squeal of the four wheels of the leading bogie (Tables 7-4 to 7-6)", "",
               "`cosim bogie-squeal scenarios/bogie_squeal_class158.yaml` (docs/bogie-squeal.md): each contact of "
@@ -251,6 +257,36 @@ def _bogie_section(out_dir, figs: Path, scheduler=None, workers=None, quiet=Fals
               f"{s['n_complete']}/{s['n_cases']} cases complete; {s['wall_time_s'] / 60:.1f} min for this report "
               "(complete cases are reused; `cosim bench --only bogie` times the base table from scratch).", ""]
     lines += [ln.replace("## ", "### ") for ln in md[2:]]
+    # the same squeal analysis on the thesis' own contacts (Tables 7-1/7-2): which half moves an answer
+    tab_study = load_bogie_squeal(SCEN / "bogie_squeal_class158.yaml", contacts_from="table")
+    tab_study["variants"] = []
+    tab_folder = Path(out_dir) / "bogie_table"
+    st = run_bogie_squeal(tab_study, tab_folder, scheduler=scheduler, workers=workers, quiet=quiet)
+    tab_counts = _squeal_counts(st["cases"])
+    lines += ["", "## The same squeal analysis on the thesis' contacts (Tables 7-1/7-2 as input)", "",
+              "`cosim bogie-squeal bogie_squeal_class158 --contacts-from table`: the creepages, N, a, b, delta and "
+              "the contact positions of each wheel are taken from Tables 7-1/7-2 instead of from our curving; the "
+              "squeal model, the wheel and rail and the criterion are the same. Where the two tables differ, the "
+              "curving half moves the answer; where they agree but differ from the thesis, the squeal half does.", "",
+              "Squeal per wheel position (base case, curve/friction cases): ours "
+              + ", ".join(f"{k.replace('_', ' ')} {v[1]}/{v[0]}" for k, v in counts.items())
+              + "; on the thesis' contacts " + ", ".join(f"{k.replace('_', ' ')} {v[1]}/{v[0]}"
+                                                        for k, v in tab_counts.items()) + ".", ""]
+    md_t = tables_markdown(tab_study, st["cases"]).splitlines()
+    lines += [ln.replace("## ", "### ") for ln in md_t[2:]]
+    lines += ["", "### Side by side (base case): our curving -> the thesis' contacts", "",
+              "| curve | mu0 | " + " | ".join(c.replace("_", " ") for c in study["contacts"]) + " |",
+              "|---|---|" + "---|" * len(study["contacts"])]
+    ours = {(e["curve_id"], e["friction"], e["contact"]): e for e in table if e["variant"] == "base"}
+    theirs = {(e["curve_id"], e["friction"], e["contact"]): e for e in st["cases"] if e["variant"] == "base"}
+    keys = list(dict.fromkeys((k[0], k[1]) for k in ours))
+    for cid, mu in keys:
+        lines.append(f"| {cid} | {mu:g} | " + " | ".join(
+            f"{cell(ours.get((cid, mu, c)))} -> {cell(theirs.get((cid, mu, c)))}" for c in study["contacts"]) + " |")
+    lines.append("")
+    if (tab_folder / "squeal_table.png").exists():
+        shutil.copy2(tab_folder / "squeal_table.png", figs / "bogie_table_squeal_table.png")
+        lines += ["Plot: `validation/bogie_table_squeal_table.png` (the thesis' contacts).", ""]
     for name in ("squeal_table.png", "bogie_example.png", "curving_comparison.png"):
         p = folder / name
         if p.exists():
