@@ -9,7 +9,8 @@ the outward coordinate eta = side * y points to the field side.
 Profiles (components/profiles.py): S1002 wheels with taping lines at +-taping_line_half_distance
 (= 1360/2 + 70 mm from the flange-back spacing), rolling radius r = r0 + F(S); UIC 60 heads
 inclined by `rail_inclination` (1/20 as in the thesis, 1/40 as an option) towards the track
-centre, placed so that the gauge, measured `gauge_measuring_depth` below the crowns, is `gauge`.
+centre, placed so that the gauge, measured `gauge_measuring_depth` below the crowns, is `gauge`;
+or measured wheel and rail profiles in the same roles (components/measured_profiles.py).
 
 Contact search, steps (i)-(vi) of Section 3.2.1: for a trial roll angle each wheel's lower surface
 is compared with its rail along the vertical; the contact point is the point of smallest gap
@@ -35,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from .errors import InputError
 from .profiles import RAIL_VARIANTS, s1002_mm
 
 _GRID_MM = 0.01
@@ -87,21 +89,32 @@ class WheelsetContact:
 class ContactGeometry:
     """Contact search for one wheelset/track pair (profiles sampled once)."""
 
-    def __init__(self, geometry: TrackGeometry | None = None, wheel_profile=s1002_mm):
+    def __init__(self, geometry: TrackGeometry | None = None, wheel_profile=s1002_mm, rail_profile=None):
         """wheel_profile(S_mm) -> (F, dF/dS, d2F/dS2) in mm: the radius increase r - r0 against
-        the lateral coordinate from the taping line (default S1002)."""
+        the lateral coordinate from the taping line (default S1002); a profile with an ``s_range_mm``
+        (a measured one, components.measured_profiles.MeasuredWheel) is searched over the part of
+        geometry.wheel_s_range_mm it covers.
+
+        rail_profile: the rail head in its own frame (+ field side, height 0 at the crown), an
+        object like profiles.RailHead with head_points_mm() (the rolling surface, gauge side to
+        field side), gauge_side_points_mm() (the gauge side down past the gauge measuring depth) and
+        transverse_radius_mm(y); e.g. components.measured_profiles.MeasuredRail. None: the UIC 60
+        variant geometry.rail_variant."""
         self.geometry = g = geometry or TrackGeometry()
         self._profile = wheel_profile
         # wheel: S grid and its lower-surface height in the wheelset frame (mm)
-        s = np.arange(g.wheel_s_range_mm[0], g.wheel_s_range_mm[1] + 1e-9, _GRID_MM)
+        s_lo, s_hi = g.wheel_s_range_mm
+        covered = getattr(wheel_profile, "s_range_mm", None)
+        if covered is not None:
+            s_lo, s_hi = max(s_lo, covered[0]), min(s_hi, covered[1])
+        s = np.arange(s_lo, s_hi + 1e-9, _GRID_MM)
         f, f1, f2 = wheel_profile(s)
         self._wheel_s, self._wheel_f, self._wheel_f1, self._wheel_f2 = s, f, f1, f2
         self._r0_mm = g.nominal_rolling_radius * 1e3
         # rail: full head, inclined towards the track centre, in outward coordinates (mm)
-        head = RAIL_VARIANTS[g.rail_variant]
-        y_half, h_half = head.half_profile_mm()
-        y = np.concatenate([-y_half[::-1], y_half[1:]])    # + = field side
-        h = np.concatenate([h_half[::-1], h_half[1:]])
+        head = RAIL_VARIANTS[g.rail_variant] if rail_profile is None else rail_profile
+        self.rail_name = head.name
+        y, h = head.head_points_mm()                         # + = field side
         theta = np.arctan(g.rail_inclination)              # crown rotated so that it rises outwards
         c, sn = np.cos(theta), np.sin(theta)
         yr, hr = c * y - sn * h, sn * y + c * h
@@ -111,9 +124,12 @@ class ContactGeometry:
         top = hr.max()
         hr = hr - top
         depth = g.gauge_measuring_depth * 1e3
-        yf, hf = head.gauge_side_mm()
-        yf, hf = -yf, hf                                   # the gauge side is the inner (-) side
+        yf, hf = head.gauge_side_points_mm()               # the gauge side is the inner (-) side
         yfr, hfr = c * yf - sn * hf, sn * yf + c * hf - top
+        if hfr.min() > -depth:
+            raise InputError(f"the rail profile's gauge side reaches {-hfr.min():.1f} mm below the top of the "
+                             f"inclined head; the gauge is measured {depth:g} mm below it",
+                             file=getattr(head, "source", None))
         order = np.argsort(hfr)
         yg = float(np.interp(-depth, hfr[order], yfr[order]))
         eta_rail_origin = g.gauge * 1e3 / 2 - yg

@@ -113,6 +113,17 @@ class RailHead:
         keep = -h < fz
         return np.concatenate([y[keep], yf]), np.concatenate([h[keep], -z])
 
+    def head_points_mm(self):
+        """(y, h) of the full head from the gauge side to the field side (+ field side), both halves
+        of half_profile_mm: the rolling surface ContactGeometry searches."""
+        y_half, h_half = self.half_profile_mm()
+        return (np.concatenate([-y_half[::-1], y_half[1:]]), np.concatenate([h_half[::-1], h_half[1:]]))
+
+    def gauge_side_points_mm(self):
+        """gauge_side_mm on the gauge side (y < 0, + field side), to place the rail by its gauge point."""
+        y, h = self.gauge_side_mm()
+        return -y, h
+
     def transverse_radius_mm(self, y_mm):
         """Radius of the arc under lateral position |y| (mm)."""
         y = np.abs(np.asarray(y_mm, dtype=float))

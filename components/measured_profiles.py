@@ -1,0 +1,423 @@
+"""Measured (worn) wheel and rail profiles from CSV files, smoothed for the contact geometry.
+
+File format: a text file of two columns, lateral then vertical coordinate in millimetres, one point
+a line, separated by a comma, a semicolon, a tab or spaces, with a decimal point. Empty lines and
+everything after a ``#`` are ignored; the first remaining line may be a header (e.g. ``y_mm,z_mm``).
+The points follow the profile from one end to the other (a profile-measuring device's export, e.g.
+MiniProf-like). Increasing or decreasing lateral order are both accepted (a decreasing file is read
+backwards).
+
+Conventions (the same as components/profiles.py):
+
+- wheel: lateral coordinate S from the taping line, positive towards the field side (the flange is
+  at S < 0, the flange back of a new S1002 at S = -70); vertical coordinate F = the radius increase,
+  r = r0 + F(S): positive on the flange, F = 0 at the taping line of a new wheel. A worn wheel is
+  given in the same frame, so a hollow tread has F(0) < 0 and rolls at r0 + F(0).
+- rail: lateral coordinate y from the head centre line, positive towards the field side (the gauge
+  side is y < 0); vertical coordinate h = height, negative below the crown, in the rail's own frame
+  (before the rail inclination is applied). The heights are taken relative to the highest point of
+  the smoothed head (the worn crown is put at h = 0), so depths (the gauge measuring depth, the lz
+  of the curving tables) count from the running surface as measured.
+
+Other frames are read with ``flip_lateral`` (y -> -y, e.g. an export whose + side is the gauge
+side), ``flip_vertical`` (z -> -z, e.g. a depth counted positive downwards) and
+``lateral_offset_mm`` (added after the flip, e.g. -70 for a wheel measured from its flange back,
+turned so that + is the field side).
+
+Checks (components.errors.InputError naming the file and the line): values that are not numbers
+or not finite, a line without exactly two columns, fewer than ``min_points`` points, a lateral span
+under 20 mm or over 200 mm (metres, inches or micrometres instead of millimetres), a point repeated,
+the lateral coordinate going back by more than ``lateral_tolerance_mm`` (points out of order, a
+zig-zag, or a profile folding over), a gap between neighbouring points over ``max_spacing_mm``, and
+after smoothing a profile that is not a graph z(y) (the contact search compares the wheel and the
+rail along the vertical): e.g. a flange back measured beyond the vertical must be cut off. A wheel
+must contain its taping line and its flange top; a rail its centre line and the gauge side down to
+the gauge measuring depth (checked when the rail is placed, components.contact_geometry).
+
+Smoothing: the points are a curve (y(t), z(t)) in their chord length t; both coordinates are fitted
+by a cubic smoothing spline (scipy.interpolate.make_smoothing_spline: weighted least squares plus
+lam * integral of the squared second derivative), so the curvature is continuous. The fit acts as a
+low-pass filter of the profile along its own length, the same on a tread and on a steep flange or
+gauge face; ``smoothing_mm`` is its cut-off wavelength (a component of that wavelength is halved,
+longer ones pass, shorter ones are removed), lam = (smoothing_mm / 2 pi)^4 / mean spacing, with each
+point weighted by its share of the length (irregular spacing does not change the filter). The
+default, 10 mm, is of the order of the width of a tread contact patch (2b = 5-15 mm: Hertz sees
+curvature averaged over the patch, so shorter features carry no meaning for it) and makes a
+0.02 mm measurement noise sampled every 0.2 mm a curvature noise of about 1e-3 1/mm (standard
+deviation; sigma sqrt(h / 2 pi) (2 pi / smoothing_mm)^2.5 sqrt(0.56) for a spacing h), a tenth of
+the curvature of the R80 head arc, while the filter's own error on an arc of radius R is
+(smoothing_mm / 2 pi R)^4 (2e-4 for R13: the flange root and the gauge corner keep their radius).
+A jump in curvature between two arcs of a nominal profile (a worn one has none) is averaged over
+about +-smoothing_mm / 2 (the error decays as exp(-d / 0.23 smoothing_mm)): on the sampled UIC 60
+head the radius is 20% off in the middle of the R80 arc, next to the R13 one, while the contact
+angles stay within 0.3 deg (tread) and 0.5 deg (flange) of the nominal profiles'
+(tests/test_measured_profiles.py). A smaller smoothing_mm suits noise-free (synthetic) points, a
+larger one noisier measurements. At each end the points are continued for smoothing_mm along the
+parabola fitted to their last smoothing_mm / 2, so that the natural spline's end condition (no
+curvature) falls outside the measured span; the last millimetre or two remain less certain:
+measure beyond the part that can touch.
+
+Limits: one profile for both wheels and one for both rails (a symmetric wheelset and track); the
+profile is taken as a graph: a contact on a part steeper than the vertical (flange back) is outside
+the model; the smoothing does not restore detail the measurement did not resolve.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import make_smoothing_spline
+
+from .errors import InputError
+
+DEFAULT_SMOOTHING_MM = 10.0
+DEFAULT_MAX_SPACING_MM = 2.0
+DEFAULT_MIN_POINTS = 30
+DEFAULT_LATERAL_TOLERANCE_MM = 0.1
+SPAN_LIMITS_MM = (20.0, 200.0)
+_DUPLICATE_MM = 1e-6
+_TABLE_STEP_MM = 0.005          # sampling of the smoothed curve along its length
+KINDS = ("wheel", "rail")
+
+
+@dataclass(frozen=True, eq=False)
+class ProfilePoints:
+    """Checked points of one measured profile, in the convention of its kind (see the module doc),
+    in increasing lateral order; ``lines`` are the file's line numbers for the messages. Plain arrays:
+    they travel to other processes (Dask workers) without the file."""
+    kind: str
+    lateral_mm: np.ndarray
+    vertical_mm: np.ndarray
+    lines: np.ndarray
+    source: str
+
+    def error(self, message: str, index: int | None = None) -> InputError:
+        line = None if index is None else int(self.lines[index])
+        return InputError(f"{self.kind} profile: {message}", file=self.source, line=line)
+
+
+_SPLIT = re.compile(r"[,;\t ]+")
+
+
+def _parse(text: str, source: str, kind: str):
+    """(values (n, 2), line numbers) of the data lines; a header is allowed as the first line."""
+    rows, lines = [], []
+    first = True
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        cells = [c for c in _SPLIT.split(line) if c]
+        try:
+            values = [float(c) for c in cells]
+        except ValueError:
+            if first:                       # a header line
+                first = False
+                continue
+            bad = next(c for c in cells if not _is_number(c))
+            raise InputError(f"{kind} profile: not a number: {bad!r} (two numbers expected: lateral, vertical "
+                             "in mm)", file=source, line=number) from None
+        first = False
+        if len(values) != 2:
+            raise InputError(f"{kind} profile: {len(values)} columns; two expected (lateral, vertical in mm)",
+                             file=source, line=number)
+        if not all(np.isfinite(values)):
+            raise InputError(f"{kind} profile: not a finite number: {line!r}", file=source, line=number)
+        rows.append(values)
+        lines.append(number)
+    return np.array(rows, dtype=float).reshape(-1, 2), np.array(lines, dtype=int)
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def check_points(kind: str, lateral_mm, vertical_mm, *, source: str = "<points>", lines=None,
+                 flip_lateral: bool = False, flip_vertical: bool = False, lateral_offset_mm: float = 0.0,
+                 min_points: int = DEFAULT_MIN_POINTS, max_spacing_mm: float = DEFAULT_MAX_SPACING_MM,
+                 lateral_tolerance_mm: float = DEFAULT_LATERAL_TOLERANCE_MM) -> ProfilePoints:
+    """The checks of the module doc on points in file order; ProfilePoints in increasing lateral order."""
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}")
+    y = np.asarray(lateral_mm, dtype=float).ravel()
+    z = np.asarray(vertical_mm, dtype=float).ravel()
+    n = len(y)
+    ln = np.arange(1, n + 1) if lines is None else np.asarray(lines, dtype=int)
+    if len(z) != n or len(ln) != n:
+        raise ValueError("lateral, vertical and lines must have the same length")
+    pts = ProfilePoints(kind, y, z, ln, str(source))
+    if n < min_points:
+        raise pts.error(f"{n} points; at least {min_points} are needed (at most {max_spacing_mm:g} mm apart)")
+    bad = np.flatnonzero(~(np.isfinite(y) & np.isfinite(z)))
+    if bad.size:
+        raise pts.error("not a finite number", bad[0])
+    if flip_lateral:
+        y = -y
+    if flip_vertical:
+        z = -z
+    y = y + lateral_offset_mm
+    span = float(y.max() - y.min())
+    lo, hi = SPAN_LIMITS_MM
+    if span < lo:
+        raise pts.error(f"the lateral coordinates span {span:.4g} only: they look like metres or inches; "
+                        "millimetres expected")
+    if span > hi:
+        raise pts.error(f"the lateral coordinates span {span:.4g}: more than a {kind} profile in millimetres "
+                        "(micrometres or hundredths of a millimetre?)")
+    if y[-1] < y[0]:                       # measured the other way round: read it backwards
+        y, z, ln = y[::-1], z[::-1], ln[::-1]
+    pts = ProfilePoints(kind, y, z, ln, str(source))
+    dy, dz = np.diff(y), np.diff(z)
+    dist = np.hypot(dy, dz)
+    same = np.flatnonzero(dist < _DUPLICATE_MM)
+    if same.size:
+        i = same[0]
+        raise pts.error(f"repeats the point of line {ln[i]} ({y[i]:g}, {z[i]:g}): duplicate point", i + 1)
+    back = np.flatnonzero(dy < -lateral_tolerance_mm)
+    if back.size:
+        i = back[0]
+        raise pts.error(f"the lateral coordinate goes back from {y[i]:g} (line {ln[i]}) to {y[i + 1]:g}: the "
+                        f"points zig-zag or the profile folds over (e.g. a flange back measured beyond the "
+                        f"vertical); the lateral coordinate must increase (or decrease) along the file, "
+                        f"by steps back of {lateral_tolerance_mm:g} mm at most", i + 1)
+    gap = np.flatnonzero(dist > max_spacing_mm)
+    if gap.size:
+        i = gap[0]
+        raise pts.error(f"a gap of {dist[i]:.3g} mm from line {ln[i]}: points at most {max_spacing_mm:g} mm "
+                        "apart are needed", i + 1)
+    if kind == "wheel":
+        if not (y[0] < 0.0 < y[-1]):
+            raise pts.error(f"S from {y[0]:g} to {y[-1]:g} mm does not contain the taping line (S = 0; lateral "
+                            "coordinate from the taping line, + field side)")
+        top = int(np.argmax(z))
+        if top == 0 or top == n - 1 or y[top] > 0.0:
+            raise pts.error(f"no flange top on the flange side (S < 0): the highest point is at the end "
+                            f"S = {y[top]:g} mm (flange on the wrong side? flip_lateral)", top)
+    else:
+        if not (y[0] < 0.0 < y[-1]):
+            raise pts.error(f"y from {y[0]:g} to {y[-1]:g} mm does not contain the head centre line (y = 0)")
+        top = int(np.argmax(z))
+        if top == 0 or top == n - 1:
+            raise pts.error(f"the highest point is at an end of the profile (y = {y[top]:g} mm): a rail head has "
+                            "its crown inside (heights upwards? flip_vertical)", top)
+    return pts
+
+
+def read_profile_csv(path, kind: str, **options) -> ProfilePoints:
+    """Read and check a measured profile (see the module doc); options as check_points."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read the {kind} profile ({exc.__class__.__name__}: {exc})", file=str(path)) from None
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}")
+    values, lines = _parse(text, str(path), kind)
+    return check_points(kind, values[:, 0], values[:, 1], source=str(path), lines=lines, **options)
+
+
+def _extended(t, y, z, h, length):
+    """The points with both ends continued for `length` by the parabolas (in t) fitted to the last
+    length / 2 of the profile (where a parabola would turn back laterally: by a straight line along
+    its end tangent, or the mean direction there), so that the spline's natural end conditions (no
+    curvature) fall outside the measured span instead of bending its last millimetres (a profile
+    ending on a flange tip: 0.2 mm and 10 deg without)."""
+    n = max(int(round(length / h)), 1)
+    ts, ys, zs = [t], [y], [z]
+    for end, sign in ((0, -1.0), (-1, 1.0)):
+        near = np.abs(t - t[end]) <= max(length / 2, 4 * h)
+        if near.sum() < 4:
+            near = np.argsort(np.abs(t - t[end]))[:4]
+        tau = sign * h * np.arange(1, n + 1)
+        cy = np.polyfit(t[near] - t[end], y[near], 2)
+        cz = np.polyfit(t[near] - t[end], z[near], 2)
+        if np.any(cy[1] + 2 * cy[0] * tau <= 0):  # the parabola would fold back: straight on, along
+            if cy[1] > 0:                         # its tangent at the end, or the mean direction
+                cy, cz = cy[1:], cz[1:]
+            else:
+                ly, lz = np.polyfit(t[near] - t[end], y[near], 1), np.polyfit(t[near] - t[end], z[near], 1)
+                cy, cz = np.array([ly[0], cy[2]]), np.array([lz[0], cz[2]])
+        tp = t[end] + tau
+        yp, zp = np.polyval(cy, tau), np.polyval(cz, tau)
+        if sign < 0:
+            ts.insert(0, tp[::-1]), ys.insert(0, yp[::-1]), zs.insert(0, zp[::-1])
+        else:
+            ts.append(tp), ys.append(yp), zs.append(zp)
+    return np.concatenate(ts), np.concatenate(ys), np.concatenate(zs)
+
+
+class SmoothedProfile:
+    """Cubic smoothing spline of a profile as a curve in its chord length (module doc), sampled every
+    5 micrometres along its length; refuses a smoothed curve that is not a graph z(y)."""
+
+    def __init__(self, points: ProfilePoints, smoothing_mm: float = DEFAULT_SMOOTHING_MM):
+        if not (np.isfinite(smoothing_mm) and smoothing_mm > 0):
+            raise InputError(f"smoothing must be a positive length in mm (got {smoothing_mm!r})",
+                             file=points.source)
+        self.points, self.smoothing_mm = points, float(smoothing_mm)
+        y, z = points.lateral_mm, points.vertical_mm
+        t = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(y), np.diff(z)))])
+        h = t[-1] / (len(t) - 1)
+        te, ye, ze = _extended(t, y, z, h, smoothing_mm)
+        w = np.gradient(te) / h                # each point's share of the length
+        lam = (smoothing_mm / (2 * np.pi)) ** 4 / h
+        self._y = make_smoothing_spline(te, ye, w=w, lam=lam)
+        self._z = make_smoothing_spline(te, ze, w=w, lam=lam)
+        self._t_points = t
+        n = int(np.ceil(t[-1] / _TABLE_STEP_MM)) + 1
+        tt = np.linspace(0.0, t[-1], n)
+        yt = self._y(tt, 1)
+        if np.any(yt <= 0.0):
+            i = int(np.argmax(yt <= 0.0))
+            j = int(np.argmin(np.abs(t - tt[i])))
+            raise points.error(f"the smoothed profile folds back near y = {float(self._y(tt[i])):.3f} mm: it "
+                               "is not a graph z(y) (e.g. a flange back measured beyond the vertical); cut the "
+                               "points beyond it", j)
+        self._t = tt
+        self.height_offset_mm = 0.0      # subtracted from the measured heights (a rail's crown; 0 for a wheel)
+        self.lateral = self._y(tt)
+        self.vertical = self._z(tt)
+
+    @property
+    def lateral_range_mm(self) -> tuple:
+        return float(self.lateral[0]), float(self.lateral[-1])
+
+    def _param(self, lateral_mm):
+        """Chord parameter t of lateral positions (Newton on y(t) from the table)."""
+        s = np.asarray(lateral_mm, dtype=float)
+        t = np.interp(s, self.lateral, self._t)
+        for _ in range(3):
+            t = t - (self._y(t) - s) / self._y(t, 1)
+            t = np.clip(t, self._t[0], self._t[-1])
+        return t
+
+    def graph(self, lateral_mm):
+        """z, dz/dy, d2z/dy2 of the smoothed profile at lateral positions (mm)."""
+        t = self._param(lateral_mm)
+        y1, y2 = self._y(t, 1), self._y(t, 2)
+        z, z1, z2 = self._z(t), self._z(t, 1), self._z(t, 2)
+        slope = z1 / y1
+        return z - self.height_offset_mm, slope, (y1 * z2 - z1 * y2) / y1 ** 3
+
+    def curvature(self, lateral_mm):
+        """Signed curvature (1/mm) of the smoothed profile: > 0 where it is convex upwards (a crown)."""
+        _z, slope, second = self.graph(lateral_mm)
+        return -second / (1.0 + slope * slope) ** 1.5
+
+    def residual_mm(self):
+        """Distance of each measured point from the smoothed profile along its normal (mm, + above)."""
+        z, slope, _ = self.graph(self.points.lateral_mm)
+        return (self.points.vertical_mm - self.height_offset_mm - z) / np.sqrt(1.0 + slope * slope)
+
+
+
+class MeasuredWheel(SmoothedProfile):
+    """A measured wheel as ContactGeometry's wheel_profile: wheel(S_mm) -> (F, dF/dS, d2F/dS2) in mm
+    like profiles.s1002_mm, over ``s_range_mm`` (the measured span)."""
+
+    def __init__(self, points: ProfilePoints, smoothing_mm: float = DEFAULT_SMOOTHING_MM):
+        if points.kind != "wheel":
+            raise ValueError("not a wheel profile")
+        super().__init__(points, smoothing_mm)
+        self.s_range_mm = self.lateral_range_mm
+        self.source = points.source
+
+    def __call__(self, s_mm):
+        s = np.atleast_1d(np.asarray(s_mm, dtype=float))
+        lo, hi = self.s_range_mm
+        if np.any(s < lo - 1e-9) or np.any(s > hi + 1e-9):
+            raise ValueError(f"the measured wheel profile {self.source} covers {lo:g} <= S <= {hi:g} mm")
+        return self.graph(s)
+
+
+class MeasuredRail(SmoothedProfile):
+    """A measured rail head as ContactGeometry's rail_profile (the role of profiles.RailHead): the
+    head's rolling surface, its gauge side and the transverse radius from the spline curvature."""
+
+    def __init__(self, points: ProfilePoints, smoothing_mm: float = DEFAULT_SMOOTHING_MM):
+        if points.kind != "rail":
+            raise ValueError("not a rail profile")
+        super().__init__(points, smoothing_mm)
+        self.source = points.source
+        self.name = f"measured ({Path(points.source).name})"
+        self._top = int(np.argmax(self.vertical))
+        self.height_offset_mm = float(self.vertical[self._top])     # the crown at h = 0
+        self.vertical = self.vertical - self.height_offset_mm
+
+    def head_points_mm(self, max_slope_deg: float = 80.0):
+        """(y, h) of the head from the gauge side to the field side, + field side, crown at h = 0:
+        the part around the crown where the surface is not steeper than max_slope_deg (as the nominal
+        head: the steeper rest is never in rolling contact)."""
+        slope = np.gradient(self.vertical, self.lateral)
+        ok = np.abs(slope) <= np.tan(np.radians(max_slope_deg))
+        lo = hi = self._top
+        while lo > 0 and ok[lo - 1]:
+            lo -= 1
+        while hi < len(ok) - 1 and ok[hi + 1]:
+            hi += 1
+        return self.lateral[lo:hi + 1].copy(), self.vertical[lo:hi + 1].copy()
+
+    def gauge_side_points_mm(self):
+        """(y, h) of the gauge side (y < 0 side of the crown) from the crown down to the lowest point
+        reached going down continuously, + field side (to place the rail by its gauge point)."""
+        h = self.vertical[:self._top + 1][::-1]
+        y = self.lateral[:self._top + 1][::-1]
+        rising = np.flatnonzero(np.diff(h) > 0)
+        end = rising[0] + 1 if rising.size else len(h)
+        return y[:end].copy(), h[:end].copy()
+
+    def transverse_radius_mm(self, y_mm):
+        """Radius (mm) of the head across the rail at lateral positions y (+ field side), from the
+        spline curvature: > 0 convex, < 0 concave, inf flat."""
+        k = self.curvature(y_mm)
+        with np.errstate(divide="ignore"):
+            return np.where(k == 0.0, np.inf, 1.0 / k)
+
+
+def read_wheel_profile(path, smoothing_mm: float = DEFAULT_SMOOTHING_MM, **options) -> MeasuredWheel:
+    """A measured wheel profile CSV, checked and smoothed (module doc)."""
+    return MeasuredWheel(read_profile_csv(path, "wheel", **options), smoothing_mm)
+
+
+def read_rail_profile(path, smoothing_mm: float = DEFAULT_SMOOTHING_MM, **options) -> MeasuredRail:
+    """A measured rail head profile CSV, checked and smoothed (module doc)."""
+    return MeasuredRail(read_profile_csv(path, "rail", **options), smoothing_mm)
+
+
+def as_wheel(profile, smoothing_mm: float = DEFAULT_SMOOTHING_MM) -> MeasuredWheel | None:
+    """A MeasuredWheel from checked points, a CSV path or a MeasuredWheel; None stays None (nominal)."""
+    if profile is None or isinstance(profile, MeasuredWheel):
+        return profile
+    if isinstance(profile, ProfilePoints):
+        return MeasuredWheel(profile, smoothing_mm)
+    return read_wheel_profile(profile, smoothing_mm)
+
+
+def as_rail(profile, smoothing_mm: float = DEFAULT_SMOOTHING_MM) -> MeasuredRail | None:
+    """A MeasuredRail from checked points, a CSV path or a MeasuredRail; None stays None (nominal)."""
+    if profile is None or isinstance(profile, MeasuredRail):
+        return profile
+    if isinstance(profile, ProfilePoints):
+        return MeasuredRail(profile, smoothing_mm)
+    return read_rail_profile(profile, smoothing_mm)
+
+
+def describe(profile: SmoothedProfile) -> dict:
+    """What a result summary records of a measured profile (file, points, span, smoothing, residual,
+    and a digest of the points so that two results can be told to come from the same data)."""
+    import hashlib
+
+    p = profile.points
+    digest = hashlib.sha256(np.ascontiguousarray(np.column_stack([p.lateral_mm, p.vertical_mm])).tobytes())
+    residual = profile.residual_mm()
+    return {"file": Path(p.source).name, "points": int(len(p.lateral_mm)),
+            "lateral_range_mm": [float(p.lateral_mm[0]), float(p.lateral_mm[-1])],
+            "smoothing_mm": profile.smoothing_mm, "rms_residual_mm": float(np.sqrt(np.mean(residual ** 2))),
+            "sha256": digest.hexdigest()}
