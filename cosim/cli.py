@@ -44,6 +44,12 @@ def _number(kind: str = "float", option_field: Field | None = None, **bounds):
     return convert
 
 
+def _curving_field(dotted: str) -> Field:
+    from .curving_scenario import CURVING_SCHEMA
+
+    return field_at(CURVING_SCHEMA, dotted)
+
+
 def _scenario_field(dotted: str):
     """An argparse type checked against the contact scenario's own field (one range, one place)."""
     from .scenario import CONTACT_SCHEMA
@@ -251,7 +257,9 @@ def cmd_geometry(args) -> int:
 
     out = Path(args.out or "results/contact-geometry")
     s = run_geometry(out, rail_inclination=1.0 / args.inclination, rail_variant=args.rail,
-                     max_shift=args.max_shift_mm * 1e-3, normal_load=args.normal_load)
+                     max_shift=args.max_shift_mm * 1e-3, normal_load=args.normal_load,
+                     wheel_profile=args.wheel_profile, rail_profile=args.rail_profile,
+                     profile_smoothing_mm=args.profile_smoothing)
     if not args.quiet:
         con = ", ".join(f"{k} {v:.3f}" for k, v in s["equivalent_conicity"].items())
         fl = s["flange_contact_from_shift_m"]
@@ -443,6 +451,13 @@ def build_parser() -> argparse.ArgumentParser:
                     help="largest lateral shift of the wheelset [mm]")
     ge.add_argument("--normal-load", type=_number(**POSITIVE, maximum=1e6), default=42500.0,
                     help="for the Hertz semi-axes [N]")
+    ge.add_argument("--wheel-profile", metavar="FILE.csv", help="measured wheel profile instead of S1002 (CSV: "
+                    "S from the taping line + field side, F = r - r0, mm; docs/contact-geometry.md)")
+    ge.add_argument("--rail-profile", metavar="FILE.csv", help="measured rail head profile instead of --rail (CSV: "
+                    "y from the head centre + field side, height - below the crown, mm)")
+    ge.add_argument("--profile-smoothing", type=_number(option_field=_curving_field("track.profile_smoothing_mm")),
+                    default=_curving_field("track.profile_smoothing_mm").default,
+                    help="cut-off wavelength of the measured profiles' smoothing spline [mm] (default %(default)g)")
     ge.add_argument("--out")
 
     cv = command("curving", "steady-state curving of the 17-DOF vehicle (Tables 7-1/7-2)", cmd_curving,

@@ -1,11 +1,12 @@
 """`cosim curving`: steady-state curving of the 17-DOF vehicle (thesis Chapter 3, Tables 7-1/7-2).
 
-Pipeline: contact table of S1002 on UIC 60 (components.contact_geometry, with a fine grid over the
-flange root), RK4 from rest at the track centre for `settle` seconds (Section 3.4), then Newton
-iteration on Eq 3.21 to the steady state; the residual and whether the RK4 had already converged
-are reported. Per contact of the leading bogie: the columns of Tables 7-1/7-2 in the thesis'
-vehicle-dynamics sign (its frame is ours turned by 180 deg about x: lateral and spin creepages and
-the right wheel's contact angle change sign, wheel/rail lateral positions are mirrored).
+Pipeline: contact table of S1002 on UIC 60 or of measured profiles (components.contact_geometry,
+components.measured_profiles; with a fine grid over the flange root), RK4 from rest at the track
+centre for `settle` seconds (Section 3.4), then Newton iteration on Eq 3.21 to the steady state; the
+residual and whether the RK4 had already converged are reported. Per contact of the leading bogie:
+the columns of Tables 7-1/7-2 in the thesis' vehicle-dynamics sign (its frame is ours turned by 180
+deg about x: lateral and spin creepages and the right wheel's contact angle change sign, wheel/rail
+lateral positions are mirrored).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import time
 import numpy as np
 
 from components.contact_geometry import ContactGeometry, TrackGeometry
+from components.measured_profiles import DEFAULT_SMOOTHING_MM, as_rail, as_wheel, describe
 from components.vehicle_curving import COORDINATES, Vehicle, VehicleParameters
 from components.wheelset_curving import ContactTable, CurveConditions
 
@@ -138,13 +140,18 @@ def plot_contact_histories(res, veh, table, curve, t, qs, steady_rows, label, sa
 def run_curving(out_dir, vehicle: str = "class158", radius: float = 150.0, speed: float = 6.0,
                 cant_deg: float = 1.4, friction: float = 0.3, rail_inclination: float = 1 / 20,
                 settle: float = 0.5, progress=None, vehicle_overrides: dict | None = None,
-                title: str | None = None) -> dict:
+                title: str | None = None, wheel_profile=None, rail_profile=None,
+                profile_smoothing_mm: float = DEFAULT_SMOOTHING_MM) -> dict:
+    """wheel_profile / rail_profile: measured profiles (components.measured_profiles: checked points,
+    a CSV path or a smoothed profile); None: S1002 / UIC 60."""
     t0 = time.perf_counter()
     res = ResultsFolder(out_dir)
     params = VehicleParameters.load(vehicle, vehicle_overrides)
     veh = Vehicle(params, friction=friction)
     geo = TrackGeometry(rail_inclination=rail_inclination, nominal_rolling_radius=params.p["nominal_wheel_radius"])
-    table = ContactTable.build(ContactGeometry(geo), max_shift=0.012, step=2e-4, fine_zone=(6.0e-3, 6.8e-3, 5e-6))
+    wheel, rail = as_wheel(wheel_profile, profile_smoothing_mm), as_rail(rail_profile, profile_smoothing_mm)
+    cg = ContactGeometry(geo, rail_profile=rail) if wheel is None else ContactGeometry(geo, wheel, rail)
+    table = ContactTable.build(cg, max_shift=0.012, step=2e-4, fine_zone=(6.0e-3, 6.8e-3, 5e-6))
     curve = CurveConditions(radius, speed, np.radians(cant_deg))
     t, qs, rk4_converged = veh.integrate(table, curve, duration=settle, progress=progress)
     q, forces = veh.steady_state(table, curve, qs[-1])
@@ -169,6 +176,8 @@ def run_curving(out_dir, vehicle: str = "class158", radius: float = 150.0, speed
                                              "cant_deficiency_m_s2": curve.lateral_acceleration,
                                              "friction": friction, "rail_inclination": rail_inclination},
                "steady_state": {k: float(v) for k, v in zip(COORDINATES, q, strict=True)},
+               "profiles": {"wheel": "S1002 (EN 13715)" if wheel is None else describe(wheel),
+                            "rail": "UIC 60 (uic60)" if rail is None else describe(rail)},
                "material": {"shear_modulus_Pa": veh.wheelset.shear_modulus, "poisson_ratio": veh.wheelset.poisson},
                "fastsim_grid": list(veh.wheelset.fastsim_grid),
                "rk4_settle_s": settle, "rk4_converged": bool(rk4_converged),

@@ -1,13 +1,17 @@
 """`cosim geometry`: S1002 / UIC 60 contact geometry against the wheelset's lateral shift
 (thesis Section 3.2.1, Figures 3-2 to 3-6), with the rolling radius difference and the
-equivalent conicity."""
+equivalent conicity; measured wheel and rail profiles (CSV, components/measured_profiles.py) in
+place of the nominal ones, drawn with their smoothing in measured_profiles.png."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 
 from components.contact.hertz import hertz_contact
 from components.contact_geometry import ContactGeometry, TrackGeometry, equivalent_conicity
+from components.measured_profiles import DEFAULT_SMOOTHING_MM, as_rail, as_wheel, describe
 
 from .plotting import figure
 from .results import ResultsFolder
@@ -15,11 +19,17 @@ from .results import ResultsFolder
 
 def run_geometry(out_dir, rail_inclination: float = 1 / 20, rail_variant: str = "uic60",
                  max_shift: float = 0.010, step: float = 0.0005, normal_load: float = 42500.0,
-                 nominal_rolling_radius: float = 0.42) -> dict:
+                 nominal_rolling_radius: float = 0.42, wheel_profile=None, rail_profile=None,
+                 profile_smoothing_mm: float = DEFAULT_SMOOTHING_MM) -> dict:
+    """wheel_profile / rail_profile: measured profiles (a CSV path, checked points or a smoothed
+    profile, components.measured_profiles) instead of S1002 / the UIC 60 rail_variant."""
+    wheel, rail = as_wheel(wheel_profile, profile_smoothing_mm), as_rail(rail_profile, profile_smoothing_mm)
     res = ResultsFolder(out_dir)
     geo = TrackGeometry(rail_inclination=rail_inclination, rail_variant=rail_variant,
                         nominal_rolling_radius=nominal_rolling_radius)
-    cg = ContactGeometry(geo)
+    cg = ContactGeometry(geo, rail_profile=rail) if wheel is None else ContactGeometry(geo, wheel, rail)
+    wheel_name = "S1002" if wheel is None else f"measured wheel ({Path(wheel.source).name})"
+    rail_name = rail_variant if rail is None else f"measured rail ({Path(rail.source).name})"
     shifts = np.arange(-max_shift, max_shift + step / 2, step)
     tab = cg.table(shifts)
     for side in ("left", "right"):
@@ -85,10 +95,13 @@ def run_geometry(out_dir, rail_inclination: float = 1 / 20, rail_variant: str = 
     for a in axs[1:].flat:
         a.set_xlabel("lateral shift of the wheelset [mm] (+ left)")
     res.save_figure("contact_geometry.png", fig)
+    if wheel is not None or rail is not None:
+        plot_measured(res, [p for p in (wheel, rail) if p is not None])
     flange = tab["left_contact_angle"] > np.radians(45)
     summary = {"analysis": "contact_geometry",
-               "title": f"S1002 on {rail_variant} inclined 1:{1 / rail_inclination:.0f}",
-               "wheel": "S1002 (EN 13715)", "rail": rail_variant, "rail_inclination": rail_inclination,
+               "title": f"{wheel_name} on {rail_name} inclined 1:{1 / rail_inclination:.0f}",
+               "wheel": "S1002 (EN 13715)" if wheel is None else describe(wheel),
+               "rail": rail_variant if rail is None else describe(rail), "rail_inclination": rail_inclination,
                "gauge_m": geo.gauge, "taping_line_half_distance_m": geo.taping_line_half_distance,
                "nominal_rolling_radius_m": nominal_rolling_radius,
                "equivalent_conicity": conicity,
@@ -97,3 +110,27 @@ def run_geometry(out_dir, rail_inclination: float = 1 / 20, rail_variant: str = 
                "table": "contact_geometry.csv"}
     res.write_summary(summary)
     return summary
+
+
+def plot_measured(res, profiles) -> None:
+    """measured_profiles.png: per measured profile its points and the smoothed curve, and the
+    residuals (normal distance of the points from the curve) with the curvature of the curve."""
+    fig, axs = figure(2, len(profiles), figsize=(6 * len(profiles), 8), layout="constrained", squeeze=False)
+    for k, prof in enumerate(profiles):
+        p = prof.points
+        ax = axs[0, k]
+        ax.plot(p.lateral_mm, p.vertical_mm - prof.height_offset_mm, ".", ms=2,
+                label=f"measured ({len(p.lateral_mm)} points)")
+        ax.plot(prof.lateral, prof.vertical, "-", lw=1, label=f"smoothed ({prof.smoothing_mm:g} mm)")
+        ax.set_xlabel("lateral [mm] (+ field side)")
+        ax.set_ylabel("F = r - r0 [mm]" if p.kind == "wheel" else "height [mm] (crown 0)")
+        ax.set_title(f"{p.kind}: {Path(p.source).name}", fontsize=9)
+        ax.legend(fontsize=7)
+        ax = axs[1, k]
+        ax.plot(p.lateral_mm, prof.residual_mm() * 1e3, ".", ms=2, color="0.5")
+        ax.set_ylabel("measured - smoothed, normal [um]")
+        ax.set_xlabel("lateral [mm]")
+        tw = ax.twinx()
+        tw.plot(prof.lateral, prof.curvature(prof.lateral) * 1e3, "-", lw=1, color="C3")
+        tw.set_ylabel("curvature [1/m] (+ convex)", color="C3")
+    res.save_figure("measured_profiles.png", fig)
