@@ -130,3 +130,24 @@ def test_installed_cosim_runs_a_shipped_scenario_by_name_from_any_folder(install
     assert r.returncode in (0, 1), r.stderr                # 1: roll balance not reached in so short a settle
     s = json.loads((installed["work"] / "curv" / "summary.json").read_text())
     assert s["thesis_tables_7_1_7_2"]["leading_outer"]["delta_deg"] == 39.0   # Table 7-1, shipped as data
+
+
+def test_installed_package_ships_the_sample_profiles(installed):
+    """The sample worn profiles are package data: the installed curving scenario finds them next to
+    itself, and `cosim geometry` reads them from the installed package."""
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    code = ('from scenarios import SCENARIO_DIR, shipped_scenario; from cosim.curving_scenario import load_curving; '
+            'd = load_curving(shipped_scenario("curving_R150_V6_worn")); '
+            'print(SCENARIO_DIR, d["track"]["wheel_profile_points"].lateral_mm.size)')  # no ' (see _hide_checkout)
+    r = subprocess.run(_hide_checkout([installed["python"], "-c", code]), cwd=installed["work"], capture_output=True,
+                       text=True, env=env, timeout=300)
+    assert r.returncode == 0, r.stderr
+    folder, n = r.stdout.split()
+    assert "site-packages" in folder and int(n) > 500
+    profiles = Path(folder) / "profiles"
+    r = _run_installed(installed, "geometry", "--wheel-profile", str(profiles / "s1002_hollow_worn.csv"),
+                       "--rail-profile", str(profiles / "uic60_worn.csv"), "--max-shift-mm", "3", "--out", "geo",
+                       "--quiet")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((installed["work"] / "geo" / "summary.json").read_text())
+    assert s["wheel"]["file"] == "s1002_hollow_worn.csv" and s["rail"]["file"] == "uic60_worn.csv"
