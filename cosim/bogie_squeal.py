@@ -31,22 +31,43 @@ from .sweep import dask_client, execute
 HEADER = "# Written by `cosim bogie-squeal` from the steady-state curving result (cosim/bogie_cases.py).\n"
 
 
-def run_curving_case(curving_path: str, overrides: dict, out_dir: str) -> dict:
-    """One curving solution (in a Dask worker): its summary, or {status: failed, reason}; never raises."""
+def curving_job(curving_path: str, overrides: dict) -> tuple[dict, str]:
+    """A curving scenario loaded on the client (measured profiles read into points: a worker on another
+    machine gets data, not paths) and its resume key: the file's text, the overrides and the profiles'
+    points."""
+    import hashlib
+
+    import numpy as np
+
+    from .curving_scenario import load_curving
     from .sweep import case_key
 
+    data = load_curving(curving_path, overrides)
+    digest = hashlib.sha1(case_key(curving_path, overrides, ["curving"]).encode())
+    for kind in ("wheel", "rail"):
+        pts = data["track"].get(f"{kind}_profile_points")
+        if pts is None:
+            digest.update(b"none")
+        else:
+            for v in (pts.lateral_mm, pts.vertical_mm):
+                digest.update(np.ascontiguousarray(v, dtype=float).tobytes())
+    return data, digest.hexdigest()
+
+
+def run_curving_case(curving: dict, key: str, out_dir: str) -> dict:
+    """One curving solution of a loaded curving scenario (in a Dask worker): its summary, or
+    {status: failed, reason}; never raises. A complete result with the same key is reused."""
     out = Path(out_dir)
     prev, stamp = out / "summary.json", out / "curving_key.txt"
-    key = case_key(curving_path, overrides, ["curving"])
     if prev.exists() and stamp.exists() and stamp.read_text().strip() == key:
         s = json.loads(prev.read_text())
         if s.get("complete") and s.get("contacts") and s.get("material"):
-            return s                 # the same curving file and overrides: reuse
+            return s                 # the same curving file, overrides and profiles: reuse
     try:
         from .curving_run import run_curving
-        from .curving_scenario import curving_arguments, load_curving
+        from .curving_scenario import curving_arguments
 
-        s = run_curving(out, **curving_arguments(load_curving(curving_path, overrides)))
+        s = run_curving(out, **curving_arguments(curving))
         stamp.write_text(key + "\n")
         return s
     except Exception as exc:  # noqa: BLE001 - recorded, the study goes on
@@ -144,10 +165,12 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
             if not quiet:
                 print(f"  contacts from {study['contact_rows']['source']} (no curving)", flush=True)
         else:
-            futs = {(p, mu): client.submit(run_curving_case, p, {**study["curve_overrides"], "curve.friction": mu},
-                                           str(out / "curving" / f"{Path(p).stem}_mu{mu:g}"), pure=False,
-                                           key=f"curving-{Path(p).stem}-{mu:g}")
-                    for p, mu in jobs}
+            futs = {}
+            for p, mu in jobs:
+                data, key = curving_job(p, {**study["curve_overrides"], "curve.friction": mu})
+                futs[(p, mu)] = client.submit(run_curving_case, data, key,
+                                              str(out / "curving" / f"{Path(p).stem}_mu{mu:g}"), pure=False,
+                                              key=f"curving-{Path(p).stem}-{mu:g}")
         curvings = {}
         for k, (job, fut) in enumerate(futs.items(), start=1):
             curvings[job] = tabulated_curving(study, *job) if fut is None else fut.result()

@@ -485,6 +485,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "shipped one by name")
     bs.add_argument("--out", help="results folder (default results/<file>-bogie-squeal)")
     bs.add_argument("--set", action="append", metavar="PATH=VALUE", help="override a field of the file")
+    bs.add_argument("--contacts-from", choices=("curving", "table"), default=None,
+                    help="curving: contacts from our steady-state curving (default of the study); table: from "
+                         "the study's contact_table (default the thesis' Tables 7-1/7-2), no curving run")
     workers(bs)
 
     ft = command("fit", "fit a measured mobility (CSV: frequency_hz, real, imag)", cmd_fit,
@@ -500,9 +503,6 @@ def build_parser() -> argparse.ArgumentParser:
                     "run the thesis' cases and write validation.md with its plots")
     rp.add_argument("--out", help="validation: the folder for validation.md and its plots (default "
                     "results/validation; `--out docs` regenerates docs/validation.md)")
-    bs.add_argument("--contacts-from", choices=("curving", "table"), default=None,
-                    help="curving: contacts from our steady-state curving (default of the study); table: from "
-                         "the study's contact_table (default the thesis' Tables 7-1/7-2), no curving run")
     rp.add_argument("--work", help="validation: where the case results go (default results/validation); complete "
                     "cases there are reused")
     workers(rp)

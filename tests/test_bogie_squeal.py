@@ -188,14 +188,39 @@ variants:
     damped = next(c for c in s["cases"] if c["variant"] == "damping_x50")
     assert damped["stability.nyquist_unstable_count"] <= base["stability.nyquist_unstable_count"]
     # a curving solution is reused for the same file and overrides, recomputed for others
-    from cosim.bogie_squeal import run_curving_case
+    from cosim.bogie_squeal import curving_job, run_curving_case
 
     stamp = (folder / "summary.json").stat().st_mtime_ns
-    again = run_curving_case(str(SCENARIOS / "curving_R150_V10.yaml"), {"curve.friction": 0.3}, str(folder))
+    again = run_curving_case(*curving_job(str(SCENARIOS / "curving_R150_V10.yaml"), {"curve.friction": 0.3}),
+                             str(folder))
     assert (folder / "summary.json").stat().st_mtime_ns == stamp and again["contacts"] == cur["contacts"]
-    slower = run_curving_case(str(SCENARIOS / "curving_R150_V10.yaml"),
-                              {"curve.friction": 0.3, "curve.speed_m_s": 9.0}, str(folder))
+    slower = run_curving_case(*curving_job(str(SCENARIOS / "curving_R150_V10.yaml"),
+                                           {"curve.friction": 0.3, "curve.speed_m_s": 9.0}), str(folder))
     assert slower["curve"]["speed_m_s"] == 9.0
+
+
+def test_curving_jobs_carry_the_profiles_as_data(tmp_path):
+    """A worker on another machine has no files: the curving job carries the measured profiles as
+    points, and its resume key changes when a profile file changes (not only the YAML)."""
+    import shutil
+
+    from cosim.bogie_squeal import curving_job
+
+    for name in ("curving_R150_V6_worn.yaml", "profiles"):
+        src = SCENARIOS / name
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
+    path = str(tmp_path / "curving_R150_V6_worn.yaml")
+    data, key = curving_job(path, {"curve.friction": 0.3})
+    assert len(data["track"]["wheel_profile_points"].lateral_mm) > 100
+    assert len(data["track"]["rail_profile_points"].vertical_mm) > 100
+    csv = tmp_path / "profiles" / "s1002_hollow_worn.csv"
+    lines = csv.read_text().splitlines()
+    i = next(k for k, ln in enumerate(lines) if ln and ln[0] in "-0123456789")
+    y, z = lines[i + 50].split(",")
+    lines[i + 50] = f"{y},{float(z) + 0.01:.4f}"
+    csv.write_text("\n".join(lines) + "\n")
+    assert curving_job(path, {"curve.friction": 0.3})[1] != key
+    assert curving_job(path, {"curve.friction": 0.4})[1] != key
 
 
 def _table_study(tmp_path, curves, extra=""):
