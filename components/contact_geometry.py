@@ -186,8 +186,8 @@ class ContactGeometry:
         dh = float(np.interp(eta_c, self._rail_eta, self._rail_slope))
         delta = float(np.arctan(dh))          # the head rises outwards up to the crown: + towards the flange
         radius = (self._r0_mm + f) * 1e-3
-        kappa_wheel = -f2 / (1 + f1 * f1) ** 1.5 * 1e3            # convex towards the rail > 0
-        kappa_rail = 1.0 / (float(self._rail_radius_of(y_local)) * 1e-3)
+        kappa_wheel, kappa_rail = self._transverse_curvatures(np.array([s_c]), np.array([y_local]))
+        kappa_wheel, kappa_rail = float(kappa_wheel[0]), float(kappa_rail[0])
         return ContactPoint(side=side, wheel_lateral_position=s_c * 1e-3,
                             rail_lateral_position=y_local * 1e-3,
                             track_lateral_position=side * eta_c * 1e-3, wheel_vertical_position=f * 1e-3,
@@ -195,6 +195,33 @@ class ContactGeometry:
                             contact_angle=delta,
                             curvature_rolling=0.5 * np.cos(delta) / radius,
                             curvature_transverse=0.5 * (kappa_wheel + kappa_rail))
+
+    def _transverse_curvatures(self, s_mm, y_rail_mm):
+        """Transverse curvatures (1/m) of the wheel at S (mm; convex towards the rail > 0) and of the
+        rail head at its lateral position (mm)."""
+        _f, f1, f2 = self._profile(np.asarray(s_mm, dtype=float))
+        kappa_wheel = -np.asarray(f2) / (1 + np.asarray(f1) ** 2) ** 1.5 * 1e3
+        kappa_rail = 1.0 / (np.asarray(self._rail_radius_of(np.asarray(y_rail_mm, dtype=float)), dtype=float) * 1e-3)
+        return kappa_wheel, kappa_rail
+
+    def transverse_curvature_near(self, point: ContactPoint):
+        """B(d) = (kappa_wheel + kappa_rail)/2 (1/m) at a distance d (m, array) from the contact point
+        across the contact (along the contact plane: d cos(delta) laterally on both profiles), for the
+        Hertz validity check (components/contact/hertz_validity.py)."""
+        g = self.geometry
+        lo, hi = g.wheel_s_range_mm
+        covered = getattr(self._profile, "s_range_mm", None)
+        if covered is not None:
+            lo, hi = max(lo, covered[0]), min(hi, covered[1])
+        s0, y0 = point.wheel_lateral_position * 1e3, point.rail_lateral_position * 1e3
+        c = np.cos(point.contact_angle)
+
+        def curvature(d):
+            lateral = np.asarray(d, dtype=float) * 1e3 * c
+            kw, kr = self._transverse_curvatures(np.clip(s0 + lateral, lo, hi), y0 + lateral)
+            return 0.5 * (kw + kr)
+
+        return curvature
 
     # --- wheelset --------------------------------------------------------------------------------
     def solve(self, lateral_shift: float, roll_angle: float | None = None) -> WheelsetContact:

@@ -124,6 +124,9 @@ def plan(study: dict, curvings: dict, out_dir) -> tuple[list, list]:
             c = s["curve"]
             base.update({"radius_m": c["radius_m"], "speed_m_s": c["speed_m_s"], "cant_deg": c["cant_deg"],
                          "curving_roll_balance": s["roll_balance"]})
+            hz = (s.get("hertz_validity") or {}).get(contact)
+            if hz is not None:
+                base["hertz_valid"], base["hertz"] = hz["valid"], hz["text"]
             row = s["contacts"][contact]
             doc = contact_scenario(
                 row, contact, speed=c["speed_m_s"], friction=mu,
@@ -215,7 +218,8 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
                "n_squeal": sum(1 for e in table if e["squeal"]), "failed": failed,
                "cases": [{k: e.get(k) for k in ("id", "curve_id", "radius_m", "speed_m_s", "cant_deg", "friction",
                                                 "contact", "side", "variant", "squeal_creepages", "normal_load_N",
-                                                "contact_angle_deg", "curving_roll_balance", "status", "reason",
+                                                "contact_angle_deg", "curving_roll_balance", "hertz_valid", "hertz",
+                                                "status", "reason",
                                                 "stability.nyquist_unstable_count", "stability.max_gain_hz",
                                                 "stability.max_gain_mode", "stability.max_gain",
                                                 "run.dominant_frequency_hz", "run.dominant_mode",
@@ -245,9 +249,10 @@ def cell(e: dict | None) -> str:
         return ""
     if e.get("status") != "complete":
         return "failed"
+    mark = " ‡" if e.get("hertz_valid") is False else ""
     if e.get("curving_roll_balance") is False:
-        return _cell(e) + " (curving without roll balance)"
-    return _cell(e)
+        return _cell(e) + mark + " (curving without roll balance)"
+    return _cell(e) + mark
 
 
 def _cell(e: dict) -> str:
@@ -285,7 +290,8 @@ def tables_markdown(study, table) -> str:
              f"wheel mode (n,m) and A-weighted SPL at 7.5 m; **bold** = squeal (SPL above {thr:g} dB(A) and not "
              f"decaying); 'stable' = the vibration decays (in brackets the Nyquist count if the frequency domain "
              f"still finds unstable poles). Last column: the energy sum of the wheels' levels, each taken at 7.5 m "
-             f"(a rough figure for the bogie: the wheels are not at one point).", "",
+             f"(a rough figure for the bogie: the wheels are not at one point). ‡: Hertz or Kalker's table outside "
+             f"its validity at this contact (the contact cases table says why).", "",
              "Contacts: " + ("our steady-state curving of each curve (`cosim curving`)."
                              if study["contacts_from"] == "curving" else
                              f"tabulated, from {study['contact_rows']['source']} (no curving run)."),
@@ -307,8 +313,8 @@ def tables_markdown(study, table) -> str:
             lines.append(f"| {_curve_text(ent)} | {key[1]:g} | "
                          + " | ".join(f"{cell(b.get(c))} -> {cell(ent.get(c))}" for c in contacts) + " |")
     lines += ["", "## The contact cases (squeal-model convention: rail minus wheel, docs/bogie-squeal.md)", "",
-              "| curve | mu0 | contact | wheel | gamma1 | gamma2 | gamma6 [1/m] | N [kN] | delta [deg] |",
-              "|---|---|---|---|---|---|---|---|---|"]
+              "| curve | mu0 | contact | wheel | gamma1 | gamma2 | gamma6 [1/m] | N [kN] | delta [deg] | Hertz |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
     for (_cid, mu), ent in base.items():
         for c in contacts:
             e = ent.get(c)
@@ -317,7 +323,8 @@ def tables_markdown(study, table) -> str:
                 continue
             lines.append(f"| {_curve_text(ent)} | {mu:g} | {c.replace('_', ' ')} | {e['side']} | "
                          f"{g['longitudinal']:.4f} | {g['lateral']:.4f} | {g['spin_per_m']:.3f} | "
-                         f"{e['normal_load_N'] / 1e3:.1f} | {e['contact_angle_deg']:.1f} |")
+                         f"{e['normal_load_N'] / 1e3:.1f} | {e['contact_angle_deg']:.1f} | "
+                         f"{e.get('hertz', 'not checked (tabulated)')} |")
     lines += ["", "Per case: `cases/<id>/stability` (eigenloci, Nyquist, roots) and `cases/<id>/run` (spectra, "
               "time histories, sound bands); the contact scenarios are in `scenarios/`.", ""]
     return "\n".join(lines)

@@ -291,6 +291,9 @@ def cmd_curving(args) -> int:
             if name in th:
                 print(f"  {'  thesis':16} " + " ".join(f"{th[name][c]:12.2f}" if c in th[name] else f"{'':>12}"
                                                       for c in COLUMNS))
+        flagged = {k: v for k, v in (s.get("hertz_validity") or {}).items() if not v["valid"]}
+        for name, v in flagged.items():
+            print(f"  {name}: outside Hertz: {v['text']}")
         print(f"  {out}")
     return 0 if s["roll_balance"] else 1
 

@@ -43,6 +43,22 @@ def thesis_row(radius, speed, friction):
     return None
 
 
+def hertz_validity(geometry: ContactGeometry, state, lateral_shift: float, side: str) -> dict:
+    """Whether Hertz and Kalker's table hold at a curving contact (components/contact/hertz_validity.py):
+    {valid, flags, semi_axis_ratio, curvature_change, text}. The contact point is the geometry's at the
+    wheelset's lateral shift; a, b the contact's at its load."""
+    from components.contact.hertz_validity import check_contact
+
+    w = geometry.solve(lateral_shift)
+    point = w.left if side == "left" else w.right
+    floored = point.curvature_transverse < 1e-3 * point.curvature_rolling
+    v = check_contact(state.semi_axis_a, state.semi_axis_b, geometry.transverse_curvature_near(point),
+                      conformal=floored)
+    return {"valid": v.valid, "flags": list(v.flags), "semi_axis_ratio": v.semi_axis_ratio,
+            "curvature_change": v.curvature_change if np.isfinite(v.curvature_change) else None,
+            "text": v.text()}
+
+
 def contact_row(state, side: str) -> dict:
     s = -1.0   # our frame -> the thesis' (y inward, z down)
     mirror = -1e3 if side == "left" else 1e3
@@ -157,14 +173,18 @@ def run_curving(out_dir, vehicle: str = "class158", radius: float = 150.0, speed
     q, forces = veh.steady_state(table, curve, qs[-1])
     residual = veh.generalised_forces(table, curve, q)[0]
     rows = {name: contact_row(forces[w].contacts[side], side) for name, w, side in CONTACTS}
+    hertz = {name: hertz_validity(cg, forces[w].contacts[side], float(q[COORDINATES.index(f"y{w}")]), side)
+             for name, w, side in CONTACTS}
     thesis = thesis_row(radius, speed, friction)
     roll_ok = all(f.roll_balance for f in forces.values())
     t_solution = time.perf_counter() - t0
-    lines = [",".join(["contact", "source"] + list(COLUMNS))]
+    lines = [",".join(["contact", "source"] + list(COLUMNS) + ["hertz"])]
     for n, _, _ in CONTACTS:
-        lines.append(",".join([n, "ours"] + [f"{rows[n][k]:.6g}" for k in COLUMNS]))
+        lines.append(",".join([n, "ours"] + [f"{rows[n][k]:.6g}" for k in COLUMNS]
+                              + ['"' + hertz[n]["text"].replace('"', "'") + '"']))
         if thesis and n in thesis:
-            lines.append(",".join([n, "thesis"] + [f"{thesis[n][k]:.6g}" if k in thesis[n] else "" for k in COLUMNS]))
+            lines.append(",".join([n, "thesis"] + [f"{thesis[n][k]:.6g}" if k in thesis[n] else "" for k in COLUMNS]
+                                  + [""]))
     res.write_text("contacts.csv", "\n".join(lines) + "\n")
     res.write_csv("history.csv", ["time_s"] + list(COORDINATES), np.column_stack([t, qs]))
     label = f"{vehicle}, R = {radius:g} m, V = {speed:g} m/s, cant {cant_deg:g} deg, mu0 = {friction:g}"
@@ -183,6 +203,7 @@ def run_curving(out_dir, vehicle: str = "class158", radius: float = 150.0, speed
                "rk4_settle_s": settle, "rk4_converged": bool(rk4_converged),
                "residual_max_N": float(np.max(np.abs(residual))), "roll_balance": roll_ok,
                "contacts": rows, "thesis_tables_7_1_7_2": thesis,
+               "hertz_validity": hertz,
                "sign_convention": "vehicle dynamics as in Tables 7-1/7-2 (wheel minus rail; y inward, z down)",
                "wall_time_s_solution": t_solution, "wall_time_s_curving": time.perf_counter() - t0}
     res.write_summary(summary)

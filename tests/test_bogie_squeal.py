@@ -153,6 +153,9 @@ variants:
     folder = out / "curving" / "curving_R150_V10_mu0.3"
     cur = json.loads((folder / "summary.json").read_text())
     row = cur["contacts"]["leading_inner"]
+    # the nearly conformal flange root of new S1002 on UIC 60 is outside Hertz, and says so
+    assert not cur["hertz_validity"]["leading_outer"]["valid"]
+    assert "curvature" in cur["hertz_validity"]["leading_outer"]["flags"]
     # the curving history (Figures 3-17 to 3-20) starts at rest on the track centre line: no lateral
     # creepage, and the longitudinal creepages +-y_c/R0 of Eqs 3.9-3.10 (equal radii, no yaw rate; the
     # contacts of the centred S1002 wheelset on 1:20 rails are 14 mm outside the thesis' l0)
