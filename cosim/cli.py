@@ -281,7 +281,11 @@ def cmd_curving(args) -> int:
                   friction=args.friction, rail_inclination=1.0 / args.inclination, settle=args.settle)
         default_out = f"results/curving-{args.vehicle}-R{args.radius:g}-V{args.speed:g}-mu{args.friction:g}"
     out = Path(args.out or default_out)
-    s = run_curving(out, **kw)
+    try:
+        s = run_curving(out, **kw)
+    except RuntimeError as exc:          # no equilibrium from the RK4 state
+        raise AnalysisError(f"{exc} (after {kw['settle']:g} s of RK4 from rest; a longer settling time, "
+                            "integration.settle_s or --settle, brings the Newton iteration closer)") from None
     if not args.quiet:
         print(f"{s['title']}: residual {s['residual_max_N']:.2e} N, roll balance {s['roll_balance']}")
         print("  contact          " + " ".join(f"{c:>12}" for c in COLUMNS))
