@@ -81,8 +81,10 @@ class BogieState:
     forces: tuple[WheelsetForces, WheelsetForces]
 
 
-def bogie_generalised_forces(bogie: Bogie, table: ContactTable, curve: CurveConditions, q, qd=None):
-    """Q(q, q') = contact + suspension + inertial (cant deficiency) generalised forces (6)."""
+def bogie_generalised_forces(bogie: Bogie, table: ContactTable, curve: CurveConditions, q, qd=None,
+                             roll_coupling: bool = True):
+    """Q(q, q') = contact + suspension + inertial (cant deficiency) generalised forces (6)
+    (roll_coupling: see wheelset_curving.contact_forces)."""
     qd = np.zeros(6) if qd is None else qd
     e, d, f_curve = bogie.suspension_matrices()
     q = np.asarray(q, dtype=float)
@@ -91,7 +93,8 @@ def bogie_generalised_forces(bogie: Bogie, table: ContactTable, curve: CurveCond
     acc = curve.lateral_acceleration
     fr = []
     for i in range(2):
-        f = contact_forces(bogie.wheelset, table, curve, q[2 * i], q[2 * i + 1], qd[2 * i], qd[2 * i + 1])
+        f = contact_forces(bogie.wheelset, table, curve, q[2 * i], q[2 * i + 1], qd[2 * i], qd[2 * i + 1],
+                           roll_coupling=roll_coupling)
         gen[2 * i] += f.lateral + bogie.wheelset.mass * acc
         gen[2 * i + 1] += f.yaw_moment
         fr.append(f)
@@ -115,13 +118,15 @@ def steady_state_bogie(bogie: Bogie, table: ContactTable, curve: CurveConditions
 
 def integrate_bogie(bogie: Bogie, table: ContactTable, curve: CurveConditions, duration: float = 5.0,
                     dt: float | None = None, tol_velocity: float = 1e-6) -> tuple[np.ndarray, np.ndarray, bool]:
-    """RK4 from rest at the track centre; returns (time, q history, converged)."""
+    """RK4 from rest at the track centre, without the roll coupling of the lateral creepage (as
+    Vehicle.integrate); returns (time, q history, converged)."""
     m_inv = 1.0 / np.diag(bogie.mass_matrix())
     e = bogie.suspension_matrices()[0]
     rate = max(creep_damping_rate(bogie.wheelset, table, curve), float(np.sqrt(np.max(np.abs(np.diag(e)) * m_inv))))
     dt = rk4_time_step(dt, rate, curve.speed)
     h = bogie.half_wheelbase
     ts, qs, _, converged = rk4_to_steady_state(
-        lambda q, qd: bogie_generalised_forces(bogie, table, curve, q, qd)[0] * m_inv, np.zeros(6), dt, duration,
+        lambda q, qd: bogie_generalised_forces(bogie, table, curve, q, qd, roll_coupling=False)[0] * m_inv,
+        np.zeros(6), dt, duration,
         (1.0, h, 1.0, h, 1.0, h), tol_velocity, min_time=0.2)
     return ts, qs, converged

@@ -128,8 +128,9 @@ class Vehicle:
             if name.startswith("y"):
                 self.lateral_mass[_I[name]] = m[_I[name]]
 
-    def generalised_forces(self, table: ContactTable, curve: CurveConditions, q, qd=None):
-        """{F} - [D]{q'} - [E]{q} of Eq 3.21 with the contact forces of all four wheelsets."""
+    def generalised_forces(self, table: ContactTable, curve: CurveConditions, q, qd=None, roll_coupling: bool = True):
+        """{F} - [D]{q'} - [E]{q} of Eq 3.21 with the contact forces of all four wheelsets
+        (roll_coupling: see wheelset_curving.contact_forces)."""
         q = np.asarray(q, dtype=float)
         qd = np.zeros_like(q) if qd is None else np.asarray(qd, dtype=float)
         gen = -(self.stiffness @ q) - self.damping @ qd + self.curve_force / curve.radius
@@ -139,7 +140,8 @@ class Vehicle:
         for w in WHEELSETS:
             iy, ip = _I[f"y{w}"], _I[f"psi{w}"]
             roll = k_roll * q[_I[f"phi{_BOGIE_OF[w]}"]]     # reaction of the primary roll moment
-            f = contact_forces(self.wheelset, table, curve, q[iy], q[ip], qd[iy], qd[ip], roll_moment=roll)
+            f = contact_forces(self.wheelset, table, curve, q[iy], q[ip], qd[iy], qd[ip], roll_moment=roll,
+                               roll_coupling=roll_coupling)
             gen[iy] += f.lateral
             gen[ip] += f.yaw_moment
             forces[w] = f
@@ -147,8 +149,10 @@ class Vehicle:
 
     def integrate(self, table: ContactTable, curve: CurveConditions, duration: float = 10.0,
                   dt: float | None = None, tol_velocity: float = 1e-6, progress=None):
-        """RK4 from rest at the track centre (Section 3.4) with a convergence check on all velocities.
-        Returns (time, q history, converged)."""
+        """RK4 from rest at the track centre (Section 3.4) with a convergence check on all velocities,
+        without the roll coupling of the lateral creepage (wheelset_curving.contact_forces: too stiff
+        for RK4 at a steep flange; the steady state does not depend on it). Returns (time, q history,
+        converged)."""
         m_inv = 1.0 / self.mass
         rate = max(creep_damping_rate(self.wheelset, table, curve),
                    float(np.sqrt(np.max(np.diag(self.stiffness) * m_inv))),
@@ -157,7 +161,8 @@ class Vehicle:
         lengths = np.array([1.0 if name.startswith("y") else self.params["half_wheelset_spacing_h"]
                             for name in COORDINATES])
         ts, qs, _, converged = rk4_to_steady_state(
-            lambda q, qd: self.generalised_forces(table, curve, q, qd)[0] * m_inv, np.zeros(len(COORDINATES)), dt,
+            lambda q, qd: self.generalised_forces(table, curve, q, qd, roll_coupling=False)[0] * m_inv,
+            np.zeros(len(COORDINATES)), dt,
             duration, lengths, tol_velocity, min_time=0.5, progress=progress)
         return ts, qs, converged
 

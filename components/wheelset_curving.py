@@ -152,9 +152,10 @@ SIDE_SIGN = {"left": 1.0, "right": -1.0}
 
 
 def contact_creepages(contact: dict, side: str, y: float, psi: float, y_dot: float, psi_dot: float,
-                      speed: float, radius: float) -> tuple[float, float, float]:
+                      speed: float, radius: float, roll_coupling: bool = True) -> tuple[float, float, float]:
     """(xi1, xi2, xi6) of one contact, vehicle-dynamics sign (module docstring, Eqs 3.9-3.20), from
-    the tabulated contact quantities at lateral shift y (ContactTable.at)."""
+    the tabulated contact quantities at lateral shift y (ContactTable.at). roll_coupling=False drops
+    the roll rate the geometry ties to y' (see contact_forces)."""
     sgn = SIDE_SIGN[side]
     r = contact[f"{side}_rolling_radius"]
     r_mean = 0.5 * (contact["left_rolling_radius"] + contact["right_rolling_radius"])
@@ -162,7 +163,7 @@ def contact_creepages(contact: dict, side: str, y: float, psi: float, y_dot: flo
     phi = contact["roll_angle"]
     y_c = contact[f"{side}_track_lateral_position"]
     xi1 = y_c / radius - (r - r_mean) / r_mean - (y_c - y) * psi_dot / speed
-    roll_rate = contact.get("roll_per_shift", 0.0) * y_dot
+    roll_rate = contact.get("roll_per_shift", 0.0) * y_dot if roll_coupling else 0.0
     xi2 = (y_dot + r * roll_rate) / (speed * np.cos(delta)) \
         - (r / r_mean) * psi * np.cos(phi) / np.cos(delta - sgn * phi)
     xi6 = -sgn * np.sin(delta - sgn * phi) / r_mean + (psi_dot - speed / radius) * np.cos(delta) / speed
@@ -171,9 +172,15 @@ def contact_creepages(contact: dict, side: str, y: float, psi: float, y_dot: flo
 
 def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y: float, psi: float,
                    y_dot: float = 0.0, psi_dot: float = 0.0, vertical_load: float | None = None,
-                   roll_moment: float = 0.0, tol: float = 1.0, max_iter: int = 20) -> WheelsetForces:
+                   roll_moment: float = 0.0, tol: float = 1.0, max_iter: int = 20,
+                   roll_coupling: bool = True) -> WheelsetForces:
     """Creep and normal forces on a wheelset at lateral shift y (+ outward) and yaw psi.
 
+    roll_coupling: include the roll rate r phi' = r (dphi/dy) y' in the lateral creepage. It is the
+    kinematics, but at a steep flange the rigid two-point contact makes dphi/dy = tan(delta) /
+    (2 l - r tan(delta)) large (10 rad/m at 70 deg; it diverges near 74 deg), so the lateral creep
+    damping rises some hundred times: the RK4 paths from rest to a vehicle's steady state
+    (Vehicle.integrate, integrate_bogie) leave it out. It has no effect on a steady state (y' = 0).
     vertical_load: load to carry normal to the cant plane (N; default the axle load plus the
     cant-plane component of the centrifugal force), roll_moment: external moment about x at the
     axle centre (suspension; Eq F.2's M_wb)."""
@@ -181,7 +188,8 @@ def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y:
     v0, r0c = curve.speed, curve.radius
     rl, rr = c["left_rolling_radius"], c["right_rolling_radius"]
     dl, dr = c["left_contact_angle"], c["right_contact_angle"]
-    creep = {side: contact_creepages(c, side, y, psi, y_dot, psi_dot, v0, r0c) for side in ("left", "right")}
+    creep = {side: contact_creepages(c, side, y, psi, y_dot, psi_dot, v0, r0c, roll_coupling)
+             for side in ("left", "right")}
     if vertical_load is None:
         vertical_load = ws.axle_load * (np.cos(curve.cant) + curve.speed ** 2 / (r0c * GRAVITY) * np.sin(curve.cant))
     arm_l = c["left_track_lateral_position"] - y          # lateral lever arms from the axle centre

@@ -103,7 +103,7 @@ def plot_contact_histories(res, veh, table, curve, t, qs, steady_rows, label, sa
     hist = {n: {k: [] for k in ("gamma1_pct", "gamma2_pct", "gamma6_per_m", "N0_kN", "track_y_mm")}
             for n, _, _ in CONTACTS}
     for i in idx:
-        forces = veh.generalised_forces(table, curve, qs[i], qd[i])[1]
+        forces = veh.generalised_forces(table, curve, qs[i], qd[i], roll_coupling=False)[1]
         for name, w, side in CONTACTS:
             st = forces[w].contacts[side]
             row = contact_row(st, side)
