@@ -324,7 +324,7 @@ def tables_markdown(study, table) -> str:
             lines.append(f"| {_curve_text(ent)} | {mu:g} | {c.replace('_', ' ')} | {e['side']} | "
                          f"{g['longitudinal']:.4f} | {g['lateral']:.4f} | {g['spin_per_m']:.3f} | "
                          f"{e['normal_load_N'] / 1e3:.1f} | {e['contact_angle_deg']:.1f} | "
-                         f"{e.get('hertz', 'not checked (tabulated)')} |")
+                         f"{e.get('hertz') or 'not checked (tabulated)'} |")
     lines += ["", "Per case: `cases/<id>/stability` (eigenloci, Nyquist, roots) and `cases/<id>/run` (spectra, "
               "time histories, sound bands); the contact scenarios are in `scenarios/`.", ""]
     return "\n".join(lines)
