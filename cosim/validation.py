@@ -257,6 +257,13 @@ def _bogie_section(out_dir, figs: Path, scheduler=None, workers=None, quiet=Fals
               f"{s['n_complete']}/{s['n_cases']} cases complete; {s['wall_time_s'] / 60:.1f} min for this report "
               "(complete cases are reused; `cosim bench --only bogie` times the base table from scratch).", ""]
     lines += [ln.replace("## ", "### ") for ln in md[2:]]
+    for name in ("squeal_table.png", "bogie_example.png", "curving_comparison.png"):
+        p = folder / name
+        if p.exists():
+            shutil.copy2(p, figs / f"bogie_{name}")
+    lines += ["Plots: `validation/bogie_squeal_table.png` (the tables as colour maps), "
+              "`validation/bogie_bogie_example.png` (Figures 7-1/7-2 for R 150 m, 10 m/s, mu0 0.3), "
+              "`validation/bogie_curving_comparison.png` (Figure 3-21).", ""]
     # the same squeal analysis on the thesis' own contacts (Tables 7-1/7-2): which half moves an answer
     tab_study = load_bogie_squeal(SCEN / "bogie_squeal_class158.yaml", contacts_from="table")
     tab_study["variants"] = []
@@ -287,13 +294,6 @@ def _bogie_section(out_dir, figs: Path, scheduler=None, workers=None, quiet=Fals
     if (tab_folder / "squeal_table.png").exists():
         shutil.copy2(tab_folder / "squeal_table.png", figs / "bogie_table_squeal_table.png")
         lines += ["Plot: `validation/bogie_table_squeal_table.png` (the thesis' contacts).", ""]
-    for name in ("squeal_table.png", "bogie_example.png", "curving_comparison.png"):
-        p = folder / name
-        if p.exists():
-            shutil.copy2(p, figs / f"bogie_{name}")
-    lines += ["Plots: `validation/bogie_squeal_table.png` (the tables as colour maps), "
-              "`validation/bogie_bogie_example.png` (Figures 7-1/7-2 for R 150 m, 10 m/s, mu0 0.3), "
-              "`validation/bogie_curving_comparison.png` (Figure 3-21).", ""]
     return lines
 
 
@@ -364,6 +364,14 @@ def write_validation(doc_dir, out_dir, scheduler=None, workers=None, quiet=False
               "- Sound: radiation ratios are an approximation (components/radiation.py), not Thompson & Jones' "
               "formulae (see \"What moves the sound level\"). The parametric and bogie cases are a point source at "
               "7.5 m without directivity, as Section 5.7.2.3 defines them; the twin-disc receiver is where "
-              "Section 6.2 put the sound level meter, 1 m away at 30 deg to the disc planes.", ""]
+              "Section 6.2 put the sound level meter, 1 m away at 30 deg to the disc planes.",
+              "- Curving creepages are the rigid-body velocity of the wheel at its contact point (docs/curving.md): "
+              "the lateral creepage at a contact angle delta is -psi / cos(delta), not the OCR's -psi cos(delta), "
+              "which makes the leading outer flange contact's 1.6 times larger at 37 deg; the longitudinal one uses "
+              "the contact's own lateral position (the thesis' l0 is its approximation).",
+              "- Bogie: ‡ marks contacts outside Hertz or Kalker's table (docs/curving.md); on new S1002 / UIC 60 "
+              "all are (nearly conformal flange roots; tread contacts beside the R80/R300 junction of the rail). "
+              "The leading outer wheel's squeal is decided by its contact ellipse (docs/bogie-squeal.md), which is "
+              "why it squeals on the thesis' contacts and not on ours.", ""]
     Path(doc_path).write_text("\n".join(lines))
     return Path(doc_path)
