@@ -45,6 +45,12 @@ COORDINATES = ("y1", "psi1", "yb", "phib", "psib", "y2", "psi2", "yc", "phic", "
                "y3", "psi3", "yd", "phid", "psid", "y4", "psi4")
 _I = {n: i for i, n in enumerate(COORDINATES)}
 WHEELSETS = ("1", "2", "3", "4")
+#: the contacts of the leading bogie in a right-hand curve: (name, wheelset, wheel side)
+CONTACTS = (("leading_outer", "1", "left"), ("leading_inner", "1", "right"),
+            ("trailing_outer", "2", "left"), ("trailing_inner", "2", "right"))
+#: the columns of Tables 7-1/7-2 per contact (vehicle-dynamics sign; %, 1/m, kN, mm, deg)
+CONTACT_COLUMNS = ("gamma1_pct", "gamma2_pct", "gamma6_per_m", "N0_kN", "a_mm", "b_mm", "delta_deg", "wheel_ly_mm",
+                   "wheel_lz_mm", "rail_ly_mm", "rail_lz_mm")
 _BOGIE_OF = {"1": "b", "2": "b", "3": "d", "4": "d"}
 
 

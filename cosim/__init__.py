@@ -1,14 +1,54 @@
-"""Curve-squeal co-simulation: scenarios, master algorithm, frequency domain, results.
+"""Curve-squeal co-simulation: scenarios, master algorithm, frequency domain, analyses, studies.
+
+Layers (each imports only those below it; pyproject.toml's import-linter contracts check it):
+
+    cosim.cli                      the command line
+    cosim.tools                    FMU conformance checks, benchmarks
+    cosim.studies                  many cases on Dask: sweeps, the bogie squeal study, validation
+    cosim.analyses                 one scenario: time domain, stability, friction curve, curving, ...
+    cosim.master | cosim.frequency | cosim.input | cosim.output
+                                   the co-simulation master; the frequency-domain loop; scenario input;
+                                   results, reports and plots (independent of each other)
+    components                     the physics (no FMI, no cosim)
 
 Python API (the same as the command line)::
 
-    from cosim import Scenario
-    sc = Scenario.load("scenarios/case01.yaml")
-    result = sc.curve("results/case01-curve")
+    import cosim
+    sc = cosim.Scenario.load("scenarios/case01.yaml")      # or cosim.shipped("case01")
+    cosim.stability(sc, "results/case01-stability")
+    cosim.run(sc, "results/case01")
+    cosim.friction_curve(sc, "results/case01-curve")
 """
 
-__version__ = "0.1.0"
+from cosim.input.scenario import Scenario
+from cosim.version import __version__
 
-from .scenario import Scenario  # noqa: E402
+__all__ = ["Scenario", "__version__", "friction_curve", "run", "shipped", "stability"]
 
-__all__ = ["Scenario", "__version__"]
+
+def shipped(name: str) -> Scenario:
+    """A scenario shipped with the package, by name (``cosim scenarios`` lists them)."""
+    from scenarios import shipped_scenario
+
+    return Scenario.load(shipped_scenario(name))
+
+
+def run(scenario: Scenario, out_dir, **kwargs) -> dict:
+    """The time-domain co-simulation of a scenario (`cosim run`); returns its summary."""
+    from cosim.analyses.time_domain import run_time_domain
+
+    return run_time_domain(scenario, out_dir, **kwargs)
+
+
+def stability(scenario: Scenario, out_dir, **kwargs) -> dict:
+    """The frequency-domain stability analysis of a scenario (`cosim stability`); returns its summary."""
+    from cosim.analyses.stability import run_stability
+
+    return run_stability(scenario, out_dir, **kwargs)
+
+
+def friction_curve(scenario: Scenario, out_dir, **kwargs) -> dict:
+    """The steady friction curve of a scenario's contact (`cosim curve`); returns its summary."""
+    from cosim.analyses.friction_curve import run_curve
+
+    return run_curve(scenario, out_dir, **kwargs)

@@ -14,9 +14,8 @@ import yaml
 
 from components.errors import InputError
 from components.yamlio import read_yaml
-
-from .bench import BENCHES
-from .schema import Field, check_value, field_at
+from cosim.input.schema import Field, check_value, field_at
+from cosim.tools.bench import BENCHES
 
 
 class AnalysisError(RuntimeError):
@@ -45,14 +44,14 @@ def _number(kind: str = "float", option_field: Field | None = None, **bounds):
 
 
 def _curving_field(dotted: str) -> Field:
-    from .curving_scenario import CURVING_SCHEMA
+    from cosim.input.curving import CURVING_SCHEMA
 
     return field_at(CURVING_SCHEMA, dotted)
 
 
 def _scenario_field(dotted: str):
     """An argparse type checked against the contact scenario's own field (one range, one place)."""
-    from .scenario import CONTACT_SCHEMA
+    from cosim.input.scenario import CONTACT_SCHEMA
 
     return _number(option_field=field_at(CONTACT_SCHEMA, dotted))
 
@@ -110,7 +109,7 @@ def _parse_sets(items) -> dict:
 
 
 def _load(args):
-    from .scenario import Scenario
+    from cosim.input.scenario import Scenario
 
     return Scenario.load(_scenario_file(args.scenario), overrides=_parse_sets(getattr(args, "set", None)))
 
@@ -124,7 +123,9 @@ def _default_out(args, what: str) -> Path:
 def cmd_curve(args) -> int:
     sc = _load(args)
     out = _default_out(args, "curve")
-    summary = sc.curve(out, points=args.points)
+    from cosim.analyses.friction_curve import run_curve
+
+    summary = run_curve(sc, out, points=args.points)
     if not args.quiet:
         tp = summary["turning_point"]
         sl = summary["steepest_falling_slope"]
@@ -136,7 +137,7 @@ def cmd_curve(args) -> int:
 
 
 def cmd_stability(args) -> int:
-    from .stability_run import run_stability
+    from cosim.analyses.stability import run_stability
 
     sc = _load(args)
     out = _default_out(args, "stability")
@@ -155,13 +156,13 @@ def cmd_stability(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from .timedomain import RunFailed
+    from cosim.analyses.time_domain import RunFailed, run_time_domain
 
     sc = _load(args)
     out = _default_out(args, "run")
     blocks = "native" if args.native else ("fmu" if args.fmu else None)
     try:
-        s = sc.run(out, duration=args.duration, blocks=blocks, quiet=args.quiet, plots=not args.no_plots)
+        s = run_time_domain(sc, out, duration=args.duration, blocks=blocks, quiet=args.quiet, plots=not args.no_plots)
     except RunFailed as exc:
         raise AnalysisError(str(exc)) from None
     if not args.quiet:
@@ -181,9 +182,8 @@ def cmd_fmus(args) -> int:
     if args.action == "build":
         paths = []
         if args.scenario:
+            from cosim.input.scenario import Scenario
             from fmus.builder import build_scenario_fmus
-
-            from .scenario import Scenario
 
             paths = list(build_scenario_fmus(Scenario.load(_scenario_file(args.scenario))).values())
         else:
@@ -200,7 +200,7 @@ def cmd_fmus(args) -> int:
                 print(p)
         return 0
     if args.action == "check":
-        from .fmu_check import check_fmu
+        from cosim.tools.fmu_check import check_fmu
 
         if not args.fmu:
             raise InputError("fmus check needs an FMU file", field="FMU")
@@ -223,7 +223,7 @@ def cmd_fmus(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from .sweep import run_sweep
+    from cosim.studies.sweep import run_sweep
 
     out = Path(args.out) if args.out else Path("results") / f"{Path(args.sweep).stem}-sweep"
     s = run_sweep(_scenario_file(args.sweep), out, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
@@ -238,7 +238,7 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_track(args) -> int:
-    from .track_run import SHIPPED_TRACK, run_track
+    from cosim.analyses.track import SHIPPED_TRACK, run_track
 
     track = Path(args.track) if args.track else SHIPPED_TRACK
     out = Path(args.out or ("results/track" if not args.track else f"results/{track.stem}-track"))
@@ -253,7 +253,7 @@ def cmd_track(args) -> int:
 
 
 def cmd_geometry(args) -> int:
-    from .geometry_run import run_geometry
+    from cosim.analyses.geometry import run_geometry
 
     out = Path(args.out or "results/contact-geometry")
     s = run_geometry(out, rail_inclination=1.0 / args.inclination, rail_variant=args.rail,
@@ -269,10 +269,10 @@ def cmd_geometry(args) -> int:
 
 
 def cmd_curving(args) -> int:
-    from .curving_run import COLUMNS, run_curving
+    from cosim.analyses.curving import COLUMNS, run_curving
 
     if args.scenario:
-        from .curving_scenario import curving_arguments, load_curving
+        from cosim.input.curving import curving_arguments, load_curving
 
         kw = curving_arguments(load_curving(_scenario_file(args.scenario), _parse_sets(args.set)))
         default_out = f"results/{Path(args.scenario).stem}"
@@ -303,8 +303,8 @@ def cmd_curving(args) -> int:
 
 
 def cmd_bogie_squeal(args) -> int:
-    from .bogie_scenario import load_bogie_squeal
-    from .bogie_squeal import run_bogie_squeal
+    from cosim.input.bogie import load_bogie_squeal
+    from cosim.studies.bogie_squeal import run_bogie_squeal
 
     study = load_bogie_squeal(_scenario_file(args.scenario), _parse_sets(args.set), contacts_from=args.contacts_from)
     out = Path(args.out or f"results/{Path(args.scenario).stem}-bogie-squeal")
@@ -319,7 +319,7 @@ def cmd_bogie_squeal(args) -> int:
 
 
 def cmd_fit(args) -> int:
-    from .track_run import run_fit
+    from cosim.analyses.track import run_fit
 
     out = Path(args.out or f"results/{Path(args.csv).stem}-fit")
     s = run_fit(args.csv, args.direction, out, args.max_error_db)
@@ -330,11 +330,11 @@ def cmd_fit(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from .report import render
-    from .results import ResultsFolder
+    from cosim.output.report import render
+    from cosim.output.results import ResultsFolder
 
     if args.folder == "validation":
-        from .validation import write_validation
+        from cosim.studies.validation import write_validation
 
         p = write_validation(Path(args.out or "results/validation"), Path(args.work or "results/validation"),
                              scheduler=args.scheduler, workers=args.workers, quiet=args.quiet,
@@ -362,7 +362,7 @@ def cmd_scenarios(args) -> int:
 
 
 def cmd_bench(args) -> int:
-    from .bench import run_bench
+    from cosim.tools.bench import run_bench
 
     res = run_bench(args.only)
     text = json.dumps(res, indent=2)
@@ -534,7 +534,7 @@ def _exit_after_fmus(rc: int) -> None:
     after an FMU error); every result is written by now, so skip the finalisation then."""
     import os
 
-    from .fmu_block import LOADED
+    from cosim.master.fmu_block import LOADED
 
     if LOADED["any"]:
         sys.stdout.flush()
@@ -562,7 +562,7 @@ def _main(argv=None) -> int:
         print(f"cosim: analysis failed: {exc}", file=sys.stderr)
         return 1
     except RuntimeError as exc:
-        from .fmu_block import FmuError
+        from cosim.master.fmu_block import FmuError
 
         if isinstance(exc, FmuError):
             print(f"cosim: FMU error: {exc}", file=sys.stderr)

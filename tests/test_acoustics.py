@@ -16,8 +16,8 @@ from components.radiation import (
     mode_type,
     radiation_ratio,
 )
-from cosim.acoustics import wheel_sound
-from cosim.scenario import Scenario
+from cosim.analyses.acoustics import wheel_sound
+from cosim.input.scenario import Scenario
 
 from .conftest import SCENARIOS
 

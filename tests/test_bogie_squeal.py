@@ -1,4 +1,4 @@
-"""Curving contacts as squeal cases (cosim/bogie_cases.py) and the bogie squeal pipeline.
+"""Curving contacts as squeal cases (cosim/studies/bogie_cases.py) and the bogie squeal pipeline.
 
 Physics checked: the sign flip and the frames (the squeal case's steady creep forces are the curving
 model's forces on the rail; its lateral creepage is the brute-force sliding of the yawed wheel,
@@ -18,11 +18,11 @@ import yaml
 
 from components.contact_geometry import ContactGeometry, TrackGeometry
 from components.wheelset_curving import ContactTable, CurveConditions, Wheelset, contact_forces
-from cosim.bogie_cases import SIDES, contact_scenario
-from cosim.closed_loop import full_closed_loop, roots
-from cosim.curving_run import contact_row
-from cosim.scenario import Scenario
-from cosim.stability import blocks_from_scenario
+from cosim.analyses.curving import contact_row
+from cosim.analyses.stability import blocks_from_scenario
+from cosim.frequency.closed_loop import full_closed_loop, roots
+from cosim.input.scenario import Scenario
+from cosim.studies.bogie_cases import SIDES, contact_scenario
 
 from .browser import assert_report_renders
 from .conftest import REPO, SCENARIOS
@@ -191,7 +191,7 @@ variants:
     damped = next(c for c in s["cases"] if c["variant"] == "damping_x50")
     assert damped["stability.nyquist_unstable_count"] <= base["stability.nyquist_unstable_count"]
     # a curving solution is reused for the same file and overrides, recomputed for others
-    from cosim.bogie_squeal import curving_job, run_curving_case
+    from cosim.studies.bogie_squeal import curving_job, run_curving_case
 
     stamp = (folder / "summary.json").stat().st_mtime_ns
     again = run_curving_case(*curving_job(str(SCENARIOS / "curving_R150_V10.yaml"), {"curve.friction": 0.3}),
@@ -207,7 +207,7 @@ def test_curving_jobs_carry_the_profiles_as_data(tmp_path):
     points, and its resume key changes when a profile file changes (not only the YAML)."""
     import shutil
 
-    from cosim.bogie_squeal import curving_job
+    from cosim.studies.bogie_squeal import curving_job
 
     for name in ("curving_R150_V6_worn.yaml", "profiles"):
         src = SCENARIOS / name
@@ -238,9 +238,9 @@ def test_tabulated_contacts_are_the_squeal_cases_of_the_table(tmp_path):
     7-1/7-2 for the curve's radius, speed and friction becomes the squeal case of that row (sign flip,
     mirror of the left wheels, positions and angle), with no curving run; a curve the table does not
     have fails with the reason, the others go on."""
-    from cosim.bogie_scenario import load_bogie_squeal
-    from cosim.bogie_squeal import plan, tabulated_curving
-    from cosim.curving_run import thesis_row
+    from cosim.analyses.curving import thesis_row
+    from cosim.input.bogie import load_bogie_squeal
+    from cosim.studies.bogie_squeal import plan, tabulated_curving
 
     study = load_bogie_squeal(_table_study(tmp_path, ["curving_R150_V6.yaml"]))
     curvings = {(str(p), mu): tabulated_curving(study, str(p), mu) for p in study["curve_paths"]
@@ -272,7 +272,7 @@ def test_tabulated_contacts_are_the_squeal_cases_of_the_table(tmp_path):
 
 def test_a_bad_contact_table_names_its_file(tmp_path):
     from components.errors import InputError
-    from cosim.bogie_scenario import load_bogie_squeal
+    from cosim.input.bogie import load_bogie_squeal
 
     bad = tmp_path / "contacts.yaml"
     bad.write_text("kind: curving_results\ncases:\n- curve: {R_m: 150.0, V_m_s: 6.0}\n  mu0_0.3:\n"
@@ -287,7 +287,7 @@ def test_a_bad_contact_table_names_its_file(tmp_path):
 
 def test_bad_study_files_name_the_file_and_the_field(tmp_path):
     from components.errors import InputError
-    from cosim.bogie_scenario import load_bogie_squeal
+    from cosim.input.bogie import load_bogie_squeal
 
     bad = tmp_path / "bad.yaml"
     bad.write_text("title: t\nsource: s\nkind: bogie_squeal\ncurves: [nowhere.yaml]\n")

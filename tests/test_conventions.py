@@ -14,8 +14,8 @@ import pytest
 
 from components.contact.dynamics import ContactDynamics
 from components.contact.kalker import creep_coefficients
-from cosim.assembly import native_system
-from cosim.scenario import Scenario
+from cosim.input.scenario import Scenario
+from cosim.master.assembly import native_system
 
 from .conftest import SCENARIOS
 

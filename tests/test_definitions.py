@@ -87,6 +87,6 @@ def test_all_shipped_definitions_load():
 
 
 def test_scenario_docs_are_generated_from_the_schema():
-    r = subprocess.run([sys.executable, "-m", "cosim.schema_doc", "--check"], cwd=REPO, capture_output=True,
+    r = subprocess.run([sys.executable, "-m", "cosim.input.schema_doc", "--check"], cwd=REPO, capture_output=True,
                        text=True)
     assert r.returncode == 0, r.stdout

@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 
 from components.definitions import load_shipped
-from cosim.assembly import fmu_system, native_system
-from cosim.closed_loop import full_closed_loop
-from cosim.fmu_block import FmuBlock, FmuError
-from cosim.integrators import run_rk4
-from cosim.manipulators import ForcePulse
-from cosim.observers import Recorder
-from cosim.scenario import Scenario
-from cosim.stability import blocks_from_scenario
-from cosim.system import InterconnectedSystem
+from cosim.analyses.stability import blocks_from_scenario
+from cosim.frequency.closed_loop import full_closed_loop
+from cosim.input.scenario import Scenario
+from cosim.master.assembly import fmu_system, native_system
+from cosim.master.fmu_block import FmuBlock, FmuError
+from cosim.master.integrators import run_rk4
+from cosim.master.manipulators import ForcePulse
+from cosim.master.observers import Recorder
+from cosim.master.system import InterconnectedSystem
 
 from .conftest import REPO, SCENARIOS
 
@@ -104,7 +104,7 @@ CONTACT_FMU = {"wheel": "native", "rail": "native", "contact": "fmu"}
 def test_fmu_run_equals_native_run(built, overrides, kinds):
     """All FMUs, or a mix of FMU and native blocks (a user's wheel FMU with our fast rail and contact),
     give the all-native run to round-off."""
-    from cosim.assembly import loop_system
+    from cosim.master.assembly import loop_system
 
     sc = Scenario.load(SCENARIOS / "case01.yaml", overrides=overrides)
     paths = {k: built[k] for k in ("wheel", "rail", "contact") if kinds[k] == "fmu"}
@@ -196,7 +196,7 @@ def test_every_fmi_status_above_warning_stops_with_the_fmu_and_the_call(built, s
 
 def test_missing_connection_target_lists_close_matches(built):
     from components.errors import InputError
-    from cosim.system import Connection
+    from cosim.master.system import Connection
 
     b = FmuBlock("wheel", built["single"])
     try:
@@ -216,7 +216,7 @@ def test_fmu_that_does_not_exist_or_is_not_an_fmu(tmp_path):
 
 
 def test_algebraic_loop_is_reported_with_blocks_and_signals(built):
-    from cosim.system import AlgebraicLoopError, Connection
+    from cosim.master.system import AlgebraicLoopError, Connection
 
     c1 = FmuBlock("c1", built["contact"])
     c2 = FmuBlock("c2", built["contact"])
@@ -230,9 +230,9 @@ def test_algebraic_loop_is_reported_with_blocks_and_signals(built):
 
 
 def test_unconnected_inputs_warn():
-    from cosim.assembly import contact_dynamics
-    from cosim.blocks import ContactBlock
-    from cosim.system import UnconnectedInputWarning
+    from cosim.master.assembly import contact_dynamics
+    from cosim.master.blocks import ContactBlock
+    from cosim.master.system import UnconnectedInputWarning
 
     sc = Scenario.load(SCENARIOS / "case01.yaml")
     with pytest.warns(UnconnectedInputWarning, match="contact.wheel_velocity_lateral"):
@@ -244,8 +244,8 @@ del textwrap
 
 def test_loop_solver_resolves_an_algebraic_loop():
     """y = 0.5 u + 1 fed back on itself: with the fixed-point loop solver y -> 2."""
-    from cosim.blocks import Block
-    from cosim.system import Connection
+    from cosim.master.blocks import Block
+    from cosim.master.system import Connection
 
     class Half(Block):
         input_names = ("u",)

@@ -347,8 +347,8 @@ def test_curving_with_the_worn_samples_runs_from_the_data_alone(tmp_path, monkey
     the scenario file, the loaded scenario carries the points (so a Dask worker elsewhere needs no
     file: the files are deleted before the run here), and the vehicle reaches its steady state with
     the leading outer wheel in flange contact. About 15 s."""
-    from cosim.curving_run import run_curving
-    from cosim.curving_scenario import curving_arguments, load_curving
+    from cosim.analyses.curving import run_curving
+    from cosim.input.curving import curving_arguments, load_curving
 
     work = tmp_path / "scen"
     (work / "profiles").mkdir(parents=True)
@@ -367,7 +367,7 @@ def test_curving_with_the_worn_samples_runs_from_the_data_alone(tmp_path, monkey
 
 
 def test_missing_profile_file_names_the_scenario_field(tmp_path):
-    from cosim.curving_scenario import load_curving
+    from cosim.input.curving import load_curving
 
     p = tmp_path / "worn.yaml"
     p.write_text((SCENARIOS / "curving_R150_V6_worn.yaml").read_text())

@@ -62,6 +62,32 @@ def test_ruff_is_clean():
     assert r.returncode == 0, r.stdout + r.stderr
 
 
+def test_the_layers_hold():
+    """pyproject.toml's import-linter contracts: cosim's layers import only downwards, components
+    knows no cosim or FMI, the frequency domain no master or FMI, nothing imports the FMU scripts."""
+    r = subprocess.run([_tool("lint-imports"), "--no-cache"], cwd=REPO, capture_output=True, text=True, timeout=300,
+                       env={**os.environ, "PYTHONPATH": str(REPO)})
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "broken" in r.stdout and "0 broken" in r.stdout
+
+
+@pytest.mark.parametrize("module, line", [
+    ("cosim/input/scenario.py", "from cosim.analyses import time_domain"),        # input -> analyses
+    ("cosim/frequency/loop.py", "from cosim.master import fmu_block"),             # frequency -> master
+    ("components/modal.py", "import cosim.output.results"),                        # physics -> cosim
+])
+def test_the_layer_check_catches_an_import_against_the_layers(tmp_path, module, line):
+    for pkg in ("components", "cosim", "fmus", "scenarios"):
+        shutil.copytree(REPO / pkg, tmp_path / pkg, ignore=shutil.ignore_patterns("__pycache__", "*.fmu"))
+    shutil.copy(REPO / "pyproject.toml", tmp_path / "pyproject.toml")
+    with open(tmp_path / module, "a") as fh:
+        fh.write(f"\n{line}  # noqa\n")
+    r = subprocess.run([_tool("lint-imports"), "--no-cache"], cwd=tmp_path, capture_output=True, text=True,
+                       timeout=300, env={**os.environ, "PYTHONPATH": str(tmp_path)})
+    assert r.returncode == 1, r.stdout + r.stderr
+    assert "BROKEN" in r.stdout.upper()
+
+
 def _hide_checkout(cmd: list[str]) -> list[str]:
     """``cmd`` inside a private mount namespace with empty tmpfs over the checkout and ../shared, as
     on a machine that has neither; unchanged where unshare is not permitted."""
@@ -136,7 +162,7 @@ def test_installed_package_ships_the_sample_profiles(installed):
     """The sample worn profiles are package data: the installed curving scenario finds them next to
     itself, and `cosim geometry` reads them from the installed package."""
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
-    code = ('from scenarios import SCENARIO_DIR, shipped_scenario; from cosim.curving_scenario import load_curving; '
+    code = ('from scenarios import SCENARIO_DIR, shipped_scenario; from cosim.input.curving import load_curving; '
             'd = load_curving(shipped_scenario("curving_R150_V6_worn")); '
             'print(SCENARIO_DIR, d["track"]["wheel_profile_points"].lateral_mm.size)')  # no ' (see _hide_checkout)
     r = subprocess.run(_hide_checkout([installed["python"], "-c", code]), cwd=installed["work"], capture_output=True,

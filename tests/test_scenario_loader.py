@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from components.errors import InputError
-from cosim.scenario import Scenario
+from cosim.input.scenario import Scenario
 
 from .conftest import REPO, SCENARIOS
 

@@ -7,10 +7,11 @@ import pytest
 import yaml
 
 from components.contact import FrictionDerivatives
-from cosim.closed_loop import full_closed_loop, wheel_only_closed_loop
-from cosim.frequency_domain import LoopBlocks, g_matrix, h2_matrix, open_loop, siso_lateral
-from cosim.scenario import Scenario
-from cosim.stability import analyse, blocks_from_scenario, count_unstable
+from cosim.analyses.stability import blocks_from_scenario
+from cosim.frequency.closed_loop import full_closed_loop, wheel_only_closed_loop
+from cosim.frequency.loop import LoopBlocks, g_matrix, h2_matrix, open_loop, siso_lateral
+from cosim.frequency.nyquist import analyse, count_unstable
+from cosim.input.scenario import Scenario
 
 from .conftest import SCENARIOS
 

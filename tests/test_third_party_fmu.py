@@ -12,8 +12,9 @@ import pytest
 import yaml
 
 from components import DATA_DIR
-from cosim.scenario import Scenario
-from cosim.stability import analyse, blocks_from_scenario
+from cosim.analyses.stability import blocks_from_scenario
+from cosim.frequency.nyquist import analyse
+from cosim.input.scenario import Scenario
 
 from .conftest import REPO, SCENARIOS
 

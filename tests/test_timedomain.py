@@ -8,12 +8,12 @@ import sys
 import numpy as np
 import pytest
 
-from cosim.assembly import native_system
-from cosim.integrators import run_rk4, run_scipy
-from cosim.manipulators import ForcePulse
-from cosim.native_fast import run_fast_rk4
-from cosim.observers import LimitCycleDetector, Recorder
-from cosim.scenario import Scenario
+from cosim.input.scenario import Scenario
+from cosim.master.assembly import native_system
+from cosim.master.integrators import run_rk4, run_scipy
+from cosim.master.manipulators import ForcePulse
+from cosim.master.native_fast import run_fast_rk4
+from cosim.master.observers import LimitCycleDetector, Recorder
 
 from .conftest import REPO, SCENARIOS
 

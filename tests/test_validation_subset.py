@@ -2,8 +2,10 @@
 
 import pytest
 
-from cosim.scenario import Scenario
-from cosim.stability import analyse, blocks_from_scenario
+import cosim
+from cosim.analyses.stability import blocks_from_scenario
+from cosim.frequency.nyquist import analyse
+from cosim.input.scenario import Scenario
 
 from .conftest import SCENARIOS
 
@@ -11,7 +13,7 @@ from .conftest import SCENARIOS
 def both(name, tmp_path, duration=0.6):
     sc = Scenario.load(SCENARIOS / name, overrides={"time_domain.blocks": "native"})
     r = analyse(blocks_from_scenario(sc), sc.data["frequency"]["range_hz"])
-    s = sc.run(tmp_path / name, duration=duration, quiet=True, plots=False)
+    s = cosim.run(sc, tmp_path / name, duration=duration, quiet=True, plots=False)
     return r, s
 
 

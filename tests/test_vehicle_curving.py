@@ -86,8 +86,8 @@ def test_steady_state_balances_the_whole_vehicle_in_a_tight_curve(vehicle):
 
 def test_curving_scenarios_load_and_refuse_bad_fields(tmp_path):
     from components.errors import InputError
-    from cosim.curving_scenario import load_curving
-    from cosim.scenario import Scenario
+    from cosim.input.curving import load_curving
+    from cosim.input.scenario import Scenario
 
     from .conftest import SCENARIOS
 

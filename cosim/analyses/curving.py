@@ -1,0 +1,206 @@
+"""`cosim curving`: steady-state curving of the 17-DOF vehicle (thesis Chapter 3, Tables 7-1/7-2).
+
+Pipeline: contact table of S1002 on UIC 60 or of measured profiles (components.contact_geometry,
+components.measured_profiles; with a fine grid over the flange root), RK4 from rest at the track
+centre for `settle` seconds (Section 3.4), then Newton iteration on Eq 3.21 to the steady state; the
+residual and whether the RK4 had already converged are reported. Per contact of the leading bogie:
+the columns of Tables 7-1/7-2 in the thesis' vehicle-dynamics sign (its frame is ours turned by 180
+deg about x: lateral and spin creepages and the right wheel's contact angle change sign, wheel/rail
+lateral positions are mirrored).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from components.contact_geometry import ContactGeometry, TrackGeometry
+from components.measured_profiles import DEFAULT_SMOOTHING_MM, as_rail, as_wheel, describe
+from components.vehicle_curving import CONTACT_COLUMNS, CONTACTS, COORDINATES, Vehicle, VehicleParameters
+from components.wheelset_curving import ContactTable, CurveConditions
+from cosim.output.plotting import figure
+from cosim.output.results import ResultsFolder
+
+COLUMNS = CONTACT_COLUMNS
+
+
+def thesis_row(radius, speed, friction):
+    """The matching rows of Tables 7-1/7-2 (shipped as components/data/thesis_curving_results.yaml), or None."""
+    from components.definitions import read_shipped
+
+    data = read_shipped("thesis_curving_results.yaml")
+    for case in data["cases"]:
+        c = case["curve"]
+        if abs(c["R_m"] - radius) < 1e-6 and abs(c["V_m_s"] - speed) < 1e-6:
+            rows = case.get(f"mu0_{friction:g}")
+            if rows:
+                return {k: dict(v) for k, v in rows.items()}
+    return None
+
+
+def hertz_validity(geometry: ContactGeometry, state, lateral_shift: float, side: str) -> dict:
+    """Whether Hertz and Kalker's table hold at a curving contact (components/contact/hertz_validity.py):
+    {valid, flags, semi_axis_ratio, curvature_change, text}. The contact point is the geometry's at the
+    wheelset's lateral shift; a, b the contact's at its load."""
+    from components.contact.hertz_validity import check_contact
+
+    w = geometry.solve(lateral_shift)
+    point = w.left if side == "left" else w.right
+    floored = point.curvature_transverse < 1e-3 * point.curvature_rolling
+    v = check_contact(state.semi_axis_a, state.semi_axis_b, geometry.transverse_curvature_near(point),
+                      conformal=floored)
+    return {"valid": v.valid, "flags": list(v.flags), "semi_axis_ratio": v.semi_axis_ratio,
+            "curvature_change": v.curvature_change if np.isfinite(v.curvature_change) else None,
+            "text": v.text()}
+
+
+def contact_row(state, side: str) -> dict:
+    s = -1.0   # our frame -> the thesis' (y inward, z down)
+    mirror = -1e3 if side == "left" else 1e3
+    row = {"gamma1_pct": 100 * state.longitudinal_creepage, "gamma2_pct": s * 100 * state.lateral_creepage,
+            "gamma6_per_m": s * state.spin_creepage, "N0_kN": state.normal_load / 1e3,
+            "a_mm": state.semi_axis_a * 1e3, "b_mm": state.semi_axis_b * 1e3,
+            "delta_deg": float(np.degrees(state.contact_angle)) * (1.0 if side == "left" else -1.0),
+            "wheel_ly_mm": mirror * state.wheel_lateral_position, "rail_ly_mm": mirror * state.rail_lateral_position,
+            "wheel_lz_mm": 1e3 * state.wheel_vertical_position, "rail_lz_mm": 1e3 * state.rail_vertical_position}
+    return {k: float(v) for k, v in row.items()}
+
+
+_STYLE = {"leading_outer": "-", "leading_inner": ":", "trailing_outer": "--", "trailing_inner": "-."}
+
+
+def plot_behaviour(res, t, qs, q_steady, label):
+    """Figure 3-17: lateral displacement and yaw of the leading bogie's wheelsets, its frame and the
+    body during the RK4 from rest (markers: the Newton steady state)."""
+    fig, axs = figure(2, 1, figsize=(9, 7), sharex=True, layout="constrained")
+    for ax, names, unit in ((axs[0], ("y1", "y2", "yb", "yc"), "lateral displacement [mm] (+ outward)"),
+                            (axs[1], ("psi1", "psi2", "psib", "psic"), "yaw angle [mrad] (+ towards the outer rail)")):
+        for name, style, text in zip(names, ("-", ":", "--", "-."), ("leading wheelset", "trailing wheelset",
+                                                                     "leading bogie", "vehicle body"), strict=True):
+            i = COORDINATES.index(name)
+            line, = ax.plot(t, qs[:, i] * 1e3, style, label=f"{text} ({name})")
+            ax.plot([t[-1]], [q_steady[i] * 1e3], "o", color=line.get_color(), ms=4)
+        ax.set_ylabel(unit)
+        ax.legend(ncol=2, fontsize=8)
+    axs[1].set_xlabel("time [s] (RK4 from rest; dots: Newton steady state)")
+    axs[0].set_title(f"Curving behaviour (Figure 3-17): {label}")
+    res.save_figure("curving_behaviour.png", fig)
+
+
+def plot_contact_histories(res, veh, table, curve, t, qs, steady_rows, label, samples: int = 120):
+    """Figures 3-18 to 3-20 along the RK4 history: creepages, normal forces and the contact positions
+    in the track frame of the four contacts of the leading bogie (velocities by central differences
+    of the recorded positions, zero at the start; markers: the Newton steady state). Also written to
+    contact_history.csv."""
+    idx = np.unique(np.linspace(0, len(t) - 1, min(samples, len(t))).astype(int))
+    qd = np.gradient(qs, t, axis=0) if len(t) > 2 else np.zeros_like(qs)
+    qd[0] = 0.0                                  # the RK4 starts from rest
+    hist = {n: {k: [] for k in ("gamma1_pct", "gamma2_pct", "gamma6_per_m", "N0_kN", "track_y_mm")}
+            for n, _, _ in CONTACTS}
+    for i in idx:
+        forces = veh.generalised_forces(table, curve, qs[i], qd[i], roll_coupling=False)[1]
+        for name, w, side in CONTACTS:
+            st = forces[w].contacts[side]
+            row = contact_row(st, side)
+            for k in ("gamma1_pct", "gamma2_pct", "gamma6_per_m", "N0_kN"):
+                hist[name][k].append(row[k])
+            at = table.at(float(qs[i, COORDINATES.index(f"y{w}")]))
+            hist[name]["track_y_mm"].append(-1e3 * at[f"{side}_track_lateral_position"])   # thesis: y right
+    tt = t[idx]
+    cols, data = ["time_s"], [tt]
+    for name in hist:
+        for k, v in hist[name].items():
+            cols.append(f"{name}.{k}")
+            data.append(np.array(v))
+    res.write_csv("contact_history.csv", cols, np.column_stack(data))
+    fig, axs = figure(3, 1, figsize=(9, 9), sharex=True, layout="constrained")
+    for ax, k, unit in zip(axs, ("gamma1_pct", "gamma2_pct", "gamma6_per_m"),
+                           ("longitudinal creepage [%]", "lateral creepage [%]", "spin creepage [1/m]"), strict=True):
+        for name, h in hist.items():
+            line, = ax.plot(tt, h[k], _STYLE[name], label=name.replace("_", " "))
+            ax.plot([tt[-1]], [steady_rows[name][k]], "o", color=line.get_color(), ms=4)
+        ax.set_ylabel(unit)
+    axs[0].legend(ncol=4, fontsize=8)
+    axs[2].set_xlabel("time [s]")
+    axs[0].set_title(f"Creepages, vehicle-dynamics sign (Figure 3-18): {label}")
+    res.save_figure("creepages.png", fig)
+    fig, ax = figure(figsize=(9, 4.5), layout="constrained")
+    for name, h in hist.items():
+        line, = ax.plot(tt, h["N0_kN"], _STYLE[name], label=name.replace("_", " "))
+        ax.plot([tt[-1]], [steady_rows[name]["N0_kN"]], "o", color=line.get_color(), ms=4)
+    ax.set_ylabel("normal force [kN]")
+    ax.set_xlabel("time [s]")
+    ax.legend(ncol=4, fontsize=8)
+    ax.set_title(f"Normal contact forces, Appendix F (Figure 3-19): {label}", fontsize=9)
+    res.save_figure("normal_forces.png", fig)
+    fig, axs = figure(2, 1, figsize=(9, 6), sharex=True, layout="constrained")
+    for ax, pair, text in ((axs[0], ("leading_outer", "leading_inner"), "leading wheelset"),
+                           (axs[1], ("trailing_outer", "trailing_inner"), "trailing wheelset")):
+        for name in pair:
+            side = next(sd for n, _w, sd in CONTACTS if n == name)
+            y0 = -1e3 * table.at(0.0)[f"{side}_track_lateral_position"]
+            ax.plot(tt, np.array(hist[name]["track_y_mm"]) - y0, _STYLE[name],
+                    label=f"{name.replace('_', ' ')} (centred: {y0:+.0f} mm)")
+        ax.set_ylabel(f"{text}\ncontact y - centred [mm]\n(track frame, + right)")
+        ax.legend(fontsize=8)
+    axs[1].set_xlabel("time [s]")
+    axs[0].set_title(f"Contact positions in the track frame (Figure 3-20): {label}", fontsize=9)
+    res.save_figure("contact_positions.png", fig)
+
+
+def run_curving(out_dir, vehicle: str = "class158", radius: float = 150.0, speed: float = 6.0,
+                cant_deg: float = 1.4, friction: float = 0.3, rail_inclination: float = 1 / 20,
+                settle: float = 0.5, progress=None, vehicle_overrides: dict | None = None,
+                title: str | None = None, wheel_profile=None, rail_profile=None,
+                profile_smoothing_mm: float = DEFAULT_SMOOTHING_MM) -> dict:
+    """wheel_profile / rail_profile: measured profiles (components.measured_profiles: checked points,
+    a CSV path or a smoothed profile); None: S1002 / UIC 60."""
+    t0 = time.perf_counter()
+    res = ResultsFolder(out_dir)
+    params = VehicleParameters.load(vehicle, vehicle_overrides)
+    veh = Vehicle(params, friction=friction)
+    geo = TrackGeometry(rail_inclination=rail_inclination, nominal_rolling_radius=params.p["nominal_wheel_radius"])
+    wheel, rail = as_wheel(wheel_profile, profile_smoothing_mm), as_rail(rail_profile, profile_smoothing_mm)
+    cg = ContactGeometry(geo, rail_profile=rail) if wheel is None else ContactGeometry(geo, wheel, rail)
+    table = ContactTable.build(cg, max_shift=0.012, step=2e-4, fine_zone=(6.0e-3, 6.8e-3, 5e-6))
+    curve = CurveConditions(radius, speed, np.radians(cant_deg))
+    t, qs, rk4_converged = veh.integrate(table, curve, duration=settle, progress=progress)
+    q, forces = veh.steady_state(table, curve, qs[-1])
+    residual = veh.generalised_forces(table, curve, q)[0]
+    rows = {name: contact_row(forces[w].contacts[side], side) for name, w, side in CONTACTS}
+    hertz = {name: hertz_validity(cg, forces[w].contacts[side], float(q[COORDINATES.index(f"y{w}")]), side)
+             for name, w, side in CONTACTS}
+    thesis = thesis_row(radius, speed, friction)
+    roll_ok = all(f.roll_balance for f in forces.values())
+    t_solution = time.perf_counter() - t0
+    lines = [",".join(["contact", "source"] + list(COLUMNS) + ["hertz"])]
+    for n, _, _ in CONTACTS:
+        lines.append(",".join([n, "ours"] + [f"{rows[n][k]:.6g}" for k in COLUMNS]
+                              + ['"' + hertz[n]["text"].replace('"', "'") + '"']))
+        if thesis and n in thesis:
+            lines.append(",".join([n, "thesis"] + [f"{thesis[n][k]:.6g}" if k in thesis[n] else "" for k in COLUMNS]
+                                  + [""]))
+    res.write_text("contacts.csv", "\n".join(lines) + "\n")
+    res.write_csv("history.csv", ["time_s"] + list(COORDINATES), np.column_stack([t, qs]))
+    label = f"{vehicle}, R = {radius:g} m, V = {speed:g} m/s, cant {cant_deg:g} deg, mu0 = {friction:g}"
+    plot_behaviour(res, t, qs, q, label)
+    plot_contact_histories(res, veh, table, curve, t, qs, rows, label)
+    summary = {"analysis": "curving",
+               "title": title or f"Steady-state curving, {vehicle}, R {radius:g} m, {speed:g} m/s",
+               "vehicle": vehicle, "curve": {"radius_m": radius, "speed_m_s": speed, "cant_deg": cant_deg,
+                                             "cant_deficiency_m_s2": curve.lateral_acceleration,
+                                             "friction": friction, "rail_inclination": rail_inclination},
+               "steady_state": {k: float(v) for k, v in zip(COORDINATES, q, strict=True)},
+               "profiles": {"wheel": "S1002 (EN 13715)" if wheel is None else describe(wheel),
+                            "rail": "UIC 60 (uic60)" if rail is None else describe(rail)},
+               "material": {"shear_modulus_Pa": veh.wheelset.shear_modulus, "poisson_ratio": veh.wheelset.poisson},
+               "fastsim_grid": list(veh.wheelset.fastsim_grid),
+               "rk4_settle_s": settle, "rk4_converged": bool(rk4_converged),
+               "residual_max_N": float(np.max(np.abs(residual))), "roll_balance": roll_ok,
+               "contacts": rows, "thesis_tables_7_1_7_2": thesis,
+               "hertz_validity": hertz,
+               "sign_convention": "vehicle dynamics as in Tables 7-1/7-2 (wheel minus rail; y inward, z down)",
+               "wall_time_s_solution": t_solution, "wall_time_s_curving": time.perf_counter() - t0}
+    res.write_summary(summary)
+    return summary

@@ -1,0 +1,157 @@
+"""`cosim stability SCENARIO --out DIR`: results folder of the frequency-domain analysis."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from components.contact import friction_derivatives
+from cosim.frequency.loop import LoopBlocks
+from cosim.frequency.nyquist import analyse, count_unstable, unstable_roots
+from cosim.output.plotting import figure
+from cosim.output.results import ResultsFolder
+
+
+def _linearised_fmu(scenario, role, labels_from):
+    from cosim.master.fmu_block import FmuBlock
+    from cosim.master.fmu_linear import LinearisedStructure
+
+    d = scenario.data[role]
+    b = FmuBlock(role, scenario.fmu_file(role), dict(d["fmu_parameters"]), names=dict(d["fmu_variables"]))
+    try:
+        return LinearisedStructure(b, labels_from=labels_from)
+    finally:
+        b.terminate()
+
+
+def blocks_from_scenario(scenario) -> LoopBlocks:
+    """The loop of a scenario; a third-party wheel or rail FMU enters linearised (cosim/master/fmu_linear.py)."""
+    model = scenario.contact_model()
+    d = friction_derivatives(model, scenario.steady_creepages())
+    wheel = scenario.wheel()
+    if scenario.data["wheel"]["fmu"] is not None:
+        wheel = _linearised_fmu(scenario, "wheel", wheel)
+    rail = scenario.rail()
+    if scenario.data["rail"]["fmu"] is not None:
+        rail = _linearised_fmu(scenario, "rail", None)
+    return LoopBlocks(wheel=wheel, rail=rail, hertz_stiffness=scenario.hertz_stiffness(),
+                      derivatives=d, rolling_speed=scenario.data["contact"]["rolling_speed_m_s"])
+
+
+DIR_NAMES = ("longitudinal", "lateral", "vertical", "spin")
+UNITS = ("m/(N s)", "m/(N s)", "m/(N s)", "rad/(N m s)")
+
+
+def stability_summary(scenario, blocks, r) -> dict:
+    d = blocks.derivatives
+    return {
+        "analysis": "stability",
+        "title": scenario.title,
+        "unstable": [{k: c[k] for k in ("frequency_hz", "loop_gain", "mode", "wheel_mode_id")} for c in r.unstable],
+        "max_gain": r.max_gain,
+        "nyquist_unstable_count": r.nyquist_unstable_count,
+        "nyquist_raw": r.nyquist_raw,
+        "roots": {"wheel_only": unstable_roots(blocks, r.roots_wheel_only),
+                  "full": unstable_roots(blocks, r.roots_full)},
+        "unstable_root_count": {"full": count_unstable(r.roots_full),
+                                "wheel_only": count_unstable(r.roots_wheel_only)},
+        "siso_lateral_unstable": [{k: c[k] for k in ("frequency_hz", "loop_gain", "mode", "wheel_mode_id")}
+                                  for c in r.siso_unstable],
+        "crossings": [{k: c[k] for k in ("frequency_hz", "loop_gain", "mode", "wheel_mode_id")} for c in r.crossings],
+        "steady_state": {"creepages": list(d.creepages), "normal_load_N": d.normal_load, "mu": d.mu.tolist(),
+                         "d_mu_d_gamma": d.d_mu_d_gamma.tolist(), "d_mu_d_normal_load": d.d_mu_d_normal_load.tolist(),
+                         "h1_N_s_m": blocks.h1().tolist(), "hertz_stiffness_N_m": blocks.hertz_stiffness},
+        "frequency_range_hz": scenario.data["frequency"]["range_hz"],
+        "grid": r.timings,
+    }
+
+
+def _plots(res: ResultsFolder, scenario, blocks, r):
+    f = r.frequency_hz
+    lo, hi = scenario.data["frequency"]["range_hz"]
+    m = (f >= max(lo, 1e-2)) & (f <= hi)
+    # Figure 5-21: modulus of the eigenloci, unstable frequencies marked
+    fig, ax = figure()
+    for k in range(r.loci.shape[1]):
+        ax.semilogy(f[m], np.abs(r.loci[m, k]), lw=0.8, label=f"eigenlocus {k + 1}")
+    ax.axhline(1.0, color="k", lw=0.6, ls="--")
+    for c in r.unstable:
+        ax.plot(c["frequency_hz"], c["loop_gain"], "r*", ms=9)
+        ax.annotate(c["mode"], (c["frequency_hz"], c["loop_gain"]), textcoords="offset points", xytext=(3, 4),
+                    fontsize=7)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("|q| (eigenvalues of Q = H1 G + H2)")
+    ax.set_title(f"{scenario.title}\nNyquist stability: modulus of the eigenloci, * unstable "
+                 f"({len(r.unstable)} crossings beyond 1, {r.nyquist_unstable_count} unstable poles)")
+    ax.legend(loc="best")
+    res.save_figure("eigenloci_modulus.png", fig)
+    # Nyquist contour
+    fig, (a1, a2) = figure(1, 2, figsize=(10, 4.5))
+    for ax, lim in ((a1, None), (a2, 3.0)):
+        for k in range(r.loci.shape[1]):
+            q = r.loci[m, k]
+            ax.plot(q.real, q.imag, lw=0.6)
+        ax.plot([1], [0], "r+", ms=12, mew=2, label="critical point 1 + 0j")
+        for c in r.unstable:
+            ax.plot(c["loop_gain"], 0, "r*", ms=7)
+        ax.set_xlabel("Re q")
+        ax.set_ylabel("Im q")
+        if lim:
+            ax.set_xlim(-lim, lim + 1)
+            ax.set_ylim(-lim, lim)
+            ax.set_aspect("equal", adjustable="box")
+            ax.set_title("near the critical point")
+        else:
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_title("eigenloci, positive frequencies")
+            ax.legend(loc="best")
+    res.save_figure("nyquist.png", fig)
+    # Figure 5-22: real parts of the closed-loop roots
+    fig, ax = figure()
+    for lam, style, name in ((r.roots_full, "o", "full model"), (r.roots_wheel_only, "x", "wheel only (Sec. 5.5)")):
+        lam = lam[(lam.imag >= 0) & (lam.imag / (2 * np.pi) <= hi)]
+        ax.plot(lam.imag / (2 * np.pi), lam.real, style, ms=4, mfc="none", label=name)
+    ax.axhline(0.0, color="k", lw=0.6)
+    for u in unstable_roots(blocks, r.roots_full):
+        ax.annotate(u["mode"], (u["frequency_hz"], u["real_per_s"]), textcoords="offset points", xytext=(3, 3),
+                    fontsize=7)
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("real part of the root [1/s]")
+    ax.set_title(f"{scenario.title}\nclosed-loop roots (positive real part = unstable)")
+    ax.legend(loc="best")
+    res.save_figure("roots.png", fig)
+    # Figures 5-12 to 5-17: mobilities at the contact
+    ff = np.geomspace(max(lo, 10.0), hi, 4000)
+    ff = np.unique(np.concatenate([ff, f[(f >= ff[0]) & (f <= hi)]]))
+    mob = blocks.mobilities(2 * np.pi * ff)
+    fig, axs = figure(2, 2, figsize=(10, 7), sharex=True)
+    for i, ax in enumerate(axs.flat):
+        ax.loglog(ff, np.abs(mob["wheel"][:, i, i]) + 1e-30, lw=0.8, label="wheel")
+        if blocks.rail is not None:
+            ax.loglog(ff, np.abs(mob["rail"][:, i, i]) + 1e-30, lw=0.8, label="rail")
+        if i == 2:
+            ax.loglog(ff, np.abs(mob["contact"][:, 2, 2]), lw=0.8, ls="--", label="contact spring")
+        ax.set_title(f"{DIR_NAMES[i]} point mobility at the contact")
+        ax.set_ylabel(f"|Y| [{UNITS[i]}]")
+        ax.legend(loc="best")
+    for ax in axs[1]:
+        ax.set_xlabel("frequency [Hz]")
+    res.save_figure("mobilities.png", fig)
+
+
+def run_stability(scenario, out_dir, *, plots: bool = True, density: float = 1.0) -> dict:
+    res = ResultsFolder(out_dir, scenario)
+    blocks = blocks_from_scenario(scenario)
+    r = analyse(blocks, scenario.data["frequency"]["range_hz"], density=density)
+    summary = stability_summary(scenario, blocks, r)
+    res.write_npz("eigenloci.npz", frequency_hz=r.frequency_hz, eigenloci=r.loci, det_i_minus_q=r.det,
+                  roots_full=r.roots_full, roots_wheel_only=r.roots_wheel_only, q_siso_lateral=r.siso_lateral)
+    res.write_csv("eigenloci.csv", ["frequency_hz"] + [f"{p}_q{k + 1}" for k in range(3) for p in ("re", "im")],
+                  np.column_stack([r.frequency_hz] + [x for k in range(3) for x in (r.loci[:, k].real,
+                                                                                     r.loci[:, k].imag)]))
+    res.write_mat("eigenloci.mat", frequency_hz=r.frequency_hz, eigenloci=r.loci, roots_full=r.roots_full,
+                  roots_wheel_only=r.roots_wheel_only)
+    if plots:
+        _plots(res, scenario, blocks, r)
+    res.write_summary(summary)
+    return summary

@@ -1,0 +1,313 @@
+"""`cosim run`: the self-excited loop in the time domain (thesis Sections 4.2, 5.4.1, 5.7.2.1).
+
+Builds the standard loop (FMUs from fmus/build, or native blocks), starts it from the steady state
+with a short force pulse (or from given initial states), integrates, and writes time histories,
+spectra, plots and summary.json (dominant frequency, mode and direction, stability, limit-cycle
+amplitude, RMS velocities). A run stopped by a divergence, an FMU error or Ctrl-C keeps what it
+computed and says why (``complete: false``).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from cosim.analyses.spectra import amplitude_spectrum
+from cosim.input.scenario import describe_blocks
+from cosim.master.assembly import has_rail_block, loop_system
+from cosim.master.fmu_block import FmuError
+from cosim.master.integrators import SCIPY_METHODS, run_rk4, run_scipy
+from cosim.master.manipulators import ForcePulse
+from cosim.master.native_fast import can_run_fast, run_fast_rk4
+from cosim.master.observers import DivergenceGuard, LimitCycleDetector, Progress, Recorder
+from cosim.output.plotting import figure
+from cosim.output.results import ResultsFolder
+
+DIRS = ("longitudinal", "lateral", "normal")
+VEL = {"longitudinal": "velocity_longitudinal", "lateral": "velocity_lateral", "normal": "velocity_normal"}
+
+
+class RunFailed(RuntimeError):
+    """The run did not complete (the command exits with status 1); results were kept."""
+
+
+def build_system(scenario, blocks=None):
+    """The loop for ``blocks`` ("fmu", "native", a mapping per role, or None: the scenario's), and
+    the FMU files it uses."""
+    kinds = scenario.block_kinds(blocks)
+    wanted = [r for r, k in kinds.items() if k == "fmu" and (r != "rail" or has_rail_block(scenario))]
+    paths = {}
+    if wanted:
+        from fmus.builder import build_scenario_fmus
+
+        own = {body: scenario.fmu_file(body) for body in ("wheel", "rail")
+               if body in wanted and scenario.fmu_file(body) is not None}
+        paths = build_scenario_fmus(scenario, roles=[r for r in wanted if r not in own])
+        paths.update(own)
+    return loop_system(scenario, kinds, paths), list(paths.values())
+
+
+def initial_states_for(system, scenario, lateral_displacement: float, lateral_creepage: float) -> np.ndarray:
+    """States with the wheel at a lateral displacement and a total lateral creepage (rigid rail,
+    min-norm modal states), for the phase-plane runs of Chapter 4."""
+    wheel = scenario.wheel()
+    n = wheel.n_modes
+    phi2 = wheel.contact_modeshape[1]
+    v0 = scenario.data["contact"]["rolling_speed_m_s"]
+    v = (scenario.steady_creepages()[1] - lateral_creepage) * v0     # gamma = gamma0 + (0 - v_w)/V0
+    x0 = system.initial_states()
+    sl = system.state_slices["wheel"]
+    xw = np.zeros(2 * n)
+    norm = float(phi2 @ phi2)
+    xw[:n] = phi2 * v / norm
+    xw[n:] = phi2 * lateral_displacement / norm
+    x0[sl] = xw
+    return x0
+
+
+def integrate(system, scenario, x0, duration, observers, pulses):
+    td = scenario.data["time_domain"]
+    h, dt_out = td["time_step_s"], td["output_interval_s"]
+    bounds = {f"{b}.{VEL[d]}": td["max_velocity_m_s"] for b in ("wheel", "rail") if b in system.blocks for d in DIRS}
+    if td["integrator"] == "rk4":
+        if can_run_fast(system):                     # all native: the compiled path
+            return run_fast_rk4(system, x0, 0.0, duration, h, dt_out, observers, pulses, bounds=bounds)
+        observers = [*observers, DivergenceGuard(bounds)]
+        return run_rk4(system, x0, 0.0, duration, h, dt_out, observers, pulses)
+    if td["integrator"] in SCIPY_METHODS:
+        observers = [*observers, DivergenceGuard(bounds)]
+        return run_scipy(system, x0, 0.0, duration, td["integrator"], dt_out, observers, pulses, rtol=td["rtol"],
+                         atol=td["atol"])
+    raise ValueError(td["integrator"])
+
+
+def _signal(names, y, ref):
+    return y[:, names.index(ref)] if ref in names else np.zeros(len(y))
+
+
+def analyse_run(scenario, names, t, y, detectors) -> dict:
+    td = scenario.data["time_domain"]
+    v0 = scenario.data["contact"]["rolling_speed_m_s"]
+    wheel = scenario.wheel()
+    last = td["spectrum"]["last_s"]
+    win = td["spectrum"]["window_s"]
+    spectra = {}
+    peaks = {}
+    for body in ("wheel", "rail"):
+        for d in DIRS:
+            ref = f"{body}.{VEL[d]}"
+            if ref not in names:
+                continue
+            f, a = amplitude_spectrum(t, _signal(names, y, ref), last, win)
+            spectra[ref] = (f, a)
+            if body == "wheel":
+                # the dominant line above 20 Hz: below lie the rigid-body (suspension) modes and the
+                # slow wander of an intermittent response, not squeal
+                band = f >= 20.0
+                k = int(np.flatnonzero(band)[np.argmax(a[band])]) if band.any() else 0
+                peaks[d] = (float(f[k]), float(a[k]))
+    dom_dir = max(peaks, key=lambda d: peaks[d][1]) if peaks else None
+    dom_f = peaks[dom_dir][0] if dom_dir else None
+    i_mode = wheel.nearest_mode(dom_f) if dom_f is not None else None
+    seg = t >= t[-1] - last if len(t) else slice(0)
+    rms = {}
+    for body in ("wheel", "rail"):
+        for d in DIRS:
+            ref = f"{body}.{VEL[d]}"
+            if ref in names:
+                v = _signal(names, y, ref)[seg]
+                rms[f"{body}_{d}"] = float(np.sqrt(np.mean((v - v.mean()) ** 2))) if len(v) else None
+    for d, k in (("longitudinal", 1), ("lateral", 2)):
+        s = v0 * (_signal(names, y, f"contact.creepage_{d}")[seg] - scenario.steady_creepages()[k - 1])
+        rms[f"sliding_{d}"] = float(np.sqrt(np.mean(s ** 2))) if len(s) else None
+    # friction power into the structures: f . v_s (forces on the rail, sliding rail - wheel), mean
+    p = np.zeros(len(t))
+    for i, (fsig, g) in enumerate((("force_longitudinal", "creepage_longitudinal"),
+                                   ("force_lateral", "creepage_lateral"), ("moment_spin", "creepage_spin"))):
+        vs = v0 * (_signal(names, y, f"contact.{g}") - scenario.steady_creepages()[i])
+        p += _signal(names, y, f"contact.{fsig}") * vs
+    lc = {d.signal.split(".")[-1]: d.summary() for d in detectors}
+    lat = next((d for d in detectors if d.signal == "wheel.velocity_lateral"), detectors[0])
+    hist = np.array([h[1] for h in lat.history]) if lat.history else np.zeros(0)
+    growth = None
+    if len(hist) >= 4:
+        # growth rate of the RMS envelope over the second half of the run (the first half holds the
+        # response to the pulse, often dominated by well-damped low modes)
+        k = len(hist)
+        tt = np.arange(k) * lat.window
+        sel = (np.arange(k) >= k // 2) & (hist > 0)
+        growth = float(np.polyfit(tt[sel], np.log(hist[sel]), 1)[0]) if sel.sum() >= 2 else None
+    reached = any(d.onset_s is not None for d in detectors)
+    # decaying: the RMS envelope of the lateral response falls through the second half of the run
+    # (negative growth rate, no window above the one at mid-run: no bursts) by 20 % or more of its
+    # mid-run value, or it has died out (below 1e-3 of its largest value, where round-off wobbles are no
+    # bursts); a limit cycle when the detector finds a steady amplitude; growing when rising;
+    # sustained when the envelope stays within a factor 2 over the second half without settling to
+    # the detector's tolerance (a modulated limit cycle); otherwise intermittent (bursts, beating)
+    half = hist[len(hist) // 2:] if len(hist) >= 4 else hist
+    died_out = len(half) > 0 and half[-1] <= 1e-3 * hist.max()
+    if reached:
+        response = "limit cycle"
+    elif died_out or (growth is not None and growth < 0 and len(half) and half.max() <= 1.05 * half[0]
+                      and half[-1] <= 0.8 * half[0]):
+        response = "decaying"
+    elif growth is not None and growth > 0 and len(half) and half[-1] >= half.max() / 1.05:
+        response = "growing"
+    elif len(half) and 0.5 * half[0] <= half[-1] <= 2.0 * half[0] and half.max() <= 2.0 * half.min():
+        response = "sustained"
+    else:
+        response = "intermittent"
+    stable = response == "decaying"
+    amp = None
+    if dom_dir is not None:
+        det = next((d for d in detectors if d.signal == f"wheel.{VEL[dom_dir]}"), None)
+        if det is not None:
+            amp = det.summary()["amplitude"]
+    return {"dominant_frequency_hz": dom_f, "dominant_direction": dom_dir,
+            "dominant_mode": wheel.labels[i_mode] if i_mode is not None else None,
+            "dominant_wheel_mode_id": wheel.mode_ids[i_mode] if i_mode is not None else None,
+            "dominant_amplitude_m_s": peaks[dom_dir][1] if dom_dir else None,
+            "stable": bool(stable), "response": response, "growth_rate_per_s": growth,
+            "limit_cycle": {"reached": reached, "per_signal": lc}, "limit_cycle_amplitude": amp,
+            "rms_velocity_m_s": rms, "friction_power_W": float(np.mean(p[seg])) if len(p) else None,
+            "spectral_peaks": {d: {"frequency_hz": peaks[d][0], "amplitude_m_s": peaks[d][1]} for d in peaks}}, spectra
+
+
+def _plots(res, scenario, names, t, y, spectra, summary):
+    v0 = scenario.data["contact"]["rolling_speed_m_s"]
+    fig, axs = figure(2, 2, figsize=(11, 6.5))
+    detail = t >= t[-1] - 0.01
+    for row, d in enumerate(("longitudinal", "lateral")):
+        g0 = scenario.steady_creepages()[row]
+        for col, m in enumerate((slice(None), detail)):
+            ax = axs[row, col]
+            ax.plot(t[m], _signal(names, y, f"wheel.{VEL[d]}")[m] / v0, lw=0.7, label="wheel v/V0")
+            if f"rail.{VEL[d]}" in names:
+                ax.plot(t[m], _signal(names, y, f"rail.{VEL[d]}")[m] / v0, lw=0.7, label="rail v/V0")
+            ax.plot(t[m], _signal(names, y, f"contact.creepage_{d}")[m], lw=0.7, label="total creepage")
+            ax.axhline(g0, color="grey", lw=0.5, ls="--")
+            ax.set_title(f"{d}: {'whole run' if col == 0 else 'last 10 ms'}")
+            ax.set_xlabel("time [s]")
+            ax.legend(loc="best")
+    fig.suptitle(f"{scenario.title}: time histories (velocities normalised by V0 = {v0:g} m/s)")
+    fig.tight_layout()
+    res.save_figure("time_histories.png", fig)
+    fig, axs = figure(3, 1, figsize=(8, 8), sharex=True)
+    for ax, d in zip(axs, DIRS, strict=True):
+        top = 0.0
+        for body in ("wheel", "rail"):
+            ref = f"{body}.{VEL[d]}"
+            if ref in spectra:
+                f, a = spectra[ref]
+                ax.semilogy(f, a + 1e-30, lw=0.7, label=body)
+                top = max(top, float(a.max()))
+        if top > 0:
+            ax.set_ylim(top * 1e-6, top * 3)
+        ax.set_ylabel(f"{d} velocity amplitude [m/s]")
+        ax.legend(loc="best")
+    if summary["dominant_frequency_hz"]:
+        axs[0].set_title(f"{scenario.title}\nspectra of the last {scenario.data['time_domain']['spectrum']['last_s']:g}"
+                         f" s; dominant {summary['dominant_frequency_hz']:.1f} Hz ({summary['dominant_mode']}, "
+                         f"{summary['dominant_direction']})")
+    axs[-1].set_xlabel("frequency [Hz]")
+    axs[-1].set_xlim(0, min(5000.0, 0.5 / max(float(np.median(np.diff(t))), 1e-9)))
+    res.save_figure("spectra.png", fig)
+
+
+def _phase_plane(res, scenario, blocks, quiet):
+    """Chapter 4: runs from the given initial (displacement, creepage) pairs, plotted y vs gamma2."""
+    td = scenario.data["time_domain"]
+    ics = td["initial_conditions"]
+    if not ics:
+        return None
+    fig, ax = figure()
+    out = []
+    for ic in ics:
+        system, _ = build_system(scenario, blocks)
+        try:
+            x0 = initial_states_for(system, scenario, ic["lateral_displacement_m"], ic["lateral_creepage"])
+            rec = Recorder()
+            integrate(system, scenario, x0, min(td["duration_s"], 0.5), [rec], [])
+        finally:
+            system.terminate()
+        t, y, _ = rec.result()
+        names = system.signal_names()
+        v = _signal(names, y, "wheel.velocity_lateral")
+        disp = ic["lateral_displacement_m"] + np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+        g = _signal(names, y, "contact.creepage_lateral")
+        ax.plot(g, disp * 1e6, lw=0.7, label=f"y0 = {ic['lateral_displacement_m']:g} m, gamma2 = "
+                                            f"{ic['lateral_creepage']:g}")
+        out.append({"initial": ic, "final_displacement_amplitude_m": float(np.ptp(disp[len(disp) // 2:]) / 2)})
+    ax.axvline(scenario.steady_creepages()[1], color="grey", lw=0.5, ls="--")
+    ax.set_xlabel("total lateral creepage gamma2")
+    ax.set_ylabel("dynamic lateral displacement y [um]")
+    ax.set_title(f"{scenario.title}\nphase plane")
+    ax.legend(loc="best")
+    res.save_figure("phase_plane.png", fig)
+    return out
+
+
+def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks: str | None = None,
+                    quiet: bool = False, plots: bool = True) -> dict:
+    td = scenario.data["time_domain"]
+    blocks = scenario.block_kinds(blocks)              # {role: "fmu" | "native"}
+    label = describe_blocks(blocks)
+    duration = float(duration or td["duration_s"])
+    res = ResultsFolder(out_dir, scenario)
+    w0 = time.perf_counter()
+    system, fmu_files = build_system(scenario, blocks)
+    reason = None
+    try:
+        res.write_text("connections.txt", system.connection_table() + "\n")
+        dist = td["disturbance"]
+        pulses = [ForcePulse(dist["target"], dist["value"], dist["start_s"], dist["duration_s"])]
+        system._resolve(dist["target"], "input")
+        lc = td["limit_cycle"]
+        detectors = [LimitCycleDetector(f"wheel.{VEL[d]}", lc["window_s"], lc["windows"], lc["tolerance"],
+                                        min_rms=1e-7) for d in DIRS]
+        rec = Recorder()
+        observers = [rec, *detectors, Progress(enabled=not quiet)]
+        try:
+            _, stats = integrate(system, scenario, system.initial_states(), duration, observers, pulses)
+            reason = stats.reason
+        except FmuError as exc:
+            stats, reason = None, f"FMU error: {exc}"
+        calls = sum(getattr(b, "call_count", 0) for b in system.blocks.values())
+    finally:
+        system.terminate()
+    t, y, _ = rec.result()
+    names = system.signal_names()
+    res.write_npz("time_histories.npz", t=t, y=y, names=np.array(names))
+    res.write_csv("time_histories.csv", ["t_s"] + names, np.column_stack([t, y]) if len(t) else np.zeros((0, 1 +
+                                                                                                          len(names))))
+    res.write_mat("time_histories.mat", t=t, y=y, names=np.array(names, dtype=object))
+    summary = {"analysis": "run", "title": scenario.title, "blocks": label, "duration_s": duration,
+               "simulated_s": float(t[-1]) if len(t) else 0.0}
+    if len(t) > 8:
+        s, spectra = analyse_run(scenario, names, t, y, detectors)
+        summary.update(s)
+        fr, fa = (spectra.get("wheel.velocity_lateral") or next(iter(spectra.values())))
+        res.write_csv("spectra.csv", ["frequency_hz"] + [k for k in spectra],
+                      np.column_stack([fr] + [spectra[k][1] for k in spectra]))
+        from cosim.analyses.acoustics import band_plot, wheel_sound
+
+        sound = wheel_sound(scenario, t, _signal(names, y, "wheel.velocity_lateral"),
+                            _signal(names, y, "wheel.velocity_normal"))
+        summary["spl_db"], summary["spl_dba"] = sound["spl_db"], sound["spl_dba"]
+        summary["sound"] = sound
+        if plots:
+            _plots(res, scenario, names, t, y, spectra, summary)
+            band_plot(res, scenario, sound)
+    if plots and reason is None and td["initial_conditions"]:
+        summary["phase_plane"] = _phase_plane(res, scenario, blocks, quiet)
+    wall = time.perf_counter() - w0
+    summary["integration"] = {"method": stats.method if stats else td["integrator"], "time_step_s":
+                              td["time_step_s"], "n_steps": stats.n_steps if stats else None,
+                              "n_rhs": stats.n_rhs if stats else None,
+                              "fmi_calls_per_rhs": (calls / stats.n_rhs if stats and stats.n_rhs and calls else None),
+                              "wall_s": wall, "realtime_factor": (float(t[-1]) / wall if len(t) else 0.0)}
+    res.write_summary(summary, complete=reason is None, reason=reason, fmu_files=fmu_files)
+    if reason is not None:
+        raise RunFailed(f"{reason} (partial results in {res.dir})")
+    return summary

@@ -1,0 +1,91 @@
+"""Closed-loop roots: the linearised loop as one state-space eigenproblem.
+
+(b) ``full_closed_loop``: wheel, rail, contact spring and friction in all directions (Figure 5-5
+linearised). With the wheel states x_w, rail states x_r (their state spaces from components):
+    f3  = k_H (d_w - d_r),  d = normal displacements (compression, Eq 5.41)
+    f_F = H1 (v_r,F - v_w,F) + (mu + N0 dmu/dN) f3          (f_F = f1, f2, f6; Eq 5.61)
+    x_w' = A_w x_w - B_w f,   x_r' = A_r x_r + B_r f        (forces positive on the rail)
+(a) ``wheel_only_closed_loop``: the reduced loop of Section 5.5 (Eqs 5.70-5.77): rigid rail, the
+friction in the chosen tangential directions (the thesis: the lateral one) and the normal force;
+A_c = A_w + B K C. It ignores the rail and the coupling between directions, so its roots can
+differ from (b): the thesis found Case 5 stable in (a) but unstable in the Nyquist analysis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cosim.frequency.loop import NORMAL, TANGENTIAL, LoopBlocks
+
+
+@dataclass
+class Roots:
+    eigenvalues: np.ndarray
+    n_wheel_states: int
+    eigenvectors: np.ndarray | None = None
+
+    def unstable(self, tol: float = 1e-9) -> np.ndarray:
+        lam = self.eigenvalues
+        scale = np.maximum(np.abs(lam), 1.0)
+        return lam[(lam.real > tol * scale) & (lam.imag >= 0)]
+
+
+def _force_gains(blocks: LoopBlocks, ssw, ssr, directions):
+    """Matrices Kw, Kr with f (1,2,3,6) = Kw x_w + Kr x_r."""
+    nw = ssw.n_states
+    nr = ssr.n_states if ssr is not None else 0
+    kw = np.zeros((4, nw))
+    kr = np.zeros((4, nr))
+    k_h = blocks.hertz_stiffness
+    # normal force
+    kw[NORMAL] = k_h * ssw.c_displacement
+    if ssr is not None:
+        kr[NORMAL] = -k_h * ssr.c_displacement
+    h1 = blocks.h1()
+    gain = blocks.normal_force_gain()
+    t = TANGENTIAL
+    sel = np.zeros(3, dtype=bool)
+    sel[list(directions)] = True
+    for a, i in enumerate(t):
+        if not sel[a]:
+            continue
+        for b, j in enumerate(t):
+            if not sel[b]:
+                continue
+            kw[i] -= h1[a, b] * ssw.c[j]
+            if ssr is not None:
+                kr[i] += h1[a, b] * ssr.c[j]
+        kw[i] += gain[a] * kw[NORMAL]
+        if ssr is not None:
+            kr[i] += gain[a] * kr[NORMAL]
+    return kw, kr
+
+
+def full_closed_loop(blocks: LoopBlocks) -> tuple[np.ndarray, int]:
+    """A_cl of the full linearised loop; returns (A, number of wheel states)."""
+    ssw = blocks.wheel.state_space()
+    ssr = blocks.rail.state_space() if blocks.rail is not None else None
+    kw, kr = _force_gains(blocks, ssw, ssr, (0, 1, 2))
+    nw = ssw.n_states
+    nr = ssr.n_states if ssr is not None else 0
+    a = np.zeros((nw + nr, nw + nr))
+    a[:nw, :nw] = ssw.a - ssw.b @ kw
+    if ssr is not None:
+        a[:nw, nw:] = -ssw.b @ kr
+        a[nw:, :nw] = ssr.b @ kw
+        a[nw:, nw:] = ssr.a + ssr.b @ kr
+    return a, nw
+
+
+def wheel_only_closed_loop(blocks: LoopBlocks, directions=(1,)) -> np.ndarray:
+    """A_c = A_w + B K C of Section 5.5 (directions: indices into (1, 2, 6); default lateral)."""
+    ssw = blocks.wheel.state_space()
+    kw, _ = _force_gains(blocks, ssw, None, directions)
+    return ssw.a - ssw.b @ kw
+
+
+def roots(a: np.ndarray, n_wheel_states: int) -> Roots:
+    lam, vec = np.linalg.eig(a)
+    return Roots(lam, n_wheel_states, vec)

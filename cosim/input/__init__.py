@@ -1,0 +1,1 @@
+"""Scenario input: the schema, contact scenarios, curving and bogie studies."""

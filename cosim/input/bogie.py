@@ -1,0 +1,151 @@
+"""Bogie squeal scenarios (kind: bogie_squeal) for `cosim bogie-squeal FILE` (thesis Sections 7.3-7.5).
+
+A bogie squeal file names curving scenarios (kind: curving), the friction levels to run them at, the
+squeal-model settings of the contact cases built from them, and variants (damping treatments,
+friction modification) applied to some friction levels. A curving scenario given to
+`cosim bogie-squeal` directly is one curve at its own friction, default squeal settings and no
+variants. The fields are documented in docs/scenarios.md (generated from BOGIE_SQUEAL_SCHEMA).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from components.errors import InputError
+from components.vehicle_curving import CONTACTS
+from components.yamlio import YamlDocument, read_yaml
+from cosim.input.schema import Field, ListOf, Section, validate
+
+CONTACT_NAMES = tuple(name for name, _wheelset, _side in CONTACTS)
+
+SQUEAL = Section({
+    "wheel_definition": Field("str", default="class158_wheel_right.yaml",
+                              doc="right-hand modal wheel (outer wheels use its mirror image)"),
+    "rail_definition": Field("str", nullable=True, default="uic60_rail.yaml", doc="rail; null = rigid"),
+    "falling_ratio": Field("float", default=0.3, minimum=0.0, maximum=1.0, exclusive_maximum=True,
+                           doc="lambda of Eq 2.29 (Section 7.3.1: 0.3)"),
+    "saturation_coefficient": Field("float", default=0.005, minimum=0.0, exclusive_minimum=True,
+                                    doc="kappa of Eq 2.28 (Section 7.3.1: 0.005)"),
+    "squeal_threshold_dBA": Field("float", default=80.0, unit="dB(A)",
+                                  doc="a contact squeals when its time-domain SPL at 7.5 m exceeds this "
+                                      "and the vibration does not decay (Table 7-4)"),
+    "set": Section({}, open=True, doc="overrides PATH: VALUE on every contact case (fields of a contact "
+                                      "scenario, e.g. time_domain.duration_s)"),
+}, doc="the squeal model of each contact (Section 7.3.1)")
+
+BOGIE_SQUEAL_SCHEMA = Section({
+    "title": Field("str", required=True, doc="what the study is"),
+    "source": Field("str", required=True, doc="where its parameters come from"),
+    "description": Field("str", default="", doc="free text"),
+    "kind": Field("str", required=True, choices=("bogie_squeal",), doc="scenario kind: bogie_squeal"),
+    "curves": ListOf(Field("str"), required=True,
+                     doc="curving scenarios (kind: curving), relative to this file"),
+    "frictions": Field("floats", default=[0.3, 0.4], minimum=0.0, exclusive_minimum=True, maximum=1.0,
+                       doc="Coulomb friction coefficients mu0 at which every curve is run (curving and squeal)"),
+    "contacts": ListOf(Field("str", choices=CONTACT_NAMES), default=list(CONTACT_NAMES),
+                       doc="the contacts of the leading bogie to analyse"),
+    "contacts_from": Field("str", default="curving", choices=("curving", "table"),
+                           doc="curving: the contacts of our steady-state curving of each curve; table: the "
+                               "contacts (creepages, N, a, b, delta, ly, lz per wheel) read from `contact_table` "
+                               "for each curve's radius, speed and friction, so that the squeal half of the "
+                               "pipeline runs on given contacts"),
+    "contact_table": Field("str", nullable=True, default=None,
+                           doc="a curving-results file (kind: curving_results, the layout of "
+                               "components/data/thesis_curving_results.yaml) relative to this file; null: the "
+                               "thesis' Tables 7-1/7-2 shipped with the package"),
+    "squeal": SQUEAL,
+    "variants": ListOf(Section({
+        "name": Field("str", required=True),
+        "frictions": Field("floats", nullable=True, minimum=0.0, exclusive_minimum=True,
+                           doc="friction levels it applies to (null: all)"),
+        "set": Section({}, open=True, doc="overrides PATH: VALUE on the contact cases"),
+    }), doc="e.g. wheel damping x10 / x50 (Table 7-5), falling ratio 0.1 (Table 7-6)"),
+    "example": Section({
+        "curve": Field("str", nullable=True, doc="curving scenario of the bogie example figure "
+                                                 "(Figures 7-1/7-2); null: the first curve"),
+        "friction": Field("float", nullable=True, doc="its friction level; null: the first"),
+    }, doc="the case drawn contact by contact"),
+})
+
+
+def load_bogie_squeal(path, overrides: dict | None = None, contacts_from: str | None = None) -> dict:
+    """A validated bogie squeal study; a curving scenario becomes a study of that one curve.
+    contacts_from ("curving" or "table") overrides the study's field of that name."""
+    from cosim.input.curving import load_curving
+    from cosim.input.scenario import apply_overrides
+
+    path = Path(path)
+    doc = read_yaml(path)
+    kind = doc.data.get("kind") if isinstance(doc.data, dict) else None
+    if kind == "curving":
+        cur = load_curving(path, overrides)
+        study = {"title": f"Bogie squeal: {cur['title']}", "source": cur["source"], "kind": "bogie_squeal",
+                 "curves": [path.name], "frictions": [cur["curve"]["friction"]]}
+        if contacts_from is not None:
+            study["contacts_from"] = contacts_from
+        d = validate(YamlDocument(study, doc.lines, doc.file), BOGIE_SQUEAL_SCHEMA)
+        d["curve_overrides"] = dict(overrides or {})
+    else:
+        if kind != "bogie_squeal":
+            raise InputError("not a bogie squeal study (kind: bogie_squeal) nor a curving scenario "
+                             "(kind: curving)", file=str(path), field="kind")
+        d = validate(apply_overrides(doc, {**(overrides or {}), **({"contacts_from": contacts_from}
+                                                                   if contacts_from is not None else {})}),
+                     BOGIE_SQUEAL_SCHEMA)
+        d["curve_overrides"] = {}
+    if not d["curves"]:
+        raise doc.error(("curves",), "must name at least one curving scenario")
+    d["curve_paths"] = []
+    for i, c in enumerate(d["curves"]):
+        p = (path.parent / c).resolve()
+        if not p.exists():
+            raise doc.error(("curves", i), f"curving scenario not found: {c}")
+        load_curving(p)      # errors name that file
+        d["curve_paths"].append(p)
+    ex = d["example"]
+    if ex["curve"] is not None and ex["curve"] not in d["curves"]:
+        raise doc.error(("example", "curve"), f"must be one of the curves ({', '.join(d['curves'])})")
+    if ex["friction"] is not None and ex["friction"] not in d["frictions"]:
+        raise doc.error(("example", "friction"), f"must be one of the frictions {d['frictions']}")
+    names = [v["name"] for v in d["variants"]]
+    if len(set(names)) != len(names) or "base" in names:
+        raise doc.error(("variants",), "variant names must be unique and not 'base'")
+    d["contact_rows"] = _contact_rows(d, path, doc) if d["contacts_from"] == "table" else None
+    d["file"] = str(path)
+    return d
+
+
+def _contact_rows(study: dict, path: Path, doc) -> dict:
+    """The contact table as data: {(R, V, mu0): {contact: row}} (rows in the columns of Tables 7-1/7-2)."""
+    from components.definitions import read_shipped
+
+    if study["contact_table"] is None:
+        table, where = read_shipped("thesis_curving_results.yaml"), "the thesis' Tables 7-1/7-2"
+    else:
+        p = (path.parent / study["contact_table"]).resolve()
+        if not p.exists():
+            raise doc.error(("contact_table",), f"contact table not found: {study['contact_table']}")
+        table, where = read_yaml(p).data, str(p)
+    if not isinstance(table, dict) or table.get("kind") != "curving_results":
+        raise doc.error(("contact_table",), f"{where} is not a curving-results file (kind: curving_results)")
+    from components.vehicle_curving import CONTACT_COLUMNS as COLUMNS
+
+    rows = {}
+    for i, case in enumerate(table.get("cases") or []):
+        try:
+            c = case["curve"]
+            key0 = (float(c["R_m"]), float(c["V_m_s"]))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(f"case {i}: needs curve: {{R_m, V_m_s}} ({exc})", file=where, field="cases") from None
+        for k, contacts in case.items():
+            if not k.startswith("mu0_"):
+                continue
+            mu = float(k[4:])
+            for name, row in contacts.items():
+                missing = [col for col in COLUMNS if not isinstance((row or {}).get(col), (int, float))]
+                if name not in CONTACT_NAMES or missing:
+                    raise InputError(f"case {i} {k} {name}: " + (f"unknown contact (one of {', '.join(CONTACT_NAMES)})"
+                                     if name not in CONTACT_NAMES else f"missing or not numbers: {', '.join(missing)}"),
+                                     file=where, field="cases")
+            rows[key0 + (mu,)] = {n: {col: float(r[col]) for col in COLUMNS} for n, r in contacts.items()}
+    return {"source": where, "rows": rows}

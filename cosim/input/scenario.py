@@ -1,0 +1,392 @@
+"""Scenarios: YAML files that describe one wheel/rail contact case (docs/scenarios.md).
+
+``Scenario.load(path, overrides={"contact.friction.mu0": 0.4})`` reads, applies overrides and
+validates; errors name the file, the line and the field and exit the command with status 2.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+from components.contact import ContactModel, FallingFriction
+from components.contact.hertz import ellipse_ratio  # noqa: F401  (re-exported for docs)
+from components.definitions import load_structure, resolve_definition_path
+from components.errors import DefinitionError, InputError
+from components.modal import ModalStructure
+from components.wheel import prepare_wheel
+from components.yamlio import YamlDocument, read_yaml, read_yaml_text
+from cosim.input.schema import Field, ListOf, Section, set_path, validate
+
+POSITION = Section({
+    "lateral": Field("float", default=0.0, minimum=-0.2, maximum=0.2, unit="m",
+                     doc="lateral offset ly of the contact from the nominal point"),
+    "vertical": Field("float", default=0.0, minimum=-0.2, maximum=0.2, unit="m",
+                      doc="vertical offset lz of the contact from the nominal point"),
+}, doc="contact position relative to the body's nominal contact point")
+
+CONTACT_SCHEMA = Section({
+    "title": Field("str", required=True, doc="what the scenario is"),
+    "source": Field("str", required=True, doc="where its parameters come from (thesis table, section)"),
+    "description": Field("str", default="", doc="free text"),
+    "kind": Field("str", default="contact", choices=("contact",), doc="scenario kind"),
+    "wheel": Section({
+        "definition": Field("str", required=True,
+                            doc="modal wheel definition: a shipped file name (components/data) or a path "
+                                "relative to the scenario"),
+        "side": Field("str", default="right", choices=("right", "left"),
+                      doc="left mirrors the right-hand definition"),
+        "contact_position_m": POSITION,
+        "damping_factor": Field("float", default=1.0, minimum=0.0, exclusive_minimum=True,
+                                doc="damping treatment: factor on the flexible modes' damping ratios"),
+        "damping_cap": Field("float", nullable=True, minimum=0.0, maximum=1.0, exclusive_minimum=True,
+                             exclusive_maximum=True, doc="treated ratios are not raised above this"),
+        "damping_applies_to": Field("str", default="flexible", choices=("flexible", "all"),
+                                    doc="modes the damping factor acts on (flexible: not rigid, not axle)"),
+        "flexible_modeshape_factor": Field("float", default=1.0, minimum=0, exclusive_minimum=True, maximum=10,
+                                           doc="sensitivity studies: flexible modes' modeshapes times this"),
+        "fmu": Field("str", nullable=True, default=None,
+                     doc="an FMU file to use as the wheel block instead of the one built from the definition "
+                         "(relative to the scenario)"),
+        "fmu_parameters": Section({}, open=True, doc="parameter values for that FMU, by its variable names"),
+        "fmu_variables": Section({}, open=True,
+                                 doc="role -> the FMU's variable name (roles of docs/fmu-interface.md), for FMUs "
+                                     "with their own names; units are converted from the FMU's declarations"),
+    }, required=True, doc="the wheel"),
+    "rail": Section({
+        "definition": Field("str", nullable=True, default=None,
+                            doc="rail definition (kind rational or modal); null = rigid rail"),
+        "contact_position_m": POSITION,
+        "fmu": Field("str", nullable=True, default=None,
+                     doc="an FMU file to use as the rail block instead of the one built from the definition"),
+        "fmu_parameters": Section({}, open=True, doc="parameter values for that FMU"),
+        "fmu_variables": Section({}, open=True, doc="role -> the FMU's variable name"),
+    }, doc="the rail"),
+    "contact": Section({
+        "normal_load_N": Field("float", required=True, minimum=0, exclusive_minimum=True, unit="N",
+                               doc="steady normal load N0"),
+        "rolling_speed_m_s": Field("float", required=True, minimum=0, exclusive_minimum=True, unit="m/s",
+                                   doc="rolling speed V0"),
+        "semi_axes_m": Section({
+            "a": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=0.1, unit="m",
+                       doc="along the rolling direction"),
+            "b": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=0.1, unit="m",
+                       doc="lateral"),
+        }, required=True, doc="contact ellipse at N0"),
+        "hertz_stiffness_N_m": Field("float", nullable=True, minimum=0, exclusive_minimum=True, unit="N/m",
+                                     doc="linearised contact stiffness k_H; null = from the ellipse (Hertz)"),
+        "contact_angle_deg": Field("float", default=0.0, minimum=-90, maximum=90, exclusive_minimum=True,
+                                   exclusive_maximum=True, unit="deg",
+                                   doc="rotation of the contact plane about the rolling direction"),
+        "creepages": Section({
+            "longitudinal": Field("float", default=0.0, minimum=-1, maximum=1, doc="gamma10 (rail - wheel)"),
+            "lateral": Field("float", default=0.0, minimum=-1, maximum=1, doc="gamma20 (rail - wheel)"),
+            "spin_per_m": Field("float", default=0.0, minimum=-100, maximum=100, unit="1/m", doc="gamma60"),
+        }, doc="steady creepages in the squeal-model convention (docs/conventions.md)"),
+        "friction": Section({
+            "mu0": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=2,
+                         doc="Coulomb coefficient"),
+            "falling_ratio": Field("float", default=0.0, minimum=0, maximum=1, exclusive_maximum=True,
+                                   doc="lambda of Eq 2.29"),
+            "saturation_coefficient": Field("float", default=0.005, minimum=0, exclusive_minimum=True,
+                                            doc="kappa of Eq 2.28"),
+            "variant": Field("str", default="weighting", choices=("weighting", "local", "none"),
+                             doc="how the falling law enters (docs/friction.md)"),
+            "spin_in_resultant": Field("bool", default=False,
+                                       doc="include sqrt(ab) gamma6 in |gamma| of the weighting"),
+        }, required=True, doc="falling friction law (Eqs 2.28-2.29)"),
+        "material": Section({
+            "shear_modulus_Pa": Field("float", default=7.9e10, minimum=0, exclusive_minimum=True, unit="Pa"),
+            "poisson_ratio": Field("float", default=0.27, minimum=0, maximum=0.5),
+            "youngs_modulus_Pa": Field("float", nullable=True, minimum=0, exclusive_minimum=True, unit="Pa",
+                                       doc="for the Hertz stiffness; null = 2 G (1 + nu)"),
+        }, doc="steel (defaults of Table C-1: G = 79 GPa, nu = 0.27)"),
+        "fastsim": Section({
+            "nx": Field("int", default=30, minimum=2, maximum=1000),
+            "ny": Field("int", default=20, minimum=2, maximum=1000),
+            "bound": Field("str", default="parabolic", choices=("parabolic", "elliptic")),
+        }, doc="FASTSIM grid and traction bound"),
+        "creep_model": Field("str", default="fastsim", choices=("fastsim", "shen_hedrick_elkins")),
+        "creep_coefficients": Section({
+            "C11": Field("float", required=True, minimum=0, exclusive_minimum=True),
+            "C22": Field("float", required=True, minimum=0, exclusive_minimum=True),
+            "C23": Field("float", required=True, minimum=0, exclusive_minimum=True),
+            "C33": Field("float", nullable=True, minimum=0, exclusive_minimum=True),
+        }, nullable=True, doc="Kalker's coefficients to use instead of the table (e.g. those of Table C-1); "
+                              "null = Kalker's table for the ellipse and Poisson's ratio"),
+        "slip_rule": Field("str", default="bound_scaling", choices=("bound_scaling", "directional"),
+                           doc="FASTSIM slip rule (docs/friction.md)"),
+        "ellipse_scaling": Field("str", default="hertz", choices=("hertz", "fixed"),
+                                 doc="semi-axes follow the load as N^(1/3), or stay fixed"),
+    }, required=True, doc="the contact"),
+    "frequency": Section({
+        "range_hz": Field("floats", default=[0.0, 5000.0], length=2, minimum=0, unit="Hz"),
+    }, doc="frequency-domain settings"),
+    "time_domain": Section({
+        "duration_s": Field("float", default=1.0, minimum=0, exclusive_minimum=True, maximum=100.0, unit="s"),
+        "time_step_s": Field("float", default=1.0e-5, minimum=1e-8, maximum=1e-3, unit="s",
+                             doc="RK4 step (Case 1: the amplitude is 5 % low at 2e-5 s, converged to 1e-5 at 1e-5 s)"),
+        "output_interval_s": Field("float", default=5.0e-5, minimum=1e-8, maximum=0.1, unit="s",
+                                   doc="recording interval (a multiple of the step for RK4)"),
+        "integrator": Field("str", default="rk4", choices=("rk4", "RK45", "DOP853", "Radau", "BDF", "LSODA")),
+        "rtol": Field("float", default=1e-7, minimum=1e-14, maximum=1e-2, doc="adaptive integrators only"),
+        "atol": Field("float", default=1e-12, minimum=1e-20, maximum=1.0, doc="adaptive integrators only"),
+        "blocks": Field("any", default="fmu",
+                        doc="fmu: the FMUs (built into fmus/build); native: the native blocks (the fast path); or "
+                            "per block, e.g. {wheel: fmu, rail: native, contact: native} (a third-party wheel FMU "
+                            "with our fast rail and contact)"),
+        "disturbance": Section({
+            "target": Field("str", default="wheel.force_lateral", doc="input that receives the force pulse"),
+            "value": Field("float", default=100.0, unit="N", doc="pulse height"),
+            "start_s": Field("float", default=0.0, minimum=0.0, unit="s"),
+            "duration_s": Field("float", default=1.0e-4, minimum=0.0, exclusive_minimum=True, unit="s"),
+        }, doc="a short force pulse that starts the self-excited vibration from the steady state"),
+        "initial_conditions": ListOf(Section({
+            "lateral_displacement_m": Field("float", default=0.0, unit="m"),
+            "lateral_creepage": Field("float", required=True, doc="total lateral creepage at t = 0"),
+        }), doc="phase-plane runs from given initial states (single-mode wheel, Figures 4-5 to 4-8)"),
+        "limit_cycle": Section({
+            "window_s": Field("float", default=0.02, minimum=0, exclusive_minimum=True, unit="s"),
+            "windows": Field("int", default=5, minimum=2, maximum=1000),
+            "tolerance": Field("float", default=0.02, minimum=0, exclusive_minimum=True, maximum=1.0),
+        }, doc="steady amplitude: RMS of consecutive windows within the tolerance"),
+        "max_velocity_m_s": Field("float", default=50.0, minimum=0, exclusive_minimum=True, unit="m/s",
+                                  doc="divergence guard: a structure velocity beyond this stops the run"),
+        "spectrum": Section({
+            "last_s": Field("float", default=0.5, minimum=0, exclusive_minimum=True, unit="s"),
+            "window_s": Field("float", default=0.25, minimum=0, exclusive_minimum=True, unit="s"),
+        }, doc="spectra of the last part of the run, rectangular windows (Section 5.7.2.1)"),
+    }, doc="time-domain settings of `cosim run`"),
+    "acoustics": Section({
+        "distance_m": Field("float", default=7.5, minimum=0, exclusive_minimum=True, unit="m",
+                            doc="receiver distance (7.5 m; 1 m for the twin-disc rig)"),
+        "angle_deg": Field("float", default=0.0, minimum=-90, maximum=90, unit="deg",
+                           doc="receiver direction from the axle axis (dipole directivity of axial modes)"),
+        "directivity": Field("bool", default=True,
+                             doc="true: dipole directivity 10 lg(3 cos^2 angle) for axial modes (Eq G.20); false: "
+                                 "point source without directivity (the thesis' parametric and bogie studies, "
+                                 "Section 5.7.2.3)"),
+        "wheel_radius_m": Field("float", default=0.42, minimum=0, exclusive_minimum=True, unit="m"),
+        "hub_radius_m": Field("float", default=0.10, minimum=0, unit="m"),
+        "tyre_width_m": Field("float", default=0.135, minimum=0, exclusive_minimum=True, unit="m"),
+        "axial_mean_square_ratio": Field("float", default=0.5, minimum=0, exclusive_minimum=True, maximum=10,
+                                         doc="web/tyre mean-square axial velocity over the contact's (Eq G.6)"),
+        "radial_mean_square_ratio": Field("float", default=1.0, minimum=0, exclusive_minimum=True, maximum=10,
+                                          doc="tread mean-square radial velocity over the contact's (Eq G.8)"),
+        "radiation_ratio": Field("str", default="approximate", choices=("approximate", "unity", "late_onset"),
+                                 doc="radiation-ratio model (components/radiation.py): the approximation; 1 "
+                                     "for every mode (upper bound); the approximation an octave later"),
+    }, doc="wheel sound radiation (Appendix G)"),
+    "curve": Section({
+        "direction": Field("str", default="lateral", choices=("longitudinal", "lateral", "spin")),
+        "max_creepage": Field("float", nullable=True, minimum=0, exclusive_minimum=True,
+                              doc="upper end of the creepage axis (default 0.03, 3/m for spin)"),
+        "points": Field("int", default=601, minimum=11, maximum=100000),
+    }, doc="settings of `cosim curve`"),
+    "variants": ListOf(Section({
+        "name": Field("str", required=True),
+        "set": Section({}, open=True, doc="overrides PATH: VALUE"),
+    }), doc="named variants (e.g. damping factors of Case 12), each a set of overrides"),
+})
+
+
+BLOCK_ROLES = ("wheel", "rail", "contact")
+BLOCK_KINDS = ("fmu", "native")
+
+
+def block_kinds(choice) -> dict:
+    """{role: "fmu" | "native"} from ``time_domain.blocks`` (one word for all blocks, or a mapping
+    per role; roles left out of a mapping are native)."""
+    if isinstance(choice, str) and choice in BLOCK_KINDS:
+        return dict.fromkeys(BLOCK_ROLES, choice)
+    if isinstance(choice, dict):
+        unknown = set(choice) - set(BLOCK_ROLES)
+        if unknown:
+            raise ValueError(f"unknown block {sorted(unknown)[0]!r}; blocks are {', '.join(BLOCK_ROLES)}")
+        bad = {k: v for k, v in choice.items() if v not in BLOCK_KINDS}
+        if bad:
+            k, v = next(iter(bad.items()))
+            raise ValueError(f"{k}: must be fmu or native (got {v!r})")
+        return {r: choice.get(r, "native") for r in BLOCK_ROLES}
+    raise ValueError(f"must be fmu, native or a mapping of {', '.join(BLOCK_ROLES)} to them (got {choice!r})")
+
+
+def describe_blocks(kinds: dict) -> str:
+    """"fmu" or "native" when all blocks are of one kind, else "wheel fmu, rail native, contact native"."""
+    values = set(kinds.values())
+    if len(values) == 1:
+        return values.pop()
+    return ", ".join(f"{r} {k}" for r, k in kinds.items())
+
+
+def apply_overrides(doc: YamlDocument, overrides: dict | None) -> YamlDocument:
+    """The document with `--set PATH=VALUE` overrides applied (the original is not changed); the
+    top level must be a mapping. Errors name the file and the path."""
+    if not isinstance(doc.data, dict):
+        raise InputError("a scenario must be a mapping of fields", file=doc.file)
+    if not overrides:
+        return doc
+    data = copy.deepcopy(doc.data)
+    for k, v in overrides.items():
+        try:
+            set_path(data, k, v)
+        except (KeyError, IndexError, ValueError, TypeError):
+            raise InputError(f"cannot set {k}", file=doc.file, field=k) from None
+    return YamlDocument(data, doc.lines, doc.file)
+
+
+@dataclass
+class Scenario:
+    """A validated contact scenario."""
+
+    data: dict
+    path: Path | None
+    text: str
+
+    # ---- loading -----------------------------------------------------------------------
+    @classmethod
+    def load(cls, path: str | Path, overrides: dict | None = None) -> Scenario:
+        doc = read_yaml(path)
+        return cls._from_doc(doc, Path(path), overrides)
+
+    @classmethod
+    def from_text(cls, text: str, name: str = "<scenario>", base_dir: str | Path | None = None,
+                  overrides: dict | None = None) -> Scenario:
+        doc = read_yaml_text(text, name)
+        return cls._from_doc(doc, Path(base_dir or ".") / name, overrides)
+
+    @classmethod
+    def _from_doc(cls, doc: YamlDocument, path: Path, overrides: dict | None) -> Scenario:
+        doc = apply_overrides(doc, overrides)
+        if doc.data.get("kind") == "curving":
+            raise doc.error(("kind",), "this is a curving scenario: run it with `cosim curving FILE`")
+        data = validate(doc, CONTACT_SCHEMA)
+        fr = data["frequency"]["range_hz"]
+        if not fr[1] > fr[0]:
+            raise doc.error(("frequency", "range_hz"), f"must be an increasing pair (got {fr})")
+        try:
+            kinds = block_kinds(data["time_domain"]["blocks"])
+        except ValueError as exc:
+            raise doc.error(("time_domain", "blocks"), str(exc)) from None
+        for body in ("wheel", "rail"):
+            if data[body]["fmu"] is not None and kinds[body] == "native":
+                raise doc.error(("time_domain", "blocks"), f"{body}.fmu names an FMU: the {body} block must be fmu")
+        sc = cls(data, path, yaml.safe_dump(doc.data, sort_keys=False))
+        sc._doc = doc
+        sc._check_definitions()
+        return sc
+
+    @property
+    def base_dir(self) -> Path:
+        return self.path.parent if self.path is not None else Path(".")
+
+    @property
+    def title(self) -> str:
+        return self.data["title"]
+
+    def _definition_error(self, field_path, exc):
+        if isinstance(exc, DefinitionError):
+            return exc
+        return self._doc.error(field_path, str(exc))
+
+    def _check_definitions(self):
+        """Definitions must exist and be valid: their errors name their own file and field."""
+        for body in ("wheel", "rail"):
+            name = self.data[body]["definition"]
+            if name is None:
+                continue
+            p = resolve_definition_path(name, self.base_dir)
+            if not p.exists():
+                raise self._doc.error((body, "definition"), f"definition file not found: {name}")
+            s = load_structure(p)
+            if body == "wheel" and not isinstance(s, ModalStructure):
+                raise self._doc.error(("wheel", "definition"), "a wheel must be a modal definition (kind: modal)")
+        self.contact_model()
+
+    def variant(self, name: str) -> Scenario:
+        """This scenario with the overrides of one named variant applied."""
+        for v in self.data["variants"]:
+            if v["name"] == name:
+                return Scenario._from_doc(self._doc, self.path, dict(v["set"]))
+        names = [v["name"] for v in self.data["variants"]]
+        raise InputError(f"no variant {name!r} (known: {', '.join(names) or 'none'})",
+                         file=str(self.path), field="variants")
+
+    # ---- building blocks ---------------------------------------------------------------
+    def contact_model(self) -> ContactModel:
+        c = self.data["contact"]
+        f = c["friction"]
+        cc = c["creep_coefficients"]
+        override = None
+        if cc is not None:
+            override = (cc["C11"], cc["C22"], cc["C23"]) + ((cc["C33"],) if cc["C33"] is not None else ())
+        try:
+            friction = FallingFriction(f["mu0"], f["falling_ratio"], f["saturation_coefficient"], f["variant"],
+                                       f["spin_in_resultant"])
+            return ContactModel((c["semi_axes_m"]["a"], c["semi_axes_m"]["b"]), c["normal_load_N"], friction,
+                                shear_modulus=c["material"]["shear_modulus_Pa"],
+                                poisson=c["material"]["poisson_ratio"], nx=c["fastsim"]["nx"],
+                                ny=c["fastsim"]["ny"], bound=c["fastsim"]["bound"],
+                                creep_model=c["creep_model"], ellipse_scaling=c["ellipse_scaling"],
+                                slip_rule=c["slip_rule"], creep_coefficients_override=override)
+        except ValueError as exc:
+            raise self._doc.error(("contact",), str(exc)) from None
+
+    def steady_creepages(self) -> tuple[float, float, float]:
+        g = self.data["contact"]["creepages"]
+        return (g["longitudinal"], g["lateral"], g["spin_per_m"])
+
+    def wheel(self) -> ModalStructure:
+        w = self.data["wheel"]
+        path = resolve_definition_path(w["definition"], self.base_dir)
+        s = load_structure(path)
+        if not isinstance(s, ModalStructure):
+            raise self._doc.error(("wheel", "definition"), "a wheel must be a modal definition (kind: modal)")
+        return prepare_wheel(s, side=w["side"], lateral_offset=w["contact_position_m"]["lateral"],
+                             vertical_offset=w["contact_position_m"]["vertical"],
+                             contact_angle_deg=self.data["contact"]["contact_angle_deg"],
+                             damping_factor=w["damping_factor"], damping_cap=w["damping_cap"],
+                             damping_applies_to=w["damping_applies_to"],
+                             flexible_modeshape_factor=w["flexible_modeshape_factor"])
+
+    def rail(self):
+        """The rail at the contact, or None for a rigid rail."""
+        r = self.data["rail"]
+        if r["definition"] is None:
+            return None
+        s = load_structure(resolve_definition_path(r["definition"], self.base_dir))
+        ang = math.radians(self.data["contact"]["contact_angle_deg"])
+        pos = r["contact_position_m"]
+        if pos["lateral"] or pos["vertical"] or ang:
+            s = s.at_contact(pos["lateral"], pos["vertical"], ang)
+        return s
+
+    def block_kinds(self, override=None) -> dict:
+        """{role: "fmu" | "native"}: ``override`` (e.g. --native) or the scenario's time_domain.blocks."""
+        return block_kinds(override if override is not None else self.data["time_domain"]["blocks"])
+
+    def fmu_file(self, body: str):
+        """The FMU file a scenario names for the wheel or rail, or None (then it is built)."""
+        p = self.data[body]["fmu"]
+        if p is None:
+            return None
+        path = Path(p) if Path(p).is_absolute() else self.base_dir / p
+        if not path.exists():
+            raise self._doc.error((body, "fmu"), f"FMU file not found: {p}")
+        return path
+
+    def hertz_stiffness(self) -> float:
+        """k_H from the scenario, or from the ellipse at N0 (Hertz, Appendix B)."""
+        c = self.data["contact"]
+        if c["hertz_stiffness_N_m"] is not None:
+            return c["hertz_stiffness_N_m"]
+        from components.contact.hertz import hertz_stiffness_from_ellipse
+
+        m = c["material"]
+        e = m["youngs_modulus_Pa"] or 2.0 * m["shear_modulus_Pa"] * (1.0 + m["poisson_ratio"])
+        return hertz_stiffness_from_ellipse(c["semi_axes_m"]["a"], c["semi_axes_m"]["b"], c["normal_load_N"],
+                                            e, m["poisson_ratio"])

@@ -1,0 +1,1 @@
+"""The master: blocks (native and FMU), connections, integrators, observers, manipulators."""

@@ -1,0 +1,144 @@
+"""The standard wheel/rail/contact topology of Figure 5-5, as connections by name.
+
+    wheel.velocity_*, wheel.displacement_normal -> contact.wheel_*        (gain 1)
+    rail.velocity_*,  rail.displacement_normal  -> contact.rail_*         (gain 1)
+    contact.force_*, contact.moment_spin        -> rail.force_*, ...      (gain +1: forces on the rail)
+    contact.force_*, contact.moment_spin        -> wheel.force_*, ...     (gain -1: the wheel gets -f)
+A rigid rail has no block: the contact's rail inputs are fixed at 0.
+"""
+
+from __future__ import annotations
+
+from components.contact.dynamics import ContactDynamics
+from cosim.master.blocks import STRUCTURE_INPUTS, STRUCTURE_OUTPUTS, ContactBlock, StructureBlock
+from cosim.master.system import Connection, InterconnectedSystem
+
+
+def standard_connections(has_rail: bool, names=("wheel", "rail", "contact")) -> tuple[list, dict]:
+    wheel, rail, contact = names
+    conns = []
+    fixed = {}
+    for sig in STRUCTURE_OUTPUTS:
+        conns.append(Connection(f"{wheel}.{sig}", f"{contact}.wheel_{sig}"))
+        if has_rail:
+            conns.append(Connection(f"{rail}.{sig}", f"{contact}.rail_{sig}"))
+        else:
+            fixed[f"{contact}.rail_{sig}"] = 0.0
+    for sig in STRUCTURE_INPUTS:
+        if has_rail:
+            conns.append(Connection(f"{contact}.{sig}", f"{rail}.{sig}", gain=1.0))
+        conns.append(Connection(f"{contact}.{sig}", f"{wheel}.{sig}", gain=-1.0))
+    return conns, fixed
+
+
+def contact_dynamics(scenario) -> ContactDynamics:
+    return ContactDynamics(scenario.contact_model(), scenario.steady_creepages(),
+                           scenario.data["contact"]["rolling_speed_m_s"], scenario.hertz_stiffness())
+
+
+def native_system(scenario) -> InterconnectedSystem:
+    return loop_system(scenario, dict.fromkeys(("wheel", "rail", "contact"), "native"), {})
+
+
+def wheel_fmu_parameters(scenario) -> dict:
+    w = scenario.data["wheel"]
+    pos = w["contact_position_m"]
+    return {"lateral_offset": pos["lateral"], "vertical_offset": pos["vertical"],
+            "contact_angle": scenario.data["contact"]["contact_angle_deg"], "left_hand_wheel": w["side"] == "left",
+            "damping_factor": w["damping_factor"], "damping_cap": w["damping_cap"] or 0.0,
+            "damping_all_modes": w["damping_applies_to"] == "all",
+            "flexible_modeshape_factor": w["flexible_modeshape_factor"]}
+
+
+def rail_fmu_parameters(scenario) -> dict:
+    r = scenario.data["rail"]
+    pos = r["contact_position_m"]
+    return {"lateral_offset": pos["lateral"], "vertical_offset": pos["vertical"],
+            "contact_angle": scenario.data["contact"]["contact_angle_deg"]}
+
+
+def contact_fmu_parameters(scenario) -> dict:
+    from components.contact.fastsim import BOUNDS, SLIP_RULES
+    from components.contact.friction import CREEP_MODELS, VARIANTS
+
+    m = scenario.contact_model()
+    g = scenario.steady_creepages()
+    c = scenario.data["contact"]
+    if c["creep_coefficients"] is not None:
+        raise ValueError("the contact FMU takes Kalker's coefficients from its table; a scenario that overrides "
+                         "them runs natively only")
+    return {"steady_creepage_longitudinal": g[0], "steady_creepage_lateral": g[1], "steady_creepage_spin": g[2],
+            "steady_normal_load": m.nominal_normal_load, "rolling_speed": c["rolling_speed_m_s"],
+            "hertz_stiffness": scenario.hertz_stiffness(), "semi_axis_a": m.semi_axes[0], "semi_axis_b": m.semi_axes[1],
+            "mu0": m.friction.mu0, "falling_ratio": m.friction.falling_ratio,
+            "saturation_coefficient": m.friction.saturation_coefficient, "shear_modulus": m.shear_modulus,
+            "poisson_ratio": m.poisson, "friction_variant": VARIANTS.index(m.friction.variant), "fastsim_nx": m.nx,
+            "fastsim_ny": m.ny, "traction_bound": BOUNDS[m.bound], "creep_model": CREEP_MODELS.index(m.creep_model),
+            "slip_rule": SLIP_RULES[m.slip_rule], "ellipse_follows_load": m.ellipse_scaling == "hertz",
+            "spin_in_resultant": m.friction.spin_in_resultant}
+
+
+def convert_units(conns: list, blocks: dict) -> list:
+    """Put unit conversions on the connections (libcosim-style linear transformations): a block
+    whose signals carry other units (a third-party FMU) gets SI values converted on the way in and
+    gives SI values converted on the way out."""
+    out = []
+    for c in conns:
+        g, o = c.gain, c.offset
+        sb, sname = c.source.split(".", 1)
+        tb, tname = c.target.split(".", 1)
+        if hasattr(blocks[sb], "si_transform"):
+            f, off = blocks[sb].si_transform(sname)          # source SI = f y + off
+            g, o = g * f, g * off + o
+        if hasattr(blocks[tb], "si_transform"):
+            f, off = blocks[tb].si_transform(tname)          # target value = (SI - off) / f
+            g, o = g / f, (o - off) / f
+        out.append(Connection(c.source, c.target, g, o))
+    return out
+
+
+def fmu_system(scenario, fmu_paths: dict) -> InterconnectedSystem:
+    """The loop with FMU blocks: ``fmu_paths`` {role: path} for wheel, rail (if any), contact."""
+    return loop_system(scenario, dict.fromkeys(("wheel", "rail", "contact"), "fmu"), fmu_paths)
+
+
+def has_rail_block(scenario) -> bool:
+    """The loop has a rail block (a definition or a rail FMU); without one the rail is rigid."""
+    return scenario.data["rail"]["definition"] is not None or scenario.data["rail"]["fmu"] is not None
+
+
+def loop_system(scenario, kinds: dict, fmu_paths: dict) -> InterconnectedSystem:
+    """The standard loop with each block an FMU or native, as ``kinds`` {role: "fmu" | "native"}
+    says; ``fmu_paths`` {role: path} for the FMU blocks.
+
+    A wheel or rail FMU named by the scenario (third-party) gets its own parameters and the mapping
+    from the roles of docs/fmu-interface.md to its variable names (``fmu_variables``); unit
+    conversions sit on the connections. A native block and an FMU block of the same component give
+    the same signals to round-off (tests/test_fmus.py)."""
+    def fmu(role, params):
+        from cosim.master.fmu_block import FmuBlock
+
+        d = scenario.data.get(role, {})
+        if d.get("fmu") is not None:
+            return FmuBlock(role, fmu_paths[role], dict(d["fmu_parameters"]), names=dict(d["fmu_variables"]))
+        return FmuBlock(role, fmu_paths[role], params)
+
+    has_rail = has_rail_block(scenario)
+    if kinds["wheel"] == "fmu":
+        blocks = [fmu("wheel", wheel_fmu_parameters(scenario))]
+    else:
+        wheel = scenario.wheel()
+        blocks = [StructureBlock("wheel", wheel.state_space(), description=wheel.name)]
+    if has_rail:
+        if kinds["rail"] == "fmu":
+            blocks.append(fmu("rail", rail_fmu_parameters(scenario)))
+        else:
+            rail = scenario.rail()
+            blocks.append(StructureBlock("rail", rail.state_space(), description=getattr(rail, "name", "rail")))
+    if kinds["contact"] == "fmu":
+        blocks.append(fmu("contact", contact_fmu_parameters(scenario)))
+    else:
+        blocks.append(ContactBlock("contact", contact_dynamics(scenario)))
+    conns, fixed = standard_connections(has_rail)
+    conns = convert_units(conns, {b.name: b for b in blocks})
+    return InterconnectedSystem(blocks, conns, fixed, name=scenario.title)

@@ -1,0 +1,129 @@
+"""Blocks of the co-simulation: named inputs, outputs and states (after python-control's
+``InputOutputSystem``). A block is either native (in-process, on a component) or an FMU
+(:mod:`cosim.master.fmu_block`). Every block offers the same calls, in the order a Model-Exchange
+master makes them: ``set_time``, ``set_states``, ``set_inputs``, ``outputs``, ``derivatives``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from components.contact.dynamics import ContactDynamics, contact_outputs_kernel
+from components.modal import StateSpace
+
+#: the interface of a structure (wheel or rail) at the contact (docs/fmu-interface.md)
+STRUCTURE_INPUTS = ("force_longitudinal", "force_lateral", "force_normal", "moment_spin")
+STRUCTURE_OUTPUTS = ("velocity_longitudinal", "velocity_lateral", "velocity_normal", "angular_velocity_spin",
+                     "displacement_normal")
+STRUCTURE_UNITS = {"force_longitudinal": "N", "force_lateral": "N", "force_normal": "N", "moment_spin": "N.m",
+                   "velocity_longitudinal": "m/s", "velocity_lateral": "m/s", "velocity_normal": "m/s",
+                   "angular_velocity_spin": "rad/s", "displacement_normal": "m"}
+#: the interface of the contact block
+CONTACT_INPUTS = tuple(f"{body}_{sig}" for body in ("wheel", "rail") for sig in STRUCTURE_OUTPUTS)
+CONTACT_OUTPUTS = ("force_longitudinal", "force_lateral", "force_normal", "moment_spin", "creepage_longitudinal",
+                   "creepage_lateral", "creepage_spin", "normal_load")
+CONTACT_UNITS = {**{f"{b}_{k}": u for b in ("wheel", "rail") for k, u in STRUCTURE_UNITS.items()},
+                 "force_longitudinal": "N", "force_lateral": "N", "force_normal": "N", "moment_spin": "N.m",
+                 "creepage_longitudinal": "1", "creepage_lateral": "1", "creepage_spin": "1/m", "normal_load": "N"}
+
+
+class Block:
+    """Base class: subclasses set the names and implement the calls."""
+
+    name: str
+    input_names: tuple = ()
+    output_names: tuple = ()
+    state_names: tuple = ()
+    units: dict = {}
+    kind = "native"
+
+    @property
+    def n_states(self) -> int:
+        return len(self.state_names)
+
+    def feedthrough(self) -> np.ndarray:
+        """(n_outputs, n_inputs) bool: which outputs depend directly on which inputs."""
+        return np.zeros((len(self.output_names), len(self.input_names)), dtype=bool)
+
+    def initial_states(self) -> np.ndarray:
+        return np.zeros(self.n_states)
+
+    def set_time(self, t: float) -> None:
+        pass
+
+    def set_states(self, x: np.ndarray) -> None:
+        pass
+
+    def set_inputs(self, u: np.ndarray) -> None:
+        pass
+
+    def outputs(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def derivatives(self) -> np.ndarray:
+        return np.zeros(0)
+
+    def terminate(self) -> None:
+        pass
+
+    def describe(self) -> str:
+        return f"{self.name} ({self.kind})"
+
+
+class StructureBlock(Block):
+    """A wheel or a rail as its state-space model at the contact (native)."""
+
+    input_names = STRUCTURE_INPUTS
+    output_names = STRUCTURE_OUTPUTS
+    units = STRUCTURE_UNITS
+
+    def __init__(self, name: str, ss: StateSpace, description: str = ""):
+        self.name = name
+        self.ss = ss
+        self.description = description
+        self.state_names = tuple(f"x[{i}]" for i in range(ss.n_states))
+        self._c = np.vstack([ss.c, ss.c_displacement[None, :]])
+        self._x = np.zeros(ss.n_states)
+        self._u = np.zeros(4)
+
+    def set_states(self, x):
+        self._x = x
+
+    def set_inputs(self, u):
+        self._u = u
+
+    def outputs(self):
+        return self._c @ self._x
+
+    def derivatives(self):
+        return self.ss.a @ self._x + self.ss.b @ self._u
+
+
+class ContactBlock(Block):
+    """The contact (friction, normal spring) as a native block: all outputs depend on inputs."""
+
+    input_names = CONTACT_INPUTS
+    output_names = CONTACT_OUTPUTS
+    units = CONTACT_UNITS
+
+    def __init__(self, name: str, dynamics: ContactDynamics):
+        self.name = name
+        self.dynamics = dynamics
+        self.p = dynamics.parameters()
+        self._u = np.zeros(10)
+
+    def feedthrough(self):
+        ft = np.zeros((8, 10), dtype=bool)
+        ft[:4, :] = True
+        for k, d in ((4, 0), (5, 1), (6, 3)):              # creepages from the velocities
+            ft[k, d] = ft[k, 5 + d] = True
+        ft[7, 4] = ft[7, 9] = True                          # normal load from the displacements
+        return ft
+
+    def set_inputs(self, u):
+        self._u = u
+
+    def outputs(self):
+        y = np.empty(8)
+        contact_outputs_kernel(np.ascontiguousarray(self._u, dtype=float), self.p, y)
+        return y

@@ -1,0 +1,206 @@
+"""The native fast path: the standard wheel/rail/contact loop integrated by RK4 in compiled code.
+
+The same blocks as :func:`cosim.master.assembly.native_system` (the wheel's and the rail's state spaces
+from ``components``, the contact's :func:`components.contact.dynamics.contact_dynamics_kernel`),
+the same connections and the same RK4 stages and output samples as :func:`cosim.master.integrators.run_rk4`,
+fused into one compiled loop. It runs in chunks so that observers (progress, limit cycle,
+divergence) see every sample and Ctrl-C keeps what was computed. It is the reference the FMU
+runs are compared with (tests/test_timedomain.py).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from numba import njit
+
+from components.contact.dynamics import contact_outputs_kernel
+from cosim.master.integrators import RunStats, _Sink, fixed_steps
+
+
+@njit(cache=True, error_model="numpy", fastmath=True)
+def _matvec_add(a, x, out):
+    n, m = a.shape
+    for i in range(n):
+        s = 0.0
+        for j in range(m):
+            s += a[i, j] * x[j]
+        out[i] += s
+
+
+@njit(cache=True, error_model="numpy", fastmath=True)
+def _csr_matvec(indptr, indices, data, x, out):
+    """out = A x for A in compressed-sparse-row form (the modal and block-diagonal state matrices)."""
+    for i in range(len(indptr) - 1):
+        s = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            s += data[k] * x[indices[k]]
+        out[i] = s
+
+
+@njit(cache=True, error_model="numpy")
+def _rhs(t, x, nw, aw, bw, cw, nr, ar, br, cr, p, pulses, dx, y, w):
+    """Derivatives into dx and the signal vector into y (wheel 5, [rail 5], contact 8).
+
+    aw, ar: (indptr, indices, data) of the state matrices; w: work array (5, 10)."""
+    u = w[0]
+    yc = w[1, :8]
+    uw = w[3, :4]
+    ur = w[4, :4]
+    u[:] = 0.0
+    _matvec_add(cw, x[:nw], u[:5])
+    if nr > 0:
+        _matvec_add(cr, x[nw:nw + nr], u[5:10])
+    contact_outputs_kernel(u, p, yc)
+    f = yc[:4]
+    for k in range(4):
+        uw[k] = -f[k]
+        ur[k] = f[k]
+    for k in range(pulses.shape[0]):
+        if pulses[k, 3] <= t < pulses[k, 4]:
+            if pulses[k, 0] == 0.0:
+                uw[int(pulses[k, 1])] += pulses[k, 2]
+            else:
+                ur[int(pulses[k, 1])] += pulses[k, 2]
+    _csr_matvec(aw[0], aw[1], aw[2], x[:nw], dx[:nw])
+    _matvec_add(bw, uw, dx[:nw])
+    if nr > 0:
+        _csr_matvec(ar[0], ar[1], ar[2], x[nw:nw + nr], dx[nw:nw + nr])
+        _matvec_add(br, ur, dx[nw:nw + nr])
+    # signals in the order of the interconnected system
+    j = 0
+    for k in range(5):
+        y[j] = u[k]
+        j += 1
+    if nr > 0:
+        for k in range(5):
+            y[j] = u[5 + k]
+            j += 1
+    for k in range(8):
+        y[j + k] = yc[k]
+
+
+@njit(cache=True, error_model="numpy")
+def _rk4_chunk(x, n0, n1, t0, h, every, nw, aw, bw, cw, nr, ar, br, cr, p, pulses, t_rec, y_rec, bounds):
+    """Steps n0 .. n1-1 from x (in place); samples where n % every == 0. Returns (samples, status)."""
+    n_sig = y_rec.shape[1]
+    ns = nw + nr
+    k1 = np.empty(ns)
+    k2 = np.empty(ns)
+    k3 = np.empty(ns)
+    k4 = np.empty(ns)
+    xt = np.empty(ns)
+    y = np.empty(n_sig)
+    yt = np.empty(n_sig)
+    w = np.zeros((5, 10))
+    m = 0
+    for n in range(n0, n1):
+        t = t0 + n * h
+        _rhs(t, x, nw, aw, bw, cw, nr, ar, br, cr, p, pulses, k1, y, w)
+        if n % every == 0:
+            t_rec[m] = t
+            bad = False
+            for i in range(n_sig):
+                y_rec[m, i] = y[i]
+                if not math.isfinite(y[i]) or abs(y[i]) > bounds[i]:
+                    bad = True
+            m += 1
+            if bad:
+                return m, 1
+        for i in range(ns):
+            xt[i] = x[i] + 0.5 * h * k1[i]
+        _rhs(t + 0.5 * h, xt, nw, aw, bw, cw, nr, ar, br, cr, p, pulses, k2, yt, w)
+        for i in range(ns):
+            xt[i] = x[i] + 0.5 * h * k2[i]
+        _rhs(t + 0.5 * h, xt, nw, aw, bw, cw, nr, ar, br, cr, p, pulses, k3, yt, w)
+        for i in range(ns):
+            xt[i] = x[i] + h * k3[i]
+        _rhs(t + h, xt, nw, aw, bw, cw, nr, ar, br, cr, p, pulses, k4, yt, w)
+        for i in range(ns):
+            x[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    return m, 0
+
+
+def _csr(a):
+    from scipy.sparse import csr_matrix
+
+    m = csr_matrix(a)
+    return (m.indptr.astype(np.int64), m.indices.astype(np.int64), m.data.astype(float))
+
+
+def _matrices(block):
+    ss = block.ss
+    c = np.vstack([ss.c, ss.c_displacement[None, :]])
+    return _csr(ss.a), np.ascontiguousarray(ss.b), np.ascontiguousarray(c)
+
+
+def can_run_fast(system) -> bool:
+    from cosim.master.blocks import ContactBlock, StructureBlock
+
+    names = list(system.blocks)
+    ok = names in (["wheel", "contact"], ["wheel", "rail", "contact"])
+    return ok and all(isinstance(system.blocks[n], StructureBlock) for n in names if n != "contact") and \
+        isinstance(system.blocks["contact"], ContactBlock) and not any(system._extra_inputs[n].any() for n in names)
+
+
+def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses=(), chunk_s: float = 0.02,
+                 bounds: dict | None = None):
+    """RK4 of the standard loop in compiled code; ``pulses`` are :class:`cosim.master.manipulators.ForcePulse`."""
+    wheel = system.blocks["wheel"]
+    aw, bw, cw = _matrices(wheel)
+    if "rail" in system.blocks:
+        ar, br, cr = _matrices(system.blocks["rail"])
+    else:
+        ar, br, cr = _csr(np.zeros((0, 0))), np.zeros((0, 4)), np.zeros((5, 0))
+    nw, nr = bw.shape[0], br.shape[0]
+    p = system.blocks["contact"].p
+    inputs = list(system.blocks["wheel"].input_names)
+    pl = []
+    for m in pulses:
+        bname, sig = m.target.split(".", 1)
+        pl.append([0.0 if bname == "wheel" else 1.0, inputs.index(sig), m.value, m.start, m.end])
+    pulses_arr = np.array(pl, dtype=float).reshape(-1, 5)
+    names = system.signal_names()
+    bvec = np.full(len(names), np.inf)
+    for k, v in (bounds or {}).items():
+        bvec[system.signal_index(k)] = v
+    every, n_steps = fixed_steps(t0, t_end, h, output_interval)
+    sink = _Sink.started(observers, system, t0, t_end, n_steps // every + 2)
+    stats = RunStats("rk4 (native, compiled)", h)
+    w0 = time.perf_counter()
+    x = np.array(x0, dtype=float)
+    steps_per_chunk = max(every * max(int(round(chunk_s / (h * every))), 1), every)
+    t_rec = np.empty(steps_per_chunk // every + 2)
+    y_rec = np.empty((len(t_rec), len(names)))
+    n = 0
+    try:
+        while n <= n_steps:
+            n1 = min(n + steps_per_chunk, n_steps + 1)
+            last = n1 == n_steps + 1
+            m, status = _rk4_chunk(x, n, n1 - 1 if last else n1, t0, h, every, nw, aw, bw, cw, nr, ar, br, cr, p,
+                                   pulses_arr, t_rec, y_rec, bvec)
+            stats.n_steps += (n1 - 1 if last else n1) - n
+            if last and status == 0 and n_steps % every == 0:
+                # the final sample at t_end (no step after it)
+                y = np.empty(len(names))
+                dx = np.empty(nw + nr)
+                _rhs(t0 + n_steps * h, x, nw, aw, bw, cw, nr, ar, br, cr, p, pulses_arr, dx, y, np.zeros((5, 10)))
+                t_rec[m], y_rec[m] = t0 + n_steps * h, y
+                m += 1
+            for i in range(m):
+                if not sink.sample(t_rec[i], None, y_rec[i]):
+                    break
+            if status == 1 and sink.reason is None:
+                sink.reason = f"divergence: a signal is not finite or beyond its bound at t = {t_rec[m - 1]:.6g} s"
+            if sink.reason is not None:
+                break
+            n = n1
+    except KeyboardInterrupt:
+        sink.reason = "interrupted (Ctrl-C)"
+    finally:
+        for ob in observers:
+            ob.on_end()
+    stats.n_rhs = 4 * stats.n_steps
+    return x, sink.finish(stats, w0, float(t_rec[max(m - 1, 0)]) if stats.n_steps else t0)

@@ -1,0 +1,1 @@
+"""Results folders, HTML reports, plotting."""

@@ -1,0 +1,1 @@
+"""Studies of many cases on Dask: sweeps, the bogie squeal study, the validation report."""

@@ -1,0 +1,465 @@
+"""`cosim bogie-squeal FILE`: squeal of the four wheels of the leading bogie (thesis Sections 7.3-7.5).
+
+Pipeline, everything on one Dask cluster (local, or ``--scheduler``):
+
+1. steady-state curving of the 17-DOF vehicle for every curve x friction level (`cosim curving`);
+2. each contact of the leading bogie as a squeal case (cosim/studies/bogie_cases.py: creepages sign-flipped,
+   left wheels mirrored, contact positions and angle through the rigid transformation, flange
+   contacts included); the case files are written to ``OUT/scenarios/`` and can be run on their own
+   with `cosim stability` / `cosim run`;
+3. per case the frequency-domain stability and a time-domain run with its A-weighted SPL at 7.5 m,
+   plus the variants (damping treatments, falling ratio) on the friction levels they name;
+4. the table of Table 7-4 (dominant frequency, mode, SPL, squeal when the SPL exceeds the threshold
+   and the vibration does not decay), one comparison table per variant (Tables 7-5, 7-6), plots.
+
+Re-running resumes: complete curving and squeal cases are reused.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from cosim.output.results import ResultsFolder
+from cosim.studies.bogie_cases import SIDES, contact_scenario
+from cosim.studies.sweep import dask_client, execute
+
+HEADER = "# Written by `cosim bogie-squeal` from the steady-state curving result (cosim/studies/bogie_cases.py).\n"
+
+
+def curving_job(curving_path: str, overrides: dict) -> tuple[dict, str]:
+    """A curving scenario loaded on the client (measured profiles read into points: a worker on another
+    machine gets data, not paths) and its resume key: the file's text, the overrides and the profiles'
+    points."""
+    import hashlib
+
+    import numpy as np
+
+    from cosim.input.curving import load_curving
+    from cosim.studies.sweep import case_key
+
+    data = load_curving(curving_path, overrides)
+    digest = hashlib.sha1(case_key(curving_path, overrides, ["curving"]).encode())
+    for kind in ("wheel", "rail"):
+        pts = data["track"].get(f"{kind}_profile_points")
+        if pts is None:
+            digest.update(b"none")
+        else:
+            for v in (pts.lateral_mm, pts.vertical_mm):
+                digest.update(np.ascontiguousarray(v, dtype=float).tobytes())
+    return data, digest.hexdigest()
+
+
+def run_curving_case(curving: dict, key: str, out_dir: str) -> dict:
+    """One curving solution of a loaded curving scenario (in a Dask worker): its summary, or
+    {status: failed, reason}; never raises. A complete result with the same key is reused."""
+    out = Path(out_dir)
+    prev, stamp = out / "summary.json", out / "curving_key.txt"
+    if prev.exists() and stamp.exists() and stamp.read_text().strip() == key:
+        s = json.loads(prev.read_text())
+        if s.get("complete") and s.get("contacts") and s.get("material"):
+            return s                 # the same curving file, overrides and profiles: reuse
+    try:
+        from cosim.analyses.curving import run_curving
+        from cosim.input.curving import curving_arguments
+
+        s = run_curving(out, **curving_arguments(curving))
+        stamp.write_text(key + "\n")
+        return s
+    except Exception as exc:  # noqa: BLE001 - recorded, the study goes on
+        return {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+
+
+def tabulated_curving(study: dict, curving_path: str, friction: float) -> dict:
+    """A curving summary whose contacts are the study's contact table's (contacts_from: table) for the
+    radius and speed of the curving scenario at this friction, or {status: failed, reason}."""
+    from cosim.input.curving import load_curving
+
+    cur = load_curving(curving_path, {**study["curve_overrides"], "curve.friction": friction})
+    radius, speed = cur["curve"]["radius_m"], cur["curve"]["speed_m_s"]
+    table = study["contact_rows"]
+    rows = next((r for (rr, vv, mu), r in table["rows"].items()
+                 if abs(rr - radius) < 1e-6 and abs(vv - speed) < 1e-6 and abs(mu - friction) < 1e-9), None)
+    if rows is None:
+        return {"status": "failed", "reason": f"no contacts for R {radius:g} m, {speed:g} m/s, mu0 {friction:g} "
+                                              f"in {table['source']}"}
+    missing = [c for c in study["contacts"] if c not in rows]
+    if missing:
+        return {"status": "failed", "reason": f"{table['source']} has no {', '.join(missing)} for R {radius:g} m, "
+                                              f"{speed:g} m/s, mu0 {friction:g}"}
+    from components.wheelset_curving import Wheelset
+
+    steel = Wheelset(mass=1.0, yaw_inertia=1.0, axle_load=1.0)     # the curving model's steel
+    return {"analysis": "curving", "complete": True, "vehicle": f"contacts from {table['source']}",
+            "curve": {"radius_m": radius, "speed_m_s": speed, "cant_deg": cur["curve"]["cant_deg"]},
+            "contacts": rows, "roll_balance": True, "residual_max_N": 0.0, "tabulated": True,
+            "material": {"shear_modulus_Pa": steel.shear_modulus, "poisson_ratio": steel.poisson}}
+
+
+def _curve_label(c: dict) -> str:
+    return f"R {c['radius_m']:g} m, {c['speed_m_s']:g} m/s"
+
+
+def plan(study: dict, curvings: dict, out_dir) -> tuple[list, list]:
+    """The squeal cases of a study from its curving summaries {(curve_path, mu): summary}.
+
+    Returns (cases for sweep.execute, meta per case)."""
+    sq = study["squeal"]
+    cases, meta = [], []
+    scen_dir = Path(out_dir) / "scenarios"
+    scen_dir.mkdir(parents=True, exist_ok=True)
+    for (cpath, mu), s in curvings.items():
+        cid = f"{Path(cpath).stem}_mu{mu:g}"
+        for contact in study["contacts"]:
+            base = {"curve_id": cid, "curving": Path(cpath).name, "friction": mu, "contact": contact,
+                    "side": SIDES[contact]}
+            if s.get("status") == "failed" or "contacts" not in s:
+                meta.append({**base, "id": f"{cid}_{contact}", "variant": "base", "status": "failed",
+                             "reason": f"curving: {s.get('reason')}"})
+                continue
+            c = s["curve"]
+            base.update({"radius_m": c["radius_m"], "speed_m_s": c["speed_m_s"], "cant_deg": c["cant_deg"],
+                         "curving_roll_balance": s["roll_balance"]})
+            hz = (s.get("hertz_validity") or {}).get(contact)
+            if hz is not None:
+                base["hertz_valid"], base["hertz"] = hz["valid"], hz["text"]
+            row = s["contacts"][contact]
+            doc = contact_scenario(
+                row, contact, speed=c["speed_m_s"], friction=mu,
+                title=f"{contact.replace('_', ' ')} wheel, {_curve_label(c)}, mu0 {mu:g} ({s['vehicle']})",
+                source=f"steady-state curving ({Path(cpath).name}, mu0 {mu:g}); squeal model of Section 7.3.1",
+                wheel_definition=sq["wheel_definition"], rail_definition=sq["rail_definition"],
+                falling_ratio=sq["falling_ratio"], saturation_coefficient=sq["saturation_coefficient"],
+                shear_modulus=s["material"]["shear_modulus_Pa"], poisson=s["material"]["poisson_ratio"])
+            path = scen_dir / f"{cid}_{contact}.yaml"
+            text = HEADER + yaml.safe_dump(doc, sort_keys=False)
+            if not path.exists() or path.read_text() != text:
+                path.write_text(text)      # a changed file makes its cases run again (sweep.case_key)
+            base["squeal_creepages"] = doc["contact"]["creepages"]
+            base["normal_load_N"] = doc["contact"]["normal_load_N"]
+            base["contact_angle_deg"] = doc["contact"]["contact_angle_deg"]
+            variants = [("base", {})] + [(v["name"], v["set"]) for v in study["variants"]
+                                         if v["frictions"] is None or any(abs(mu - f) < 1e-12 for f in v["frictions"])]
+            for name, extra in variants:
+                case_id = f"{cid}_{contact}" + ("" if name == "base" else f"_{name}")
+                cases.append({"id": case_id, "base": str(path), "set": {**sq["set"], **extra}})
+                meta.append({**base, "id": case_id, "variant": name, "scenario": str(path)})
+    return cases, meta
+
+
+def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers: int | None = None,
+                     quiet: bool = False) -> dict:
+    t0 = time.perf_counter()
+    out = Path(out_dir)
+    res = ResultsFolder(out)
+    res.write_text("study.yaml", Path(study["file"]).read_text())
+    jobs = [(str(p), mu) for p in study["curve_paths"] for mu in study["frictions"]]
+    n_cases = len(jobs) * len(study["contacts"]) * (1 + len(study["variants"]))
+    with dask_client(scheduler, workers, n_cases) as client:
+        if not quiet:
+            print(f"{study['title']}: {len(jobs)} curving solution(s), then up to {n_cases} squeal case(s)",
+                  flush=True)
+        if study["contacts_from"] == "table":
+            futs = {(p, mu): None for p, mu in jobs}
+            if not quiet:
+                print(f"  contacts from {study['contact_rows']['source']} (no curving)", flush=True)
+        else:
+            futs = {}
+            for p, mu in jobs:
+                data, key = curving_job(p, {**study["curve_overrides"], "curve.friction": mu})
+                futs[(p, mu)] = client.submit(run_curving_case, data, key,
+                                              str(out / "curving" / f"{Path(p).stem}_mu{mu:g}"), pure=False,
+                                              key=f"curving-{Path(p).stem}-{mu:g}")
+        curvings = {}
+        for k, (job, fut) in enumerate(futs.items(), start=1):
+            curvings[job] = tabulated_curving(study, *job) if fut is None else fut.result()
+            if not quiet:
+                s = curvings[job]
+                if s.get("status") == "failed":
+                    state = "failed: " + s["reason"]
+                elif s.get("tabulated"):
+                    state = "contacts from the table"
+                else:
+                    state = f"steady state, residual {s['residual_max_N']:.1e} N" + \
+                        ("" if s["roll_balance"] else ", NO ROLL BALANCE")
+                print(f"  curving [{k}/{len(jobs)}] {Path(job[0]).stem} mu0 {job[1]:g}: {state}", flush=True)
+        t_curving = time.perf_counter() - t0
+        cases, meta = plan(study, curvings, out)
+        rows = execute(cases, None, out, ["stability", "run"], quiet=quiet, client=client)
+    thr = study["squeal"]["squeal_threshold_dBA"]
+    table = []
+    for m in meta:
+        r = rows.get(m["id"], {"status": m.get("status", "failed"), "reason": m.get("reason", "not run")})
+        entry = {**m, **r}
+        entry["squeal"] = squeals(entry, thr)
+        table.append(entry)
+    res.write_records("table.csv", table)
+    md = tables_markdown(study, table)
+    res.write_text("tables.md", md)
+    from cosim.output.report import table as html_table
+
+    cols = ["curve_id", "contact", "variant", "status", "stability.nyquist_unstable_count", "stability.max_gain_hz",
+            "stability.max_gain_mode", "run.dominant_frequency_hz", "run.dominant_mode", "run.spl_dba", "run.stable",
+            "squeal"]
+    res.write_text("table.html", html_table([[_fmt(e.get(k)) for k in cols] for e in table], cols))
+    plot_squeal_tables(res, study, table)
+    plot_example(res, study, table, out)
+    plot_curving_comparison(res, study, curvings, out)
+    failed = [{"id": e["id"], "reason": e.get("reason")} for e in table if e.get("status") != "complete"]
+    summary = {"analysis": "bogie_squeal", "title": study["title"], "squeal_threshold_dBA": thr,
+               "contacts_from": study["contacts_from"] if study["contacts_from"] == "curving"
+               else f"table: {study['contact_rows']['source']}",
+               "n_curving": len(jobs), "n_cases": len(table),
+               "n_complete": sum(1 for e in table if e.get("status") == "complete"),
+               "n_squeal": sum(1 for e in table if e["squeal"]), "failed": failed,
+               "cases": [{k: e.get(k) for k in ("id", "curve_id", "radius_m", "speed_m_s", "cant_deg", "friction",
+                                                "contact", "side", "variant", "squeal_creepages", "normal_load_N",
+                                                "contact_angle_deg", "curving_roll_balance", "hertz_valid", "hertz",
+                                                "status", "reason",
+                                                "stability.nyquist_unstable_count", "stability.max_gain_hz",
+                                                "stability.max_gain_mode", "stability.max_gain",
+                                                "run.dominant_frequency_hz", "run.dominant_mode",
+                                                "run.dominant_direction", "run.response", "run.spl_dba", "run.stable",
+                                                "squeal")} for e in table],
+               "wall_time_s_curving": t_curving, "wall_time_s": time.perf_counter() - t0}
+    res.write_summary(summary, complete=not failed, reason=f"{len(failed)} case(s) failed" if failed else None)
+    return summary
+
+
+def squeals(entry: dict, threshold_dba: float) -> bool | None:
+    """Table 7-4's criterion: the time-domain SPL exceeds the threshold and the vibration does not decay."""
+    if entry.get("status") != "complete" or entry.get("run.spl_dba") is None:
+        return None
+    return bool(entry["run.spl_dba"] > threshold_dba and not entry.get("run.stable"))
+
+
+def _fmt(v):
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return "" if v is None else v
+
+
+def cell(e: dict | None) -> str:
+    """One contact as Table 7-4 shows it: dominant frequency, mode and SPL; bold when it squeals."""
+    if e is None:
+        return ""
+    if e.get("status") != "complete":
+        return "failed"
+    mark = " ‡" if e.get("hertz_valid") is False else ""
+    if e.get("curving_roll_balance") is False:
+        return _cell(e) + mark + " (curving without roll balance)"
+    return _cell(e) + mark
+
+
+def _cell(e: dict) -> str:
+    if e.get("run.stable"):
+        n = e.get("stability.nyquist_unstable_count") or 0
+        return "stable" + (f" (Nyquist {n})" if n else "")
+    f, mode, spl = e.get("run.dominant_frequency_hz"), e.get("run.dominant_mode"), e.get("run.spl_dba")
+    txt = f"{f:.0f} Hz {mode or ''} {spl:.0f} dB(A)".replace("  ", " ")
+    return f"**{txt}**" if e.get("squeal") else txt
+
+
+def _rows(study, table, variant):
+    """{(curve_id, mu): {contact: entry}} in study order."""
+    out = {}
+    for e in table:
+        if e["variant"] == variant:
+            out.setdefault((e["curve_id"], e["friction"]), {})[e["contact"]] = e
+    return out
+
+
+def _curve_text(entries: dict) -> str:
+    e = next(iter(entries.values()))
+    if "radius_m" not in e:
+        return e["curve_id"]
+    return f"R {e['radius_m']:g} m, {e['speed_m_s']:g} m/s, cant {e['cant_deg']:g} deg"
+
+
+def tables_markdown(study, table) -> str:
+    contacts = study["contacts"]
+    thr = study["squeal"]["squeal_threshold_dBA"]
+    head = "| curve | mu0 | " + " | ".join(c.replace("_", " ") for c in contacts) + " |"
+    sep = "|---|---|" + "---|" * len(contacts)
+    lines = [f"# {study['title']}", "",
+             f"Squeal of each wheel of the leading bogie (Table 7-4 of the thesis): time-domain dominant frequency, "
+             f"wheel mode (n,m) and A-weighted SPL at 7.5 m; **bold** = squeal (SPL above {thr:g} dB(A) and not "
+             f"decaying); 'stable' = the vibration decays (in brackets the Nyquist count if the frequency domain "
+             f"still finds unstable poles). Last column: the energy sum of the wheels' levels, each taken at 7.5 m "
+             f"(a rough figure for the bogie: the wheels are not at one point). ‡: Hertz or Kalker's table outside "
+             f"its validity at this contact (the contact cases table says why).", "",
+             "Contacts: " + ("our steady-state curving of each curve (`cosim curving`)."
+                             if study["contacts_from"] == "curving" else
+                             f"tabulated, from {study['contact_rows']['source']} (no curving run)."),
+             "", "## Base case", "",
+             head[:-1] + "| bogie (sum) |", sep + "---|"]
+    for (_cid, mu), ent in _rows(study, table, "base").items():
+        lines.append(f"| {_curve_text(ent)} | {mu:g} | " + " | ".join(cell(ent.get(c)) for c in contacts)
+                     + f" | {bogie_level(ent.values())} |")
+    base = _rows(study, table, "base")
+    for v in study["variants"]:
+        vr = _rows(study, table, v["name"])
+        if not vr:
+            continue
+        sets = ", ".join(f"{k} = {val}" for k, val in v["set"].items())
+        lines += ["", f"## Variant {v['name']} ({sets}) against the base case", "",
+                  "Each cell: base -> variant.", "", head, sep]
+        for key, ent in vr.items():
+            b = base.get(key, {})
+            lines.append(f"| {_curve_text(ent)} | {key[1]:g} | "
+                         + " | ".join(f"{cell(b.get(c))} -> {cell(ent.get(c))}" for c in contacts) + " |")
+    lines += ["", "## The contact cases (squeal-model convention: rail minus wheel, docs/bogie-squeal.md)", "",
+              "| curve | mu0 | contact | wheel | gamma1 | gamma2 | gamma6 [1/m] | N [kN] | delta [deg] | Hertz |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for (_cid, mu), ent in base.items():
+        for c in contacts:
+            e = ent.get(c)
+            g = (e or {}).get("squeal_creepages")
+            if not g:
+                continue
+            lines.append(f"| {_curve_text(ent)} | {mu:g} | {c.replace('_', ' ')} | {e['side']} | "
+                         f"{g['longitudinal']:.4f} | {g['lateral']:.4f} | {g['spin_per_m']:.3f} | "
+                         f"{e['normal_load_N'] / 1e3:.1f} | {e['contact_angle_deg']:.1f} | "
+                         f"{e.get('hertz') or 'not checked (tabulated)'} |")
+    lines += ["", "Per case: `cases/<id>/stability` (eigenloci, Nyquist, roots) and `cases/<id>/run` (spectra, "
+              "time histories, sound bands); the contact scenarios are in `scenarios/`.", ""]
+    return "\n".join(lines)
+
+
+def bogie_level(entries) -> str:
+    """Energy sum of the wheels' A-weighted levels (complete runs only)."""
+    levels = [e["run.spl_dba"] for e in entries if e and e.get("status") == "complete"
+              and e.get("run.spl_dba") is not None]
+    if not levels:
+        return "-"
+    return f"{10 * np.log10(np.sum(10 ** (np.asarray(levels) / 10))):.0f} dB(A)"
+
+
+def plot_squeal_tables(res, study, table):
+    """SPL of every contact, one panel per variant: the squeal map of the study."""
+    from cosim.output.plotting import figure
+
+    variants = ["base"] + [v["name"] for v in study["variants"] if _rows(study, table, v["name"])]
+    contacts = study["contacts"]
+    thr = study["squeal"]["squeal_threshold_dBA"]
+    fig, axs = figure(1, len(variants), figsize=(4.2 * len(variants) + 1.5, 0.55 * len(_rows(study, table, "base"))
+                                               + 2.2), squeeze=False, layout="constrained")
+    im = None
+    for ax, v in zip(axs[0], variants, strict=True):
+        rows = _rows(study, table, v)
+        keys = list(rows)
+        grid = np.full((len(keys), len(contacts)), np.nan)
+        for i, k in enumerate(keys):
+            for j, c in enumerate(contacts):
+                e = rows[k].get(c)
+                if e and e.get("run.spl_dba") is not None:
+                    grid[i, j] = e["run.spl_dba"]
+                    txt = cell(e).replace("**", "").replace(" Hz ", " Hz\n").replace(") ", ")\n")
+                    ax.text(j, i, txt, ha="center", va="center", fontsize=6,
+                            fontweight="bold" if e.get("squeal") else "normal")
+                elif e:
+                    ax.text(j, i, cell(e), ha="center", va="center", fontsize=6)
+        im = ax.imshow(grid, cmap="RdYlGn_r", vmin=thr - 40, vmax=thr + 30, aspect="auto")
+        ax.set_xticks(range(len(contacts)))
+        ax.set_xticklabels([c.replace("_", "\n") for c in contacts], fontsize=7)
+        ax.set_yticks(range(len(keys)))
+        ax.set_yticklabels([f"{_curve_text(rows[k])}\nmu0 {k[1]:g}" for k in keys], fontsize=6)
+        ax.set_title(v, fontsize=9)
+    if im is not None:
+        fig.colorbar(im, ax=axs[0].tolist(), label="SPL at 7.5 m [dB(A)]")
+    fig.suptitle(f"{study['title']}\nbold: squeal (> {thr:g} dB(A), not decaying)", fontsize=9)
+    res.save_figure("squeal_table.png", fig)
+
+
+def plot_example(res, study, table, out):
+    """Figures 7-1/7-2 for the example curve: per contact the modulus of the eigenloci (unstable
+    crossings marked), the spectra of wheel and rail velocity in the dominant direction, and the
+    A-weighted band levels at 7.5 m."""
+    from cosim.output.plotting import figure
+
+    ex = study["example"]
+    curve = Path(ex["curve"] or study["curves"][0]).stem
+    mu = ex["friction"] if ex["friction"] is not None else study["frictions"][0]
+    ents = [e for e in table if e["variant"] == "base" and e["curve_id"] == f"{curve}_mu{mu:g}"
+            and e.get("status") == "complete"]
+    if not ents:
+        return
+    fig, axs = figure(3, len(ents), figsize=(3.6 * len(ents), 8.5), squeeze=False, layout="constrained")
+    for j, e in enumerate(ents):
+        case = Path(out) / "cases" / e["id"]
+        z = np.load(case / "stability" / "eigenloci.npz")
+        st = json.loads((case / "stability" / "summary.json").read_text())
+        ax = axs[0, j]
+        ax.semilogy(z["frequency_hz"], np.abs(z["eigenloci"]), lw=0.7)
+        for u in st.get("unstable", []):
+            ax.plot(u["frequency_hz"], max(u.get("loop_gain", 1.0), 1e-6), "r*", ms=6)
+        ax.axhline(1.0, color="k", lw=0.5, ls=":")
+        ax.set_xlim(*st.get("frequency_range_hz", (0.0, 5000.0)))
+        ax.set_ylim(bottom=1e-3)
+        ax.set_title(f"{e['contact'].replace('_', ' ')} ({e['side']})\n{cell(e).replace('**', '')}", fontsize=8)
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel("|eigenloci of Q|")
+        run = json.loads((case / "run" / "summary.json").read_text())
+        direction = run.get("dominant_direction") or "lateral"
+        with open(case / "run" / "spectra.csv") as fh:
+            head = fh.readline().strip().split(",")
+        data = np.loadtxt(case / "run" / "spectra.csv", delimiter=",", skiprows=1, ndmin=2)
+        ax = axs[1, j]
+        for body, style in (("wheel", "-"), ("rail", "--")):
+            col = f"{body}.velocity_{direction}"
+            if col in head:
+                ax.semilogy(data[:, 0], np.maximum(data[:, head.index(col)], 1e-12), style, lw=0.7, label=body)
+        ax.set_xlim(*st.get("frequency_range_hz", (0.0, 5000.0)))
+        top = ax.get_ylim()[1]
+        ax.set_ylim(top * 1e-7, top)
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"{direction} velocity [m/s]")
+        ax.legend(fontsize=7)
+        bands = run.get("sound", {}).get("bands")
+        ax = axs[2, j]
+        if bands:
+            ax.bar(range(len(bands["centre_hz"])), bands["spl_dba"], color="tab:blue")
+            ticks = list(range(0, len(bands["centre_hz"]), 4))
+            ax.set_xticks(ticks)
+            ax.set_xticklabels([f"{bands['centre_hz'][i]:.0f}" for i in ticks], fontsize=7, rotation=45)
+            ax.set_ylim(0, max(110.0, max(bands["spl_dba"]) + 5))
+            ax.axhline(study["squeal"]["squeal_threshold_dBA"], color="k", lw=0.6, ls=":")
+        ax.set_xlabel("1/3-octave band [Hz]")
+        ax.set_ylabel("SPL at 7.5 m [dB(A)]")
+    fig.suptitle(f"{study['title']}: {curve}, mu0 {mu:g} (Figures 7-1/7-2)", fontsize=9)
+    res.save_figure("bogie_example.png", fig)
+
+
+def plot_curving_comparison(res, study, curvings, out):
+    """Figure 3-21: lateral displacement and yaw of the leading and trailing wheelsets of the leading
+    bogie from rest to the steady state, for every curve of the study (at each friction level)."""
+    from cosim.output.plotting import figure
+
+    fig, axs = figure(2, 1, figsize=(9, 7), sharex=True, layout="constrained")
+    n = 0
+    for (cpath, mu), s in curvings.items():
+        hist = Path(out) / "curving" / f"{Path(cpath).stem}_mu{mu:g}" / "history.csv"
+        if s.get("status") == "failed" or not hist.exists():
+            continue
+        with open(hist) as fh:
+            head = fh.readline().strip().split(",")
+        data = np.loadtxt(hist, delimiter=",", skiprows=1, ndmin=2)
+        text = f"{_curve_label(s['curve'])}, mu0 {mu:g}"
+        for ax, names in ((axs[0], ("y1", "y2")), (axs[1], ("psi1", "psi2"))):
+            line, = ax.plot(data[:, 0], data[:, head.index(names[0])] * 1e3, "-", lw=1.0, label=f"leading, {text}")
+            ax.plot(data[:, 0], data[:, head.index(names[1])] * 1e3, "--", lw=1.0, color=line.get_color(),
+                    label=f"trailing, {text}")
+        n += 1
+    if not n:
+        return
+    axs[0].set_ylabel("lateral displacement [mm] (+ outward)")
+    axs[1].set_ylabel("yaw angle [mrad] (+ towards the outer rail)")
+    axs[1].set_xlabel("time [s] (RK4 from rest)")
+    axs[0].legend(fontsize=6, ncol=2)
+    axs[0].set_title(f"Curving of the leading bogie's wheelsets on the study's curves (Figure 3-21)\n{study['title']}",
+                     fontsize=9)
+    res.save_figure("curving_comparison.png", fig)

@@ -1,0 +1,280 @@
+"""`cosim sweep SWEEP.yaml`: many cases of one base scenario, in parallel on Dask.
+
+By default on a local cluster sized to the machine (one single-threaded worker process per core),
+started and stopped by the command; ``--scheduler ADDRESS`` uses an existing Dask cluster. Every
+case writes its own results folder under ``OUT/cases/<id>/``; a case that fails is recorded with its
+reason and the sweep goes on; running the sweep again skips the cases already complete. The sweep
+writes ``table.csv`` and ``table.html`` and, for two varied fields, squeal maps.
+Time-domain runs in a sweep use the native blocks unless the sweep sets ``time_domain.blocks``.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import json
+import re
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from components.errors import InputError
+from components.yamlio import read_yaml
+from cosim.input.schema import Field, ListOf, Section, validate
+
+SWEEP_SCHEMA = Section({
+    "title": Field("str", required=True),
+    "base": Field("str", required=True, doc="the base scenario, relative to the sweep file"),
+    "analyses": Field("any", default=["stability"], doc="list of stability, run, curve"),
+    "grid": Section({}, open=True, doc="field path: list of values (all combinations)"),
+    "cases": ListOf(Section({"name": Field("str", required=True), "set": Section({}, open=True)}),
+                    doc="named cases, each a set of overrides"),
+    "set": Section({}, open=True, doc="overrides for every case"),
+    "map": Section({"x": Field("str", nullable=True), "y": Field("str", nullable=True)}, doc="squeal-map axes"),
+})
+ANALYSES = ("stability", "run", "curve")
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.=-]+", "_", text)[:120]
+
+
+def load_sweep(path: str | Path) -> dict:
+    doc = read_yaml(path)
+    if not isinstance(doc.data, dict):
+        raise InputError("a sweep file must be a mapping", file=str(path))
+    d = validate(doc, SWEEP_SCHEMA)
+    an = d["analyses"]
+    if isinstance(an, str):
+        an = [an]
+    if not isinstance(an, list) or not an or any(a not in ANALYSES for a in an):
+        raise doc.error(("analyses",), f"must be a list of {', '.join(ANALYSES)} (got {an!r})")
+    d["analyses"] = an
+    for k, v in d["grid"].items():
+        if not isinstance(v, list) or not v:
+            raise doc.error(("grid", k), "must be a non-empty list of values")
+    base = Path(path).parent / d["base"]
+    if not base.exists():
+        raise doc.error(("base",), f"base scenario not found: {d['base']}")
+    d["base_path"] = str(base.resolve())
+    d["file"] = str(path)
+    return d
+
+
+def expand(sweep: dict) -> list[dict]:
+    """The cases: every grid combination, then the named cases; each {id, set}."""
+    out = []
+    keys = list(sweep["grid"])
+    if keys:
+        for i, combo in enumerate(itertools.product(*(sweep["grid"][k] for k in keys))):
+            s = dict(zip(keys, combo, strict=True))
+            name = "_".join(f"{k.split('.')[-1]}={v}" for k, v in s.items())
+            out.append({"id": _slug(f"{i:03d}_{name}"), "set": s, "name": name})
+    for j, c in enumerate(sweep["cases"]):
+        out.append({"id": _slug(f"c{j:02d}_{c['name']}"), "set": dict(c["set"]), "name": c["name"]})
+    if not out:
+        out.append({"id": "000_base", "set": {}, "name": "base"})
+    common = dict(sweep["set"])
+    common.setdefault("time_domain.blocks", "native")
+    for c in out:
+        c["set"] = {**common, **c["set"]}
+    return out
+
+
+def case_key(base_path: str, overrides: dict, analyses: list) -> str:
+    """What a case's result depends on: the base file's text, the overrides and the analyses."""
+    import hashlib
+
+    text = Path(base_path).read_text() if Path(base_path).exists() else ""
+    blob = json.dumps([text, overrides, analyses], sort_keys=True, default=str)
+    return hashlib.sha1(blob.encode()).hexdigest()
+
+
+def run_case(base_path: str, overrides: dict, out_dir: str, analyses: list) -> dict:
+    """One case (in a Dask worker): returns a row for the table; never raises."""
+    out = Path(out_dir)
+    done = out / "done.json"
+    key = case_key(base_path, overrides, analyses)
+    row = {"status": "failed", "reason": None}
+    try:
+        from cosim.input.scenario import Scenario
+
+        sc = Scenario.load(base_path, overrides=copy.deepcopy(overrides))
+        results = {}
+        for a in analyses:
+            if a == "stability":
+                from cosim.analyses.stability import run_stability
+
+                s = run_stability(sc, out / "stability", plots=True)
+                results["stability"] = {"nyquist_unstable_count": s["nyquist_unstable_count"],
+                                        "n_unstable_frequencies": len(s["unstable"]),
+                                        "max_gain_hz": s["max_gain"]["frequency_hz"],
+                                        "max_gain": s["max_gain"]["loop_gain"], "max_gain_mode": s["max_gain"]["mode"]}
+            elif a == "run":
+                from cosim.analyses.time_domain import run_time_domain
+
+                s = run_time_domain(sc, out / "run", quiet=True)
+                results["run"] = {"dominant_frequency_hz": s.get("dominant_frequency_hz"),
+                                  "dominant_mode": s.get("dominant_mode"), "stable": s.get("stable"),
+                                  "dominant_direction": s.get("dominant_direction"), "response": s.get("response"),
+                                  "limit_cycle": s.get("limit_cycle", {}).get("reached"),
+                                  "spl_dba": s.get("spl_dba")}
+            elif a == "curve":
+                from cosim.analyses.friction_curve import run_curve
+
+                s = run_curve(sc, out / "curve")
+                results["curve"] = {"turning_point": s["turning_point"]["creepage"],
+                                    "abs_mu_max": s["turning_point"]["abs_mu"]}
+        row = {"status": "complete", "reason": None, **{f"{a}.{k}": v for a, r in results.items()
+                                                         for k, v in r.items()}}
+    except Exception as exc:  # noqa: BLE001 - a failing case is recorded, the sweep goes on
+        row = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+    out.mkdir(parents=True, exist_ok=True)
+    row["case_key"] = key
+    done.write_text(json.dumps(row, default=str) + "\n")
+    return row
+
+
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None, n_tasks: int | None = None):
+    """A Dask client: on ``scheduler``, or on a local cluster of single-threaded worker processes
+    (one per core, no more than ``n_tasks``) that is stopped afterwards."""
+    from dask.distributed import Client, LocalCluster
+
+    cluster = None
+    if scheduler:
+        client = Client(scheduler)
+    else:
+        import os
+
+        n = workers or max(1, min(os.cpu_count() or 1, n_tasks or os.cpu_count() or 1))
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def execute(cases: list, base_path: str | None, out_dir, analyses: list, scheduler: str | None = None,
+            workers: int | None = None, quiet: bool = False, client=None) -> dict:
+    """Run cases {id, set[, base, analyses]} on Dask (``client``, or a local cluster or ``scheduler``),
+    skipping those complete with the same base file, overrides and analyses (case_key).
+
+    Returns {id: row}; every case writes ``out_dir/cases/<id>/done.json``."""
+    todo, rows = [], {}
+    for c in cases:
+        done = Path(out_dir) / "cases" / c["id"] / "done.json"
+        if done.exists():
+            prev = json.loads(done.read_text())
+            key = case_key(c.get("base", base_path), c["set"], c.get("analyses", analyses))
+            if prev.get("status") == "complete" and prev.get("case_key") == key:
+                rows[c["id"]] = {**prev, "skipped": True}
+                continue
+        todo.append(c)
+    if not todo:
+        return rows
+    if client is None:
+        with dask_client(scheduler, workers, len(todo)) as own:
+            return {**rows, **_submit(own, todo, base_path, out_dir, analyses, quiet)}
+    return {**rows, **_submit(client, todo, base_path, out_dir, analyses, quiet)}
+
+
+def _submit(client, todo, base_path, out_dir, analyses, quiet) -> dict:
+    from dask.distributed import as_completed
+
+    rows = {}
+    futs = {client.submit(run_case, c.get("base", base_path), c["set"], str(Path(out_dir) / "cases" / c["id"]),
+                          c.get("analyses", analyses), key=f"case-{c['id']}", pure=False): c for c in todo}
+    for k, fut in enumerate(as_completed(futs), start=1):
+        c = futs[fut]
+        try:
+            rows[c["id"]] = fut.result()
+        except Exception as exc:  # noqa: BLE001 - a worker lost is a failed case
+            rows[c["id"]] = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+        if not quiet:
+            print(f"  [{k}/{len(todo)}] {c['id']}: {rows[c['id']]['status']}", flush=True)
+    return rows
+
+
+def squeal(row: dict) -> bool | None:
+    if row.get("status") != "complete":
+        return None
+    if "run.spl_dba" in row and row["run.spl_dba"] is not None:
+        return bool(row["run.spl_dba"] > 80.0 and not row.get("run.stable"))
+    if "stability.nyquist_unstable_count" in row:
+        return bool(row["stability.nyquist_unstable_count"] > 0)
+    return None
+
+
+def run_sweep(path, out_dir, scheduler: str | None = None, workers: int | None = None, quiet: bool = False) -> dict:
+    from cosim.output.results import ResultsFolder
+
+    sweep = load_sweep(path)
+    cases = expand(sweep)
+    res = ResultsFolder(out_dir)
+    res.write_text("sweep.yaml", Path(path).read_text())
+    rows = execute(cases, sweep["base_path"], out_dir, sweep["analyses"], scheduler, workers, quiet)
+    table = []
+    for c in cases:
+        r = rows.get(c["id"], {"status": "failed", "reason": "not run"})
+        table.append({"id": c["id"], **{k: v for k, v in c["set"].items() if k in sweep["grid"] or k not in
+                                        sweep["set"]}, **r, "squeal": squeal(r)})
+    _write_tables(res, table)
+    maps = _maps(res, sweep, table)
+    summary = {"analysis": "sweep", "title": sweep["title"], "n_cases": len(cases),
+               "n_complete": sum(1 for r in table if r["status"] == "complete"),
+               "n_failed": sum(1 for r in table if r["status"] != "complete"),
+               "n_skipped": sum(1 for r in table if r.get("skipped")), "maps": maps,
+               "failed": [{"id": r["id"], "reason": r.get("reason")} for r in table if r["status"] != "complete"]}
+    res.write_summary(summary, complete=summary["n_failed"] == 0,
+                      reason=None if summary["n_failed"] == 0 else f"{summary['n_failed']} case(s) failed")
+    return summary
+
+
+def _write_tables(res, table):
+    cols = res.write_records("table.csv", table)
+    from cosim.output.report import table as html_table
+
+    res.write_text("table.html", html_table([[r.get(k, "") for k in cols] for r in table], cols))
+
+
+def _maps(res, sweep, table):
+    keys = list(sweep["grid"])
+    x = sweep["map"]["x"] or (keys[0] if keys else None)
+    y = sweep["map"]["y"] or (keys[1] if len(keys) > 1 else None)
+    if x is None or y is None:
+        return None
+    xs = sorted({r[x] for r in table if x in r}, key=float)
+    ys = sorted({r[y] for r in table if y in r}, key=float)
+    if not xs or not ys:
+        return None
+    from cosim.output.plotting import figure
+
+    grid = np.full((len(ys), len(xs)), np.nan)
+    spl = np.full((len(ys), len(xs)), np.nan)
+    for r in table:
+        if x in r and y in r:
+            i, j = ys.index(r[y]), xs.index(r[x])
+            grid[i, j] = np.nan if r["squeal"] is None else float(r["squeal"])
+            spl[i, j] = r.get("run.spl_dba") if r.get("run.spl_dba") is not None else np.nan
+    fig, ax = figure()
+    ax.imshow(grid, origin="lower", cmap="RdYlGn_r", vmin=0, vmax=1, aspect="auto")
+    for i in range(len(ys)):
+        for j in range(len(xs)):
+            txt = "fail" if np.isnan(grid[i, j]) else ("squeal" if grid[i, j] > 0.5 else "quiet")
+            if np.isfinite(spl[i, j]):
+                txt += f"\n{spl[i, j]:.0f} dB(A)"
+            ax.text(j, i, txt, ha="center", va="center", fontsize=7)
+    ax.set_xticks(range(len(xs)))
+    ax.set_xticklabels([str(v) for v in xs])
+    ax.set_yticks(range(len(ys)))
+    ax.set_yticklabels([str(v) for v in ys])
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.set_title(f"{sweep['title']}\nsqueal map")
+    res.save_figure("squeal_map.png", fig)
+    return {"x": x, "y": y}

@@ -1,0 +1,1 @@
+"""FMU conformance checks and benchmarks."""

@@ -1,0 +1,145 @@
+"""`cosim bench`: speed figures as JSON (never timed tests)."""
+
+from __future__ import annotations
+
+import time
+
+from scenarios import SCENARIO_DIR
+
+
+def _best_time(fn, number: int, repeat: int = 5) -> float:
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            fn()
+        best = min(best, (time.perf_counter() - t0) / number)
+    return best
+
+
+def bench_fastsim() -> dict:
+    from components.contact import fastsim
+
+    kw = dict(a=0.005, b=0.005, normal_load=62e3, mu=0.3, shear_modulus=7.9e10, poisson=0.27, nx=30, ny=20)
+    fastsim(0.001, 0.02, 0.1, **kw)  # compile / load cache
+    t = _best_time(lambda: fastsim(0.001, 0.02, 0.1, **kw), 20000)
+    t_adh = _best_time(lambda: fastsim(0.0, 0.001, 0.0, **kw), 20000)
+    return {"fastsim_us": t * 1e6, "fastsim_adhesion_us": t_adh * 1e6, "fastsim_grid": [30, 20]}
+
+
+def bench_stability() -> dict:
+    from cosim.analyses.stability import blocks_from_scenario
+    from cosim.frequency.nyquist import analyse
+    from cosim.input.scenario import Scenario
+
+    sc = Scenario.load(SCENARIO_DIR / "case01.yaml")
+
+    def run():
+        blocks = blocks_from_scenario(sc)
+        return analyse(blocks, sc.data["frequency"]["range_hz"])
+
+    r = run()  # compile / warm caches
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        r = run()
+        best = min(best, time.perf_counter() - t0)
+    return {"stability_case1_s": best, "stability_case1_frequencies": r.timings["n_frequencies"]}
+
+
+def bench_timedomain(fmu_seconds: float = 0.05) -> dict:
+    """Case 1 with the default RK4 step: native compiled path (1 s) and three FMUs (a short run)."""
+    import tracemalloc
+
+    from cosim.input.scenario import Scenario
+    from cosim.master.assembly import fmu_system, loop_system, native_system
+    from cosim.master.integrators import run_rk4
+    from cosim.master.manipulators import ForcePulse
+    from cosim.master.native_fast import run_fast_rk4
+    from cosim.master.observers import Recorder
+    from fmus.builder import build_scenario_fmus
+
+    sc = Scenario.load(SCENARIO_DIR / "case01.yaml")
+    td = sc.data["time_domain"]
+    h, dt_out = td["time_step_s"], td["output_interval_s"]
+    pulse = [ForcePulse("wheel.force_lateral", 100.0, 0.0, 1e-4)]
+    ns = native_system(sc)
+    run_fast_rk4(ns, ns.initial_states(), 0.0, 0.01, h, dt_out, [Recorder()], pulse)   # compile
+    wall_native = float("inf")
+    for _ in range(2):
+        t0 = time.perf_counter()
+        run_fast_rk4(ns, ns.initial_states(), 0.0, 1.0, h, dt_out, [Recorder()], pulse)
+        wall_native = min(wall_native, time.perf_counter() - t0)
+    tracemalloc.start()                          # memory of recording 1 s of every output at 20 kHz
+    rec = Recorder()
+    run_fast_rk4(ns, ns.initial_states(), 0.0, 1.0, h, 5e-5, [rec], pulse)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    def generic_run(system):
+        """Wall time of ``fmu_seconds`` on the generic master after a warm-up, and FMI calls per RHS."""
+        try:
+            run_rk4(system, system.initial_states(), 0.0, 1e-3, h, dt_out, [Recorder()], pulse)      # warm up
+            calls0 = sum(getattr(b, "call_count", 0) for b in system.blocks.values())
+            t0 = time.perf_counter()
+            _, st = run_rk4(system, system.initial_states(), 0.0, fmu_seconds, h, dt_out, [Recorder()], pulse)
+            wall = time.perf_counter() - t0
+            calls = sum(getattr(b, "call_count", 0) for b in system.blocks.values()) - calls0
+        finally:
+            system.terminate()
+        return wall, calls / st.n_rhs
+
+    wall_fmu, fmi_calls_per_rhs = generic_run(fmu_system(sc, build_scenario_fmus(sc)))
+    # a user's wheel FMU with our native rail and contact (time_domain.blocks: {wheel: fmu, ...})
+    wall_mixed, _ = generic_run(loop_system(sc, {"wheel": "fmu", "rail": "native", "contact": "native"},
+                                            build_scenario_fmus(sc, roles=("wheel",))))
+    rt_native, rt_fmu, rt_mixed = 1.0 / wall_native, fmu_seconds / wall_fmu, fmu_seconds / wall_mixed
+    return {"td_native_case1_rt": rt_native, "td_fmu_case1_rt": rt_fmu, "td_wheel_fmu_only_case1_rt": rt_mixed,
+            "td_fmu_native_ratio": rt_fmu / rt_native,
+            "td_fmi_calls_per_rhs": fmi_calls_per_rhs, "td_time_step_s": h,
+            "td_recording_1s_20khz_peak_mb": peak / 2 ** 20}
+
+
+def bench_curving() -> dict:
+    """One 17-DOF curving case to steady state (R 150 m, 6 m/s, mu 0.3; target 10 s), contact
+    table included; and with the outputs (tables, the history of the contacts, plots)."""
+    import tempfile
+
+    from cosim.analyses.curving import run_curving
+
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        s = run_curving(tmp)
+        wall = time.perf_counter() - t0
+    return {"curving_case_s": s["wall_time_s_solution"], "curving_case_with_outputs_s": wall,
+            "curving_residual_N": s["residual_max_N"]}
+
+
+def bench_bogie() -> dict:
+    """The whole bogie table of Table 7-4 (scenarios/bogie_squeal_class158.yaml without its variants:
+    4 curves x 2 friction levels x 4 contacts, curving + stability + 1 s of time domain each) from
+    scratch on a local Dask cluster (target 30 min). Only with `--only bogie`: it takes minutes."""
+    import tempfile
+
+    from cosim.input.bogie import load_bogie_squeal
+    from cosim.studies.bogie_squeal import run_bogie_squeal
+
+    study = load_bogie_squeal(SCENARIO_DIR / "bogie_squeal_class158.yaml")
+    study["variants"] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        s = run_bogie_squeal(study, tmp, quiet=True)
+    return {"bogie_table_s": s["wall_time_s"], "bogie_table_curving_s": s["wall_time_s_curving"],
+            "bogie_table_cases": s["n_cases"], "bogie_table_complete": s["n_complete"]}
+
+
+BENCHES = {"fastsim": bench_fastsim, "stability": bench_stability, "timedomain": bench_timedomain,
+           "curving": bench_curving, "bogie": bench_bogie}
+ON_REQUEST = ("bogie",)
+
+
+def run_bench(only=None) -> dict:
+    out = {}
+    for name, fn in BENCHES.items():
+        if (only and name not in only) or (not only and name in ON_REQUEST):
+            continue
+        out.update(fn())
+    return out

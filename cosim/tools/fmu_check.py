@@ -1,0 +1,164 @@
+"""`cosim fmus check FMU --role wheel|rail|contact`: does an FMU meet docs/fmu-interface.md?
+
+Reports the FMI version and interface, then one problem per line: missing variables (after the
+optional role -> name mapping), wrong causality or variability, units that are not convertible to
+the role's SI unit, direct feedthrough where none is allowed, failure to instantiate, and a quick
+dynamic check: the point mobilities from a short impulse response must be passive (Re Y >= 0).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from cosim.master.blocks import (
+    CONTACT_INPUTS,
+    CONTACT_OUTPUTS,
+    CONTACT_UNITS,
+    STRUCTURE_INPUTS,
+    STRUCTURE_OUTPUTS,
+    STRUCTURE_UNITS,
+)
+from cosim.master.fmu_block import FmuBlock, FmuError
+
+SI_DIMS = {"N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2}, "m/s": {"m": 1, "s": -1},
+           "rad/s": {"rad": 1, "s": -1}, "m": {"m": 1}, "1": {}, "1/m": {"m": -1}}
+
+
+def _dims_of(block: FmuBlock, unit: str | None):
+    if unit is None:
+        return None
+    if unit in block._units_si:
+        return block._units_si[unit][2]
+    return SI_DIMS.get(unit)
+
+
+def check_fmu(path, role: str, names: dict | None = None, dynamic: bool = True) -> tuple[list[str], list[str]]:
+    """Returns (information lines, problem lines)."""
+    from fmpy import read_model_description
+
+    info, problems = [], []
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as exc:  # noqa: BLE001
+        return info, [f"cannot read the model description: {exc}"]
+    info.append(f"FMI {md.fmiVersion}; Model Exchange: {'yes' if md.modelExchange else 'no'}; "
+                f"Co-Simulation: {'yes' if md.coSimulation else 'no'}; model {md.modelName}")
+    if md.modelExchange is None:
+        problems.append("no Model-Exchange interface: the master integrates FMUs itself")
+        return info, problems
+    names = dict(names or {})
+    if role in ("wheel", "rail"):
+        need_in, need_out, units = STRUCTURE_INPUTS, STRUCTURE_OUTPUTS, STRUCTURE_UNITS
+    else:
+        need_in, need_out, units = CONTACT_INPUTS, CONTACT_OUTPUTS, CONTACT_UNITS
+    by_name = {v.name: v for v in md.modelVariables}
+    roles_of = {}
+    for r in (*need_in, *need_out):
+        roles_of.setdefault(names.get(r, r), []).append(r)
+    for fmu_name, roles in roles_of.items():
+        if len(roles) > 1:
+            problems.append(f"{fmu_name}: mapped to {len(roles)} roles ({', '.join(roles)}); each role needs its own "
+                            "variable")
+    for r in (*need_in, *need_out):
+        fmu_name = names.get(r, r)
+        v = by_name.get(fmu_name)
+        want = "input" if r in need_in else "output"
+        if v is None:
+            problems.append(f"missing {want} {fmu_name}" + (f" (role {r})" if fmu_name != r else ""))
+            continue
+        if v.causality != want:
+            problems.append(f"{fmu_name}: causality {v.causality}, expected {want}")
+        if v.variability not in ("continuous", None):
+            problems.append(f"{fmu_name}: variability {v.variability}, expected continuous")
+        if v.type not in ("Real", "Float64"):
+            problems.append(f"{fmu_name}: type {v.type}, expected Real/Float64")
+        if getattr(v, "dimensions", None):
+            problems.append(f"{fmu_name}: an array ({len(v.dimensions)} dimension(s)); each role is one scalar "
+                            "variable")
+    problems = list(dict.fromkeys(problems))        # a variable mapped to several roles: say each problem once
+    mapped = {names.get(r, r) for r in (*need_in, *need_out)}
+    extra = [v.name for v in md.modelVariables if v.causality in ("input", "output") and v.name not in mapped]
+    if extra:
+        info.append("extra inputs/outputs (ignored by the master; extra inputs are held at 0): " + ", ".join(extra))
+    if problems:
+        return info, problems
+    try:
+        b = FmuBlock(role, path, {}, names=names)
+    except FmuError as exc:
+        return info, [f"does not instantiate: {exc}"]
+    try:
+        for r in (*need_in, *need_out):
+            u = b.units.get(r)
+            want = units[r]
+            dims = _dims_of(b, u)
+            if u is None:
+                info.append(f"{names.get(r, r)}: no unit declared, taken as {want}")
+            elif dims is None:
+                problems.append(f"{names.get(r, r)}: unit {u} is not defined (no UnitDefinitions entry)")
+            elif dims != SI_DIMS[want]:
+                problems.append(f"{names.get(r, r)}: unit {u} is not convertible to {want}")
+            else:
+                f, o = b.si_transform(r)
+                if f != 1.0 or o != 0.0:
+                    info.append(f"{names.get(r, r)}: {u} converted to {want} (x {f:g})")
+        if role in ("wheel", "rail"):
+            ft = b.feedthrough()
+            for i, o in enumerate(b.output_names):
+                if o in need_out and ft[i].any():
+                    ins = [b.input_names[k] for k in np.flatnonzero(ft[i])]
+                    problems.append(f"{names.get(o, o)}: direct feedthrough from {', '.join(ins)} "
+                                    "(declare ModelStructure dependencies on the states only)")
+            info.append(f"{b.n_states} continuous states")
+            if dynamic and not problems:
+                problems += _passivity(b)
+    finally:
+        b.terminate()
+    return info, problems
+
+
+def _passivity(b: FmuBlock) -> list[str]:
+    """Point mobilities from the response to a short force pulse in each direction must be passive.
+
+    Lightly damped modes ring far longer than any affordable record, so the response is weighted by
+    exp(-alpha t) (alpha = 8 / record length): its transform is Y(s) at s = alpha + j omega, and a
+    passive (positive-real) mobility keeps Re Y >= 0 there."""
+    import warnings
+
+    from cosim.master.integrators import run_rk4
+    from cosim.master.manipulators import ForcePulse
+    from cosim.master.observers import Recorder
+    from cosim.master.system import InterconnectedSystem
+
+    out = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        system = InterconnectedSystem([b], [], name="check")
+    h, tau, dur, f0 = 1e-5, 1e-4, 0.2, 1.0
+    for r, vel in zip(STRUCTURE_INPUTS, STRUCTURE_OUTPUTS[:4], strict=True):
+        rec = Recorder()
+        run_rk4(system, b.initial_states(), 0.0, dur, h, h, [rec], [ForcePulse(f"{b.name}.{r}", f0, 0.0, tau)])
+        system.set_extra_input(f"{b.name}.{r}", 0.0)
+        t, y, _ = rec.result()
+        v = y[:, system.signal_index(f"{b.name}.{vel}")]
+        if not np.all(np.isfinite(v)):
+            out.append(f"response to {r} is not finite")
+            continue
+        alpha = 8.0 / dur
+        n = 1 << int(math.ceil(math.log2(len(v) * 4)))
+        freq = np.fft.rfftfreq(n, h)
+        vf = np.fft.rfft(v * np.exp(-alpha * t), n) * h
+        s_ = alpha + 2j * np.pi * freq
+        ff = f0 * (1 - np.exp(-s_ * tau)) / s_
+        band = (freq > 5.0) & (freq < 5000.0)
+        ymob = vf[band] / ff[band]
+        scale = np.max(np.abs(ymob)) if len(ymob) else 0.0
+        if scale == 0.0:
+            continue
+        worst = float(np.min(ymob.real) / scale)
+        if worst < -0.05:
+            k = int(np.argmin(ymob.real))
+            out.append(f"point mobility {vel}/{r} is not passive: Re Y = {ymob[k].real:.3g} at "
+                       f"{freq[band][k]:.0f} Hz ({-100 * worst:.0f} % of its peak)")
+    return out
