@@ -144,7 +144,3 @@ RAIL_VARIANTS = {
 }
 
 
-def s1002(lateral_from_taping_line_m):
-    """Radius increase F (m), slope dF/dS and curvature-like d2F/dS2 (1/m) of the S1002 wheel."""
-    f, f1, f2 = s1002_mm(np.asarray(lateral_from_taping_line_m) * 1e3)
-    return f * 1e-3, f1, f2 * 1e3

@@ -12,10 +12,7 @@ the right-hand Class 158 wheel). For a contact case it is prepared in this order
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
-from .definitions import load_structure
-from .errors import DefinitionError
 from .modal import ModalStructure
 
 
@@ -37,9 +34,3 @@ def prepare_wheel(wheel: ModalStructure, *, side: str = "right", lateral_offset:
     return w
 
 
-def load_wheel(path: str | Path, **prepare_kwargs) -> ModalStructure:
-    """Read a modal wheel definition and prepare it for a contact (see :func:`prepare_wheel`)."""
-    s = load_structure(path)
-    if not isinstance(s, ModalStructure):
-        raise DefinitionError("a wheel must be a modal definition (kind: modal)", file=str(path), field="kind")
-    return prepare_wheel(s, **prepare_kwargs)

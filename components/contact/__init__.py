@@ -1,6 +1,6 @@
 """Wheel/rail contact: Hertz, Kalker's coefficients, FASTSIM, falling friction, linearisation."""
 
-from .fastsim import fastsim, fastsim_traction
+from .fastsim import fastsim
 from .friction import ContactModel, FallingFriction
 from .hertz import HertzContact, hertz_contact, relative_curvatures
 from .kalker import CreepCoefficients, creep_coefficients
@@ -16,6 +16,6 @@ def shen_hedrick_elkins(gamma1, gamma2, gamma6, *, a, b, normal_load, mu, shear_
                        float(mu), float(shear_modulus), c.c11, c.c22, c.c23, c.c33)
 
 
-__all__ = ["fastsim", "fastsim_traction", "ContactModel", "FallingFriction", "HertzContact", "hertz_contact",
+__all__ = ["fastsim", "ContactModel", "FallingFriction", "HertzContact", "hertz_contact",
            "relative_curvatures", "CreepCoefficients", "creep_coefficients", "FrictionDerivatives",
            "friction_derivatives", "shen_hedrick_elkins"]

@@ -324,37 +324,3 @@ def fastsim(gamma1, gamma2, gamma6, *, a, b, normal_load, mu, shear_modulus, poi
                           int(nx), int(ny), bnd, lam, kap, rule)
 
 
-def fastsim_traction(gamma1, gamma2, gamma6, *, a, b, normal_load, mu, shear_modulus, poisson,
-                     nx=30, ny=20, creep_coefficients_override=None):
-    """Element-by-element tractions for plots of stick/slip maps (slow, pure numpy).
-
-    Returns dict with x, y (element centres), q1, q2, bound and slip (bool), arrays (ny, nx).
-    """
-    if creep_coefficients_override is not None:
-        c11, c22, c23 = creep_coefficients_override[:3]
-    else:
-        c11, c22, c23, _ = creep_coefficients(a, b, poisson).as_tuple()
-    l1, l2, l3 = flexibilities(a, b, shear_modulus, c11, c22, c23)
-    dy = 2 * b / ny
-    out = {k: np.zeros((ny, nx)) for k in ("x", "y", "q1", "q2", "bound")}
-    out["slip"] = np.zeros((ny, nx), dtype=bool)
-    p0 = peak_pressure(normal_load, a, b, 0)
-    for j in range(ny):
-        y = -b + (j + 0.5) * dy
-        ay = a * math.sqrt(1 - (y / b) ** 2)
-        dx = 2 * ay / nx
-        q1 = q2 = 0.0
-        for i in range(nx):
-            x = ay - (i + 0.5) * dx
-            h, xm = (dx / 2, x + dx / 4) if i == 0 else (dx, x + dx / 2)
-            qh1 = q1 - (gamma1 / l1 - gamma6 * y / l3) * h
-            qh2 = q2 - (gamma2 / l2 + gamma6 * xm / l3) * h
-            lim = mu * p0 * max(1 - (x / a) ** 2 - (y / b) ** 2, 0.0)
-            qh = math.hypot(qh1, qh2)
-            slip = qh > lim
-            k = lim / qh if slip else 1.0
-            q1, q2 = qh1 * k, qh2 * k
-            for key, v in (("x", x), ("y", y), ("q1", q1), ("q2", q2), ("bound", lim)):
-                out[key][j, i] = v
-            out["slip"][j, i] = slip
-    return out

@@ -88,12 +88,6 @@ def hertz_contact(curvature_a: float, curvature_b: float, normal_load: float,
                         stiffness=1.5 * normal_load / delta, normal_load=normal_load)
 
 
-def scaled_semi_axes(a0: float, b0: float, normal_load0: float, normal_load: float) -> tuple[float, float]:
-    """Hertz scaling of the ellipse with the load at fixed curvatures: a, b ~ N^(1/3)."""
-    s = (max(normal_load, 0.0) / normal_load0) ** (1.0 / 3.0)
-    return a0 * s, b0 * s
-
-
 def hertz_stiffness_from_ellipse(a: float, b: float, normal_load: float, youngs_modulus: float = 2.1e11,
                                  poisson: float = 0.3) -> float:
     """k_H = 3N/(2 delta) for a given ellipse: delta = p0 b_minor K(e)/E* (Eq B.32)."""

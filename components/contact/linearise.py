@@ -8,7 +8,7 @@ FASTSIM is piecewise smooth in the creepages: an element switches from stick to 
 creepages, spaced about gamma_sat / (nx ny / 2) apart (~1e-5 at 30 x 20). The default steps
 (1e-5 for gamma1, gamma2; 1e-5/sqrt(ab) for gamma6; 1e-4 N for the load) span such switches and
 give derivatives that change by under 2 % from 30 x 20 to 300 x 300 elements and over steps from
-1e-6 to 1e-4 (tests/test_friction_derivatives.py).
+1e-6 to 1e-4 (tests/test_friction.py, test_derivatives_are_converged_in_grid_and_step).
 """
 
 from __future__ import annotations

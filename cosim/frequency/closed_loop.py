@@ -24,12 +24,6 @@ from cosim.frequency.loop import NORMAL, TANGENTIAL, LoopBlocks
 class Roots:
     eigenvalues: np.ndarray
     n_wheel_states: int
-    eigenvectors: np.ndarray | None = None
-
-    def unstable(self, tol: float = 1e-9) -> np.ndarray:
-        lam = self.eigenvalues
-        scale = np.maximum(np.abs(lam), 1.0)
-        return lam[(lam.real > tol * scale) & (lam.imag >= 0)]
 
 
 def _force_gains(blocks: LoopBlocks, ssw, ssr, directions):
@@ -87,5 +81,5 @@ def wheel_only_closed_loop(blocks: LoopBlocks, directions=(1,)) -> np.ndarray:
 
 
 def roots(a: np.ndarray, n_wheel_states: int) -> Roots:
-    lam, vec = np.linalg.eig(a)
-    return Roots(lam, n_wheel_states, vec)
+    lam = np.linalg.eig(a)[0]            # as before; eigvals would differ at round-off
+    return Roots(lam, n_wheel_states)

@@ -88,10 +88,6 @@ class OpenLoop:
     h2: np.ndarray
     mobilities: dict
 
-    def determinant(self) -> np.ndarray:
-        """det(I - Q) per frequency: the closed-loop characteristic function."""
-        return np.linalg.det(np.eye(3)[None] - self.q)
-
     def eigenvalues(self) -> np.ndarray:
         return np.linalg.eigvals(self.q)
 

@@ -22,6 +22,9 @@ from cosim.frequency.closed_loop import full_closed_loop, roots, wheel_only_clos
 from cosim.frequency.grid import refine_where, resonance_grid
 from cosim.frequency.loop import LoopBlocks, OpenLoop, open_loop, siso_lateral
 
+#: the length that makes the spin creepage comparable with the others when the dominant direction of
+#: the wheel-only roots is chosen: a typical sqrt(ab) of 5 mm (the loop does not carry the ellipse)
+TYPICAL_SQRT_AB_M = 0.005
 _PERMS = np.array(list(itertools.permutations(range(3))))
 
 
@@ -192,8 +195,7 @@ def analyse(blocks: LoopBlocks, frequency_range_hz=(0.0, 5000.0), density: float
     r_full = roots(a_full, nw).eigenvalues
     if dominant_direction is None:
         g = np.abs(np.asarray(blocks.derivatives.creepages, dtype=float))
-        a, b = 1.0, 1.0
-        g[2] *= math.sqrt(a * b) * 0.005     # spin [1/m] scaled by a typical sqrt(ab) = 5 mm
+        g[2] *= TYPICAL_SQRT_AB_M             # spin [1/m] times a length, to compare with gamma1, gamma2
         dominant_direction = int(np.argmax(g)) if g.max() > 0 else 1
     r_wheel = np.linalg.eigvals(wheel_only_closed_loop(blocks, (dominant_direction,)))
     t3 = time.perf_counter()

@@ -91,10 +91,6 @@ class FmuBlock(Block):
                            float(b.offset if b.offset is not None else 0.0), {k: v for k, v in dims.items() if v})
         return out
 
-    def unit_of(self, name: str):
-        """The declared unit of a signal (by this block's name for it), or None."""
-        return self.units.get(name)
-
     def si_transform(self, name: str) -> tuple[float, float]:
         """(factor, offset) with value_SI = factor * value_FMU + offset for a signal (1, 0 if unknown)."""
         u = self.units.get(name)

@@ -2,15 +2,10 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 
 class Manipulator:
     def apply(self, system, t: float) -> None:
         pass
-
-    def initial_states(self, system, x0: np.ndarray) -> np.ndarray:
-        return x0
 
 
 class ForcePulse(Manipulator):
@@ -32,16 +27,3 @@ class ForcePulse(Manipulator):
         if self._last.get(id(system)) != v:
             system.set_extra_input(self.target, v)
             self._last[id(system)] = v
-
-
-class InitialState(Manipulator):
-    """Initial values of states (by global index), e.g. a modal velocity of the wheel."""
-
-    def __init__(self, values: dict):
-        self.values = dict(values)
-
-    def initial_states(self, system, x0):
-        x = x0.copy()
-        for k, v in self.values.items():
-            x[int(k)] = v
-        return x
