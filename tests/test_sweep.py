@@ -42,6 +42,11 @@ cases:
     assert count["003_lateral=0.005_damping_factor=15.0"] == 0
     assert count["000_lateral=0.0015_damping_factor=1.0"] == 0
     assert (out / "squeal_map.png").stat().st_size > 0 and (out / "table.html").exists()
+    # the studies' one squeal criterion (cosim/studies/criteria.py): frequency domain only -> unstable poles
+    head = (out / "table.csv").read_text().splitlines()[0].split(",")
+    verdict = {k: v.split(",")[head.index("squeal")] for k, v in rows.items()}
+    assert verdict["002_lateral=0.005_damping_factor=1.0"] == "True"
+    assert verdict["003_lateral=0.005_damping_factor=15.0"] == "False"
     stamp = (out / "cases" / "002_lateral=0.005_damping_factor=1.0" / "done.json").stat().st_mtime_ns
     r2 = run()                                   # resume: the complete cases are skipped
     s2 = json.loads((out / "summary.json").read_text())

@@ -16,6 +16,8 @@ from components.vehicle_curving import CONTACTS
 from components.yamlio import YamlDocument, read_yaml
 from cosim.input.schema import Field, ListOf, Section, validate
 
+#: a contact squeals when its time-domain SPL at 7.5 m exceeds this (dB(A)) and does not decay (Table 7-4)
+DEFAULT_SQUEAL_THRESHOLD_DBA = 80.0
 CONTACT_NAMES = tuple(name for name, _wheelset, _side in CONTACTS)
 
 SQUEAL = Section({
@@ -26,7 +28,7 @@ SQUEAL = Section({
                            doc="lambda of Eq 2.29 (Section 7.3.1: 0.3)"),
     "saturation_coefficient": Field("float", default=0.005, minimum=0.0, exclusive_minimum=True,
                                     doc="kappa of Eq 2.28 (Section 7.3.1: 0.005)"),
-    "squeal_threshold_dBA": Field("float", default=80.0, unit="dB(A)",
+    "squeal_threshold_dBA": Field("float", default=DEFAULT_SQUEAL_THRESHOLD_DBA, unit="dB(A)",
                                   doc="a contact squeals when its time-domain SPL at 7.5 m exceeds this "
                                       "and the vibration does not decay (Table 7-4)"),
     "set": Section({}, open=True, doc="overrides PATH: VALUE on every contact case (fields of a contact "

@@ -26,6 +26,7 @@ import yaml
 
 from cosim.output.results import ResultsFolder
 from cosim.studies.bogie_cases import SIDES, contact_scenario
+from cosim.studies.criteria import squeals
 from cosim.studies.sweep import dask_client, execute
 
 HEADER = "# Written by `cosim bogie-squeal` from the steady-state curving result (cosim/studies/bogie_cases.py).\n"
@@ -228,13 +229,6 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
                "wall_time_s_curving": t_curving, "wall_time_s": time.perf_counter() - t0}
     res.write_summary(summary, complete=not failed, reason=f"{len(failed)} case(s) failed" if failed else None)
     return summary
-
-
-def squeals(entry: dict, threshold_dba: float) -> bool | None:
-    """Table 7-4's criterion: the time-domain SPL exceeds the threshold and the vibration does not decay."""
-    if entry.get("status") != "complete" or entry.get("run.spl_dba") is None:
-        return None
-    return bool(entry["run.spl_dba"] > threshold_dba and not entry.get("run.stable"))
 
 
 def _fmt(v):

@@ -22,6 +22,7 @@ import numpy as np
 from components.errors import InputError
 from components.yamlio import read_yaml
 from cosim.input.schema import Field, ListOf, Section, validate
+from cosim.studies.criteria import DEFAULT_SQUEAL_THRESHOLD_DBA, squeals
 
 SWEEP_SCHEMA = Section({
     "title": Field("str", required=True),
@@ -32,6 +33,9 @@ SWEEP_SCHEMA = Section({
                     doc="named cases, each a set of overrides"),
     "set": Section({}, open=True, doc="overrides for every case"),
     "map": Section({"x": Field("str", nullable=True), "y": Field("str", nullable=True)}, doc="squeal-map axes"),
+    "squeal_threshold_dBA": Field("float", default=DEFAULT_SQUEAL_THRESHOLD_DBA, unit="dB(A)",
+                                  doc="a case with a run squeals above this SPL if it does not decay "
+                                      "(cosim/studies/criteria.py)"),
 })
 ANALYSES = ("stability", "run", "curve")
 
@@ -200,16 +204,6 @@ def _submit(client, todo, base_path, out_dir, analyses, quiet) -> dict:
     return rows
 
 
-def squeal(row: dict) -> bool | None:
-    if row.get("status") != "complete":
-        return None
-    if "run.spl_dba" in row and row["run.spl_dba"] is not None:
-        return bool(row["run.spl_dba"] > 80.0 and not row.get("run.stable"))
-    if "stability.nyquist_unstable_count" in row:
-        return bool(row["stability.nyquist_unstable_count"] > 0)
-    return None
-
-
 def run_sweep(path, out_dir, scheduler: str | None = None, workers: int | None = None, quiet: bool = False) -> dict:
     from cosim.output.results import ResultsFolder
 
@@ -222,7 +216,7 @@ def run_sweep(path, out_dir, scheduler: str | None = None, workers: int | None =
     for c in cases:
         r = rows.get(c["id"], {"status": "failed", "reason": "not run"})
         table.append({"id": c["id"], **{k: v for k, v in c["set"].items() if k in sweep["grid"] or k not in
-                                        sweep["set"]}, **r, "squeal": squeal(r)})
+                                        sweep["set"]}, **r, "squeal": squeals(r, sweep["squeal_threshold_dBA"])})
     _write_tables(res, table)
     maps = _maps(res, sweep, table)
     summary = {"analysis": "sweep", "title": sweep["title"], "n_cases": len(cases),
