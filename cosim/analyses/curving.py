@@ -15,7 +15,9 @@ import time
 
 import numpy as np
 
+from components.contact.hertz_validity import check_contact
 from components.contact_geometry import ContactGeometry, TrackGeometry
+from components.definitions import read_shipped
 from components.measured_profiles import DEFAULT_SMOOTHING_MM, as_rail, as_wheel, describe
 from components.vehicle_curving import CONTACT_COLUMNS, CONTACTS, COORDINATES, Vehicle, VehicleParameters
 from components.wheelset_curving import ContactTable, CurveConditions
@@ -27,7 +29,6 @@ COLUMNS = CONTACT_COLUMNS
 
 def thesis_row(radius, speed, friction):
     """The matching rows of Tables 7-1/7-2 (shipped as components/data/thesis_curving_results.yaml), or None."""
-    from components.definitions import read_shipped
 
     data = read_shipped("thesis_curving_results.yaml")
     for case in data["cases"]:
@@ -43,7 +44,6 @@ def hertz_validity(geometry: ContactGeometry, state, lateral_shift: float, side:
     """Whether Hertz and Kalker's table hold at a curving contact (components/contact/hertz_validity.py):
     {valid, flags, semi_axis_ratio, curvature_change, text}. The contact point is the geometry's at the
     wheelset's lateral shift; a, b the contact's at its load."""
-    from components.contact.hertz_validity import check_contact
 
     w = geometry.solve(lateral_shift)
     point = w.left if side == "left" else w.right

@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from cosim.analyses.acoustics import band_plot, wheel_sound
 from cosim.analyses.spectra import amplitude_spectrum
 from cosim.input.scenario import describe_blocks
 from cosim.master.assembly import has_rail_block, loop_system
@@ -290,7 +291,6 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
         fr, fa = (spectra.get("wheel.velocity_lateral") or next(iter(spectra.values())))
         res.write_csv("spectra.csv", ["frequency_hz"] + [k for k in spectra],
                       np.column_stack([fr] + [spectra[k][1] for k in spectra]))
-        from cosim.analyses.acoustics import band_plot, wheel_sound
 
         sound = wheel_sound(scenario, t, _signal(names, y, "wheel.velocity_lateral"),
                             _signal(names, y, "wheel.velocity_normal"))

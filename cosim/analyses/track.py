@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from components import DATA_DIR
+from components.definitions import load_shipped
+from components.errors import InputError
 from components.fitting import fit_report, fit_to_tolerance
 from components.track import Track, point_mobilities
 from components.yamlio import dump_yaml, read_yaml
@@ -88,7 +90,6 @@ def fitted_definition(fits: dict, name: str, source: str) -> str:
 def run_track(out_dir, track_file=SHIPPED_TRACK, max_error_db: float = 1.0) -> dict:
     """Mobilities of a track definition, their fits and rail_fitted.yaml; Table L-1's equivalent
     systems are drawn and compared only for the shipped UIC 60 track they belong to."""
-    from components.definitions import load_shipped
 
     res = ResultsFolder(out_dir)
     track = load_track(track_file)
@@ -146,7 +147,6 @@ def run_track(out_dir, track_file=SHIPPED_TRACK, max_error_db: float = 1.0) -> d
 
 def run_fit(csv_path, direction: str, out_dir, max_error_db: float = 1.0) -> dict:
     """Fit a measured mobility (CSV: frequency_hz, real, imag) and write a report and the fit."""
-    from components.errors import InputError
 
     try:
         data = np.loadtxt(csv_path, delimiter=",", comments="#", ndmin=2, skiprows=_header_rows(csv_path))

@@ -11,9 +11,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from components.definitions import read_shipped
 from components.errors import InputError
+from components.vehicle_curving import CONTACT_COLUMNS as COLUMNS
 from components.vehicle_curving import CONTACTS
 from components.yamlio import YamlDocument, read_yaml
+from cosim.input.curving import load_curving
+from cosim.input.scenario import apply_overrides
 from cosim.input.schema import Field, ListOf, Section, validate
 
 #: a contact squeals when its time-domain SPL at 7.5 m exceeds this (dB(A)) and does not decay (Table 7-4)
@@ -73,8 +77,6 @@ BOGIE_SQUEAL_SCHEMA = Section({
 def load_bogie_squeal(path, overrides: dict | None = None, contacts_from: str | None = None) -> dict:
     """A validated bogie squeal study; a curving scenario becomes a study of that one curve.
     contacts_from ("curving" or "table") overrides the study's field of that name."""
-    from cosim.input.curving import load_curving
-    from cosim.input.scenario import apply_overrides
 
     path = Path(path)
     doc = read_yaml(path)
@@ -119,7 +121,6 @@ def load_bogie_squeal(path, overrides: dict | None = None, contacts_from: str | 
 
 def _contact_rows(study: dict, path: Path, doc) -> dict:
     """The contact table as data: {(R, V, mu0): {contact: row}} (rows in the columns of Tables 7-1/7-2)."""
-    from components.definitions import read_shipped
 
     if study["contact_table"] is None:
         table, where = read_shipped("thesis_curving_results.yaml"), "the thesis' Tables 7-1/7-2"
@@ -130,7 +131,6 @@ def _contact_rows(study: dict, path: Path, doc) -> dict:
         table, where = read_yaml(p).data, str(p)
     if not isinstance(table, dict) or table.get("kind") != "curving_results":
         raise doc.error(("contact_table",), f"{where} is not a curving-results file (kind: curving_results)")
-    from components.vehicle_curving import CONTACT_COLUMNS as COLUMNS
 
     rows = {}
     for i, case in enumerate(table.get("cases") or []):

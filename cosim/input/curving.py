@@ -11,6 +11,7 @@ from pathlib import Path
 
 from components.measured_profiles import DEFAULT_SMOOTHING_MM, as_rail, as_wheel, read_profile_csv
 from components.yamlio import read_yaml
+from cosim.input.scenario import apply_overrides
 from cosim.input.schema import Field, Section, validate
 
 CURVING_SCHEMA = Section({
@@ -52,7 +53,6 @@ CURVING_SCHEMA = Section({
 def load_curving(path, overrides: dict | None = None) -> dict:
     """A validated curving scenario; measured profiles read, checked and kept as points in
     track.wheel_profile_points / track.rail_profile_points (None for the nominal profiles)."""
-    from cosim.input.scenario import apply_overrides
 
     doc = apply_overrides(read_yaml(path), overrides)
     data = validate(doc, CURVING_SCHEMA)

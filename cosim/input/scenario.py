@@ -14,7 +14,10 @@ from pathlib import Path
 import yaml
 
 from components.contact import ContactModel, FallingFriction
-from components.contact.hertz import ellipse_ratio  # noqa: F401  (re-exported for docs)
+from components.contact.hertz import (
+    ellipse_ratio,  # noqa: F401  (re-exported for docs)
+    hertz_stiffness_from_ellipse,
+)
 from components.definitions import load_structure, resolve_definition_path
 from components.errors import DefinitionError, InputError
 from components.modal import ModalStructure
@@ -384,7 +387,6 @@ class Scenario:
         c = self.data["contact"]
         if c["hertz_stiffness_N_m"] is not None:
             return c["hertz_stiffness_N_m"]
-        from components.contact.hertz import hertz_stiffness_from_ellipse
 
         m = c["material"]
         e = m["youngs_modulus_Pa"] or 2.0 * m["shear_modulus_Pa"] * (1.0 + m["poisson_ratio"])

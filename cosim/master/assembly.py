@@ -10,6 +10,8 @@ A rigid rail has no block: the contact's rail inputs are fixed at 0.
 from __future__ import annotations
 
 from components.contact.dynamics import ContactDynamics
+from components.contact.fastsim import BOUNDS, SLIP_RULES
+from components.contact.friction import CREEP_MODELS, VARIANTS
 from cosim.master.blocks import STRUCTURE_INPUTS, STRUCTURE_OUTPUTS, ContactBlock, StructureBlock
 from cosim.master.system import Connection, InterconnectedSystem
 
@@ -58,9 +60,6 @@ def rail_fmu_parameters(scenario) -> dict:
 
 
 def contact_fmu_parameters(scenario) -> dict:
-    from components.contact.fastsim import BOUNDS, SLIP_RULES
-    from components.contact.friction import CREEP_MODELS, VARIANTS
-
     m = scenario.contact_model()
     g = scenario.steady_creepages()
     c = scenario.data["contact"]

@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from components.contact.dynamics import contact_outputs_kernel
+from cosim.master.blocks import ContactBlock, StructureBlock
 from cosim.master.integrators import RunStats, _Sink, fixed_steps
 
 
@@ -137,8 +138,6 @@ def _matrices(block):
 
 
 def can_run_fast(system) -> bool:
-    from cosim.master.blocks import ContactBlock, StructureBlock
-
     names = list(system.blocks)
     ok = names in (["wheel", "contact"], ["wheel", "rail", "contact"])
     return ok and all(isinstance(system.blocks[n], StructureBlock) for n in names if n != "contact") and \

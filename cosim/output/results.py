@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.version import __version__
+
 
 def _umask() -> int:
     m = os.umask(0)
@@ -64,8 +66,6 @@ def file_sha256(path: Path) -> str:
 
 
 def versions(fmu_files=()) -> dict:
-    from cosim.version import __version__
-
     out = {"package": __version__, "python": platform.python_version()}
     for mod in ("numpy", "scipy", "numba", "fmpy"):
         try:

@@ -24,10 +24,14 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from components.wheelset_curving import Wheelset
+from cosim.analyses.curving import run_curving
+from cosim.input.curving import curving_arguments, load_curving
+from cosim.output.report import table as html_table
 from cosim.output.results import ResultsFolder
 from cosim.studies.bogie_cases import SIDES, contact_scenario
 from cosim.studies.criteria import squeals
-from cosim.studies.sweep import dask_client, execute
+from cosim.studies.sweep import case_key, dask_client, execute
 
 HEADER = "# Written by `cosim bogie-squeal` from the steady-state curving result (cosim/studies/bogie_cases.py).\n"
 
@@ -40,8 +44,6 @@ def curving_job(curving_path: str, overrides: dict) -> tuple[dict, str]:
 
     import numpy as np
 
-    from cosim.input.curving import load_curving
-    from cosim.studies.sweep import case_key
 
     data = load_curving(curving_path, overrides)
     digest = hashlib.sha1(case_key(curving_path, overrides, ["curving"]).encode())
@@ -65,9 +67,6 @@ def run_curving_case(curving: dict, key: str, out_dir: str) -> dict:
         if s.get("complete") and s.get("contacts") and s.get("material"):
             return s                 # the same curving file, overrides and profiles: reuse
     try:
-        from cosim.analyses.curving import run_curving
-        from cosim.input.curving import curving_arguments
-
         s = run_curving(out, **curving_arguments(curving))
         stamp.write_text(key + "\n")
         return s
@@ -78,7 +77,6 @@ def run_curving_case(curving: dict, key: str, out_dir: str) -> dict:
 def tabulated_curving(study: dict, curving_path: str, friction: float) -> dict:
     """A curving summary whose contacts are the study's contact table's (contacts_from: table) for the
     radius and speed of the curving scenario at this friction, or {status: failed, reason}."""
-    from cosim.input.curving import load_curving
 
     cur = load_curving(curving_path, {**study["curve_overrides"], "curve.friction": friction})
     radius, speed = cur["curve"]["radius_m"], cur["curve"]["speed_m_s"]
@@ -92,7 +90,6 @@ def tabulated_curving(study: dict, curving_path: str, friction: float) -> dict:
     if missing:
         return {"status": "failed", "reason": f"{table['source']} has no {', '.join(missing)} for R {radius:g} m, "
                                               f"{speed:g} m/s, mu0 {friction:g}"}
-    from components.wheelset_curving import Wheelset
 
     steel = Wheelset(mass=1.0, yaw_inertia=1.0, axle_load=1.0)     # the curving model's steel
     return {"analysis": "curving", "complete": True, "vehicle": f"contacts from {table['source']}",
@@ -201,7 +198,6 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
     res.write_records("table.csv", table)
     md = tables_markdown(study, table)
     res.write_text("tables.md", md)
-    from cosim.output.report import table as html_table
 
     cols = ["curve_id", "contact", "variant", "status", "stability.nyquist_unstable_count", "stability.max_gain_hz",
             "stability.max_gain_mode", "run.dominant_frequency_hz", "run.dominant_mode", "run.spl_dba", "run.stable",

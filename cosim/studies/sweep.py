@@ -21,7 +21,13 @@ import numpy as np
 
 from components.errors import InputError
 from components.yamlio import read_yaml
+from cosim.analyses.friction_curve import run_curve
+from cosim.analyses.stability import run_stability
+from cosim.analyses.time_domain import run_time_domain
+from cosim.input.scenario import Scenario
 from cosim.input.schema import Field, ListOf, Section, validate
+from cosim.output.report import table as html_table
+from cosim.output.results import ResultsFolder
 from cosim.studies.criteria import DEFAULT_SQUEAL_THRESHOLD_DBA, squeals
 
 SWEEP_SCHEMA = Section({
@@ -102,22 +108,16 @@ def run_case(base_path: str, overrides: dict, out_dir: str, analyses: list) -> d
     key = case_key(base_path, overrides, analyses)
     row = {"status": "failed", "reason": None}
     try:
-        from cosim.input.scenario import Scenario
-
         sc = Scenario.load(base_path, overrides=copy.deepcopy(overrides))
         results = {}
         for a in analyses:
             if a == "stability":
-                from cosim.analyses.stability import run_stability
-
                 s = run_stability(sc, out / "stability", plots=True)
                 results["stability"] = {"nyquist_unstable_count": s["nyquist_unstable_count"],
                                         "n_unstable_frequencies": len(s["unstable"]),
                                         "max_gain_hz": s["max_gain"]["frequency_hz"],
                                         "max_gain": s["max_gain"]["loop_gain"], "max_gain_mode": s["max_gain"]["mode"]}
             elif a == "run":
-                from cosim.analyses.time_domain import run_time_domain
-
                 s = run_time_domain(sc, out / "run", quiet=True)
                 results["run"] = {"dominant_frequency_hz": s.get("dominant_frequency_hz"),
                                   "dominant_mode": s.get("dominant_mode"), "stable": s.get("stable"),
@@ -125,8 +125,6 @@ def run_case(base_path: str, overrides: dict, out_dir: str, analyses: list) -> d
                                   "limit_cycle": s.get("limit_cycle", {}).get("reached"),
                                   "spl_dba": s.get("spl_dba")}
             elif a == "curve":
-                from cosim.analyses.friction_curve import run_curve
-
                 s = run_curve(sc, out / "curve")
                 results["curve"] = {"turning_point": s["turning_point"]["creepage"],
                                     "abs_mu_max": s["turning_point"]["abs_mu"]}
@@ -205,8 +203,6 @@ def _submit(client, todo, base_path, out_dir, analyses, quiet) -> dict:
 
 
 def run_sweep(path, out_dir, scheduler: str | None = None, workers: int | None = None, quiet: bool = False) -> dict:
-    from cosim.output.results import ResultsFolder
-
     sweep = load_sweep(path)
     cases = expand(sweep)
     res = ResultsFolder(out_dir)
@@ -231,7 +227,6 @@ def run_sweep(path, out_dir, scheduler: str | None = None, workers: int | None =
 
 def _write_tables(res, table):
     cols = res.write_records("table.csv", table)
-    from cosim.output.report import table as html_table
 
     res.write_text("table.html", html_table([[r.get(k, "") for k in cols] for r in table], cols))
 

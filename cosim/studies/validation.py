@@ -14,6 +14,10 @@ import json
 import shutil
 from pathlib import Path
 
+from cosim.analyses.acoustics import wheel_sound
+from cosim.input.bogie import load_bogie_squeal
+from cosim.input.scenario import Scenario
+from cosim.studies.bogie_squeal import cell, run_bogie_squeal, tables_markdown
 from cosim.studies.sweep import execute
 from scenarios import SCENARIO_DIR as SCEN
 
@@ -126,8 +130,6 @@ def sound_sensitivity(out_dir, cases: list[dict]) -> list[tuple]:
     """(case, change, SPL dB, SPL dB(A), distance) for SOUND_SENSITIVITY, from each case's stored run."""
     import numpy as np
 
-    from cosim.analyses.acoustics import wheel_sound
-    from cosim.input.scenario import Scenario
 
     by_id = {c["id"]: c for c in cases}
     rows = []
@@ -235,8 +237,6 @@ def _squeal_counts(table) -> dict:
 
 def _bogie_section(out_dir, figs: Path, scheduler=None, workers=None, quiet=False) -> list[str]:
     """Curving (Tables 7-1/7-2) and bogie squeal (Tables 7-4 to 7-6) of the shipped study."""
-    from cosim.input.bogie import load_bogie_squeal
-    from cosim.studies.bogie_squeal import cell, run_bogie_squeal, tables_markdown
 
     study = load_bogie_squeal(SCEN / "bogie_squeal_class158.yaml")
     folder = Path(out_dir) / "bogie"
