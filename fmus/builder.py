@@ -28,8 +28,6 @@ HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 BUILD_DIR = HERE / "build"
 SCRIPTS = {"wheel": "wheel_fmu.py", "rail": "rail_fmu.py", "contact": "contact_fmu.py"}
-STRUCTURE_INPUTS = ("force_longitudinal", "force_lateral", "force_normal", "moment_spin")
-CONTACT_VELOCITIES = ("velocity_longitudinal", "velocity_lateral", "velocity_normal", "angular_velocity_spin")
 
 
 def _safe(name: str) -> str:
@@ -37,19 +35,15 @@ def _safe(name: str) -> str:
 
 
 def _dependencies(kind: str, vr: dict) -> dict:
-    """name -> list of names it depends on, for Outputs and ContinuousStateDerivatives."""
+    """name -> list of names it depends on, for Outputs and ContinuousStateDerivatives (the block
+    contract, components/interface.py)."""
+    from components import interface
+
     if kind in ("wheel", "rail"):
-        deps = {o: ["x"] for o in ("velocity_longitudinal", "velocity_lateral", "velocity_normal",
-                                   "angular_velocity_spin", "displacement_normal")}
-        deps["der(x)"] = ["x", *STRUCTURE_INPUTS]
+        deps = {o: ["x"] for o in interface.names(interface.STRUCTURE_OUTPUTS)}
+        deps["der(x)"] = ["x", *interface.names(interface.STRUCTURE_INPUTS)]
         return deps
-    all_inputs = [f"{b}_{s}" for b in ("wheel", "rail") for s in (*CONTACT_VELOCITIES, "displacement_normal")]
-    deps = {o: all_inputs for o in ("force_longitudinal", "force_lateral", "force_normal", "moment_spin")}
-    deps["creepage_longitudinal"] = ["wheel_velocity_longitudinal", "rail_velocity_longitudinal"]
-    deps["creepage_lateral"] = ["wheel_velocity_lateral", "rail_velocity_lateral"]
-    deps["creepage_spin"] = ["wheel_angular_velocity_spin", "rail_angular_velocity_spin"]
-    deps["normal_load"] = ["wheel_displacement_normal", "rail_displacement_normal"]
-    return deps
+    return {o: list(d) for o, d in interface.CONTACT_DEPENDENCIES.items()}
 
 
 def add_dependencies(xml_text: bytes, kind: str) -> bytes:

@@ -8,7 +8,6 @@ No states: every output depends directly on the inputs.
 
 import numpy as np
 from squeal_fmu_common import (
-    STRUCTURE_OUTPUTS,
     Boolean,
     FastScalarIO,
     Float64,
@@ -23,41 +22,12 @@ from squeal_fmu_common import (
     scalar_output,
 )
 
-FLOAT_PARAMETERS = (
-    ("steady_creepage_longitudinal", "1", "gamma10, rail minus wheel", 0.0),
-    ("steady_creepage_lateral", "1", "gamma20, rail minus wheel", 0.0),
-    ("steady_creepage_spin", "1/m", "gamma60, rail minus wheel", 0.0),
-    ("steady_normal_load", "N", "steady normal load N0", 62000.0),
-    ("rolling_speed", "m/s", "rolling speed V0", 10.0),
-    ("hertz_stiffness", "N/m", "linearised contact stiffness k_H", 1.5e9),
-    ("semi_axis_a", "m", "contact semi-axis along the rolling direction at N0", 0.005),
-    ("semi_axis_b", "m", "lateral contact semi-axis at N0", 0.005),
-    ("mu0", "1", "Coulomb friction coefficient", 0.3),
-    ("falling_ratio", "1", "lambda of Eq 2.29", 0.0),
-    ("saturation_coefficient", "1", "kappa of Eq 2.28", 0.005),
-    ("shear_modulus", "Pa", "shear modulus G", 7.9e10),
-    ("poisson_ratio", "1", "Poisson's ratio", 0.27),
-)
-INT_PARAMETERS = (
-    ("friction_variant", "0 weighting of the resultant, 1 local coefficient inside FASTSIM, 2 none", 0),
-    ("fastsim_nx", "FASTSIM elements per strip", 30),
-    ("fastsim_ny", "FASTSIM strips", 20),
-    ("traction_bound", "0 parabolic (Kalker), 1 elliptic (Hertz)", 0),
-    ("creep_model", "0 FASTSIM, 1 Shen-Hedrick-Elkins", 0),
-    ("slip_rule", "0 bound scaling (Eqs C.14-C.15), 1 directional", 0),
-)
-BOOL_PARAMETERS = (
-    ("ellipse_follows_load", "true: semi-axes scale as N^(1/3) with the load", True),
-    ("spin_in_resultant", "true: the falling weighting includes sqrt(ab) gamma6", False),
-)
-OUTPUTS = (("force_longitudinal", "N", "dynamic longitudinal contact force on the rail"),
-           ("force_lateral", "N", "dynamic lateral contact force on the rail"),
-           ("force_normal", "N", "dynamic normal contact force on the rail"),
-           ("moment_spin", "N.m", "dynamic spin moment on the rail"),
-           ("creepage_longitudinal", "1", "total longitudinal creepage"),
-           ("creepage_lateral", "1", "total lateral creepage"),
-           ("creepage_spin", "1/m", "total spin creepage"),
-           ("normal_load", "N", "total normal load"))
+from components import interface
+
+FLOAT_PARAMETERS = interface.CONTACT_FLOAT_PARAMETERS
+INT_PARAMETERS = interface.CONTACT_INT_PARAMETERS
+BOOL_PARAMETERS = interface.CONTACT_BOOL_PARAMETERS
+INPUTS, OUTPUTS = interface.CONTACT_INPUTS, interface.CONTACT_OUTPUTS
 
 
 class SquealContact(FastScalarIO, Fmi3SlaveBase, ModelExchange):
@@ -81,13 +51,10 @@ class SquealContact(FastScalarIO, Fmi3SlaveBase, ModelExchange):
         self._y = np.zeros(8)
         self._y_valid = False
         self._in_index, self._out_index = {}, {}
-        k = 0
-        for b in ("wheel", "rail"):
-            for n, unit, desc in STRUCTURE_OUTPUTS:
-                scalar_input(self, f"{b}_{n}", unit, f"{b}: {desc.replace('this body', 'the ' + b)}",
-                             getter=(lambda k=k: float(self._u[k])), setter=(lambda v, k=k: self._set_u(k, v)))
-                self._in_index[len(self.vars) - 1] = k
-                k += 1
+        for k, (name, unit, desc) in enumerate(INPUTS):
+            scalar_input(self, name, unit, desc, getter=(lambda k=k: float(self._u[k])),
+                         setter=(lambda v, k=k: self._set_u(k, v)))
+            self._in_index[len(self.vars) - 1] = k
         for k, (name, unit, desc) in enumerate(OUTPUTS):
             scalar_output(self, name, unit, desc, getter=(lambda k=k: float(self._outputs()[k])))
             self._out_index[len(self.vars) - 1] = k

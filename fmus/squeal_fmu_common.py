@@ -22,19 +22,13 @@ from pythonfmu3 import (
     Unit,
 )
 
+from components import interface
+
 UNITS = {"N": dict(kg=1, m=1, s=-2), "N.m": dict(kg=1, m=2, s=-2), "m/s": dict(m=1, s=-1),
          "rad/s": dict(rad=1, s=-1), "m": dict(m=1), "deg": dict(rad=1, factor=0.017453292519943295),
          "1/m": dict(m=-1), "N/m": dict(kg=1, s=-2), "Pa": dict(kg=1, m=-1, s=-2), "1": {}}
 
-STRUCTURE_INPUTS = (("force_longitudinal", "N", "longitudinal force acting on this body at the contact"),
-                    ("force_lateral", "N", "lateral force acting on this body at the contact"),
-                    ("force_normal", "N", "normal force acting on this body at the contact (axis 3 into the rail)"),
-                    ("moment_spin", "N.m", "spin moment acting on this body about the contact normal"))
-STRUCTURE_OUTPUTS = (("velocity_longitudinal", "m/s", "longitudinal velocity of this body at the contact"),
-                     ("velocity_lateral", "m/s", "lateral velocity of this body at the contact"),
-                     ("velocity_normal", "m/s", "normal velocity of this body at the contact (axis 3)"),
-                     ("angular_velocity_spin", "rad/s", "angular velocity about the contact normal"),
-                     ("displacement_normal", "m", "normal displacement of this body at the contact (axis 3)"))
+STRUCTURE_INPUTS, STRUCTURE_OUTPUTS = interface.STRUCTURE_INPUTS, interface.STRUCTURE_OUTPUTS
 
 
 def register_units(slave: Fmi3SlaveBase) -> None:

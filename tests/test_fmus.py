@@ -42,6 +42,29 @@ def test_fmpy_validate_passes(built):
         assert validate_fmu(str(built[k])) == [], k
 
 
+def test_the_fmus_and_the_native_blocks_have_one_contract(built):
+    """The built FMUs declare the signals, units and dependencies of components/interface.py, and
+    the native blocks use the same: one contract, not copies that can drift apart."""
+    from components import interface
+    from cosim.master.blocks import ContactBlock
+
+    w = FmuBlock("wheel", built["wheel"])
+    c = FmuBlock("contact", built["contact"])
+    try:
+        assert w.input_names == interface.names(interface.STRUCTURE_INPUTS)
+        assert w.output_names == interface.names(interface.STRUCTURE_OUTPUTS)
+        assert c.input_names == interface.names(interface.CONTACT_INPUTS)
+        assert c.output_names == interface.names(interface.CONTACT_OUTPUTS)
+        for b, signals in ((w, interface.STRUCTURE_INPUTS + interface.STRUCTURE_OUTPUTS),
+                           (c, interface.CONTACT_INPUTS + interface.CONTACT_OUTPUTS)):
+            assert {k: b.units[k] for k in interface.names(signals)} == interface.units(signals)
+        np.testing.assert_array_equal(c.feedthrough(), interface.contact_feedthrough())
+        np.testing.assert_array_equal(ContactBlock.feedthrough(None), c.feedthrough())
+    finally:
+        w.terminate()
+        c.terminate()
+
+
 def test_model_structure_has_no_false_feedthrough(built):
     w = FmuBlock("wheel", built["wheel"])
     c = FmuBlock("contact", built["contact"])

@@ -8,23 +8,18 @@ from __future__ import annotations
 
 import numpy as np
 
+from components import interface
 from components.contact.dynamics import ContactDynamics, contact_outputs_kernel
+from components.interface import names, units
 from components.modal import StateSpace
 
-#: the interface of a structure (wheel or rail) at the contact (docs/fmu-interface.md)
-STRUCTURE_INPUTS = ("force_longitudinal", "force_lateral", "force_normal", "moment_spin")
-STRUCTURE_OUTPUTS = ("velocity_longitudinal", "velocity_lateral", "velocity_normal", "angular_velocity_spin",
-                     "displacement_normal")
-STRUCTURE_UNITS = {"force_longitudinal": "N", "force_lateral": "N", "force_normal": "N", "moment_spin": "N.m",
-                   "velocity_longitudinal": "m/s", "velocity_lateral": "m/s", "velocity_normal": "m/s",
-                   "angular_velocity_spin": "rad/s", "displacement_normal": "m"}
-#: the interface of the contact block
-CONTACT_INPUTS = tuple(f"{body}_{sig}" for body in ("wheel", "rail") for sig in STRUCTURE_OUTPUTS)
-CONTACT_OUTPUTS = ("force_longitudinal", "force_lateral", "force_normal", "moment_spin", "creepage_longitudinal",
-                   "creepage_lateral", "creepage_spin", "normal_load")
-CONTACT_UNITS = {**{f"{b}_{k}": u for b in ("wheel", "rail") for k, u in STRUCTURE_UNITS.items()},
-                 "force_longitudinal": "N", "force_lateral": "N", "force_normal": "N", "moment_spin": "N.m",
-                 "creepage_longitudinal": "1", "creepage_lateral": "1", "creepage_spin": "1/m", "normal_load": "N"}
+# the block contract (components/interface.py) as the master uses it: names and units per block
+STRUCTURE_INPUTS = names(interface.STRUCTURE_INPUTS)
+STRUCTURE_OUTPUTS = names(interface.STRUCTURE_OUTPUTS)
+STRUCTURE_UNITS = {**units(interface.STRUCTURE_INPUTS), **units(interface.STRUCTURE_OUTPUTS)}
+CONTACT_INPUTS = names(interface.CONTACT_INPUTS)
+CONTACT_OUTPUTS = names(interface.CONTACT_OUTPUTS)
+CONTACT_UNITS = {**units(interface.CONTACT_INPUTS), **units(interface.CONTACT_OUTPUTS)}
 
 
 class Block:
@@ -113,12 +108,7 @@ class ContactBlock(Block):
         self._u = np.zeros(10)
 
     def feedthrough(self):
-        ft = np.zeros((8, 10), dtype=bool)
-        ft[:4, :] = True
-        for k, d in ((4, 0), (5, 1), (6, 3)):              # creepages from the velocities
-            ft[k, d] = ft[k, 5 + d] = True
-        ft[7, 4] = ft[7, 9] = True                          # normal load from the displacements
-        return ft
+        return interface.contact_feedthrough()
 
     def set_inputs(self, u):
         self._u = u
