@@ -65,6 +65,18 @@ def test_the_fmus_and_the_native_blocks_have_one_contract(built):
         c.terminate()
 
 
+def test_the_scenario_sets_every_contact_parameter_of_the_contract():
+    """The master's mapping of a scenario onto the contact FMU's parameters names each parameter of
+    components/interface.py once, and nothing else."""
+    from components import interface
+    from cosim.master.assembly import contact_fmu_parameters
+
+    got = contact_fmu_parameters(Scenario.load(SCENARIOS / "case11.yaml"))
+    contract = [p[0] for p in (*interface.CONTACT_FLOAT_PARAMETERS, *interface.CONTACT_INT_PARAMETERS,
+                                *interface.CONTACT_BOOL_PARAMETERS)]
+    assert sorted(got) == sorted(contract) and len(set(contract)) == len(contract)
+
+
 def test_model_structure_has_no_false_feedthrough(built):
     w = FmuBlock("wheel", built["wheel"])
     c = FmuBlock("contact", built["contact"])
