@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from components.generated import write_or_check
 from components.profiles import RAIL_VARIANTS, s1002_mm
 
 HERE = Path(__file__).resolve().parent
@@ -118,19 +119,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--check", action="store_true", help="compare with the shipped files instead of writing")
     args = ap.parse_args(argv)
-    changed = []
     PROFILES.mkdir(exist_ok=True)
-    for name, text in samples().items():
-        p = PROFILES / name
-        if args.check:
-            if not p.exists() or p.read_text() != text:
-                changed.append(name)
-        else:
-            p.write_text(text)
-    if changed:
-        print("out of date: " + ", ".join(changed))
-        return 1
-    return 0
+    return write_or_check({PROFILES / name: text for name, text in samples().items()}, args.check)
 
 
 if __name__ == "__main__":

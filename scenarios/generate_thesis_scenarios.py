@@ -14,6 +14,7 @@ from pathlib import Path
 import yaml
 
 from components.contact.hertz import hertz_contact, relative_curvatures
+from components.generated import write_or_check
 from components.yamlio import dump_yaml
 
 HERE = Path(__file__).resolve().parent
@@ -209,19 +210,8 @@ def main(argv=None) -> int:
     ap.add_argument("--tables", type=Path, default=DEFAULT_TABLES)
     ap.add_argument("--check", action="store_true")
     args = ap.parse_args(argv)
-    changed = []
-    for name, d in build_all(args.tables).items():
-        text = HEADER + dump_yaml(d)
-        p = HERE / name
-        if args.check:
-            if not p.exists() or p.read_text() != text:
-                changed.append(name)
-        else:
-            p.write_text(text)
-    if changed:
-        print("out of date: " + ", ".join(changed))
-        return 1
-    return 0
+    return write_or_check({HERE / name: HEADER + dump_yaml(d) for name, d in build_all(args.tables).items()},
+                          args.check)
 
 
 if __name__ == "__main__":

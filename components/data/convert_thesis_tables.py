@@ -231,19 +231,10 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=HERE)
     ap.add_argument("--check", action="store_true", help="compare only; exit 1 if a file would change")
     args = ap.parse_args(argv)
-    changed = []
-    for fname, data in build_all(args.tables, args.reference).items():
-        text = render(data)
-        path = args.out / fname
-        if args.check:
-            if not path.exists() or path.read_text() != text:
-                changed.append(fname)
-        else:
-            path.write_text(text)
-    if args.check and changed:
-        print("out of date: " + ", ".join(changed))
-        return 1
-    return 0
+    from components.generated import write_or_check
+
+    return write_or_check({args.out / fname: render(data)
+                           for fname, data in build_all(args.tables, args.reference).items()}, args.check)
 
 
 if __name__ == "__main__":
