@@ -391,22 +391,21 @@ def read_rail_profile(path, smoothing_mm: float = DEFAULT_SMOOTHING_MM, **option
     return MeasuredRail(read_profile_csv(path, "rail", **options), smoothing_mm)
 
 
+def _smoothed(profile, kind: str, cls, smoothing_mm: float):
+    if profile is None or isinstance(profile, cls):
+        return profile
+    points = profile if isinstance(profile, ProfilePoints) else read_profile_csv(profile, kind)
+    return cls(points, smoothing_mm)
+
+
 def as_wheel(profile, smoothing_mm: float = DEFAULT_SMOOTHING_MM) -> MeasuredWheel | None:
     """A MeasuredWheel from checked points, a CSV path or a MeasuredWheel; None stays None (nominal)."""
-    if profile is None or isinstance(profile, MeasuredWheel):
-        return profile
-    if isinstance(profile, ProfilePoints):
-        return MeasuredWheel(profile, smoothing_mm)
-    return read_wheel_profile(profile, smoothing_mm)
+    return _smoothed(profile, "wheel", MeasuredWheel, smoothing_mm)
 
 
 def as_rail(profile, smoothing_mm: float = DEFAULT_SMOOTHING_MM) -> MeasuredRail | None:
     """A MeasuredRail from checked points, a CSV path or a MeasuredRail; None stays None (nominal)."""
-    if profile is None or isinstance(profile, MeasuredRail):
-        return profile
-    if isinstance(profile, ProfilePoints):
-        return MeasuredRail(profile, smoothing_mm)
-    return read_rail_profile(profile, smoothing_mm)
+    return _smoothed(profile, "rail", MeasuredRail, smoothing_mm)
 
 
 def describe(profile: SmoothedProfile) -> dict:

@@ -51,6 +51,40 @@ CONTACTS = (("leading_outer", "1", "left"), ("leading_inner", "1", "right"),
 #: the columns of Tables 7-1/7-2 per contact (vehicle-dynamics sign; %, 1/m, kN, mm, deg)
 CONTACT_COLUMNS = ("gamma1_pct", "gamma2_pct", "gamma6_per_m", "N0_kN", "a_mm", "b_mm", "delta_deg", "wheel_ly_mm",
                    "wheel_lz_mm", "rail_ly_mm", "rail_lz_mm")
+
+
+def curving_results_contacts(table: dict, source: str) -> dict:
+    """The contacts of a curving-results document (the layout of components/data/
+    thesis_curving_results.yaml): {(R, V, mu0): {contact: {column: value}}}, every row checked
+    (InputError naming ``source``)."""
+    from .errors import InputError
+
+    names = tuple(n for n, _w, _s in CONTACTS)
+    rows = {}
+    for i, case in enumerate(table.get("cases") or []):
+        try:
+            c = case["curve"]
+            key0 = (float(c["R_m"]), float(c["V_m_s"]))
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(f"case {i}: needs curve: {{R_m, V_m_s}} ({exc})", file=source, field="cases") from None
+        for k, contacts in case.items():
+            if not k.startswith("mu0_"):
+                continue
+            for name, row in contacts.items():
+                missing = [col for col in CONTACT_COLUMNS if not isinstance((row or {}).get(col), (int, float))]
+                if name not in names or missing:
+                    raise InputError(f"case {i} {k} {name}: " + (f"unknown contact (one of {', '.join(names)})"
+                                     if name not in names else f"missing or not numbers: {', '.join(missing)}"),
+                                     file=source, field="cases")
+            rows[key0 + (float(k[4:]),)] = {n: {col: float(r[col]) for col in CONTACT_COLUMNS}
+                                            for n, r in contacts.items()}
+    return rows
+
+
+def find_contacts(rows: dict, radius: float, speed: float, friction: float) -> dict | None:
+    """The contacts of curving_results_contacts for a curve and friction level, or None."""
+    return next((r for (rr, vv, mu), r in rows.items()
+                 if abs(rr - radius) < 1e-6 and abs(vv - speed) < 1e-6 and abs(mu - friction) < 1e-9), None)
 _BOGIE_OF = {"1": "b", "2": "b", "3": "d", "4": "d"}
 
 

@@ -51,6 +51,12 @@ from .contact.hertz import hertz_contact
 from .contact_geometry import ContactGeometry
 
 GRAVITY = 9.81
+#: the curving model's steel (wheel and rail)
+STEEL_SHEAR_MODULUS = 8.1e10
+STEEL_POISSON = 0.3
+#: at a conformal point the lateral relative curvature B is raised to this fraction of A so that Hertz
+#: gives an ellipse at all (a long, narrow one); hertz_validity flags such contacts
+CONFORMAL_CURVATURE_FLOOR = 1e-3
 _KEYS = ("rolling_radius", "contact_angle", "track_lateral_position", "wheel_lateral_position",
          "rail_lateral_position", "wheel_vertical_position", "rail_vertical_position", "curvature_rolling",
          "curvature_transverse")
@@ -81,7 +87,7 @@ class ContactTable:
                 data[f"{side}_{k}"] = tab[f"{side}_{k}"]
             a, b = [], []
             for ca, cb in zip(tab[f"{side}_curvature_rolling"], tab[f"{side}_curvature_transverse"], strict=True):
-                cb = max(cb, 1e-3 * ca)              # conformal points: a long, narrow ellipse
+                cb = max(cb, CONFORMAL_CURVATURE_FLOOR * ca)     # conformal points: a long, narrow ellipse
                 e = hertz_contact(ca, cb, reference_load)
                 a.append(e.a)
                 b.append(e.b)
@@ -102,8 +108,8 @@ class Wheelset:
     axle_load: float               # N, normal to the cant plane, both wheels together
     half_gauge: float = 0.75       # l0 (m) in the longitudinal creepage
     friction: float = 0.3          # mu0
-    shear_modulus: float = 8.1e10
-    poisson: float = 0.3
+    shear_modulus: float = STEEL_SHEAR_MODULUS
+    poisson: float = STEEL_POISSON
     fastsim_grid: tuple = (20, 14)
 
 

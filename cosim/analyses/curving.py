@@ -19,8 +19,16 @@ from components.contact.hertz_validity import check_contact
 from components.contact_geometry import ContactGeometry, TrackGeometry
 from components.definitions import read_shipped
 from components.measured_profiles import DEFAULT_SMOOTHING_MM, as_rail, as_wheel, describe
-from components.vehicle_curving import CONTACT_COLUMNS, CONTACTS, COORDINATES, Vehicle, VehicleParameters
-from components.wheelset_curving import ContactTable, CurveConditions
+from components.vehicle_curving import (
+    CONTACT_COLUMNS,
+    CONTACTS,
+    COORDINATES,
+    Vehicle,
+    VehicleParameters,
+    curving_results_contacts,
+    find_contacts,
+)
+from components.wheelset_curving import CONFORMAL_CURVATURE_FLOOR, ContactTable, CurveConditions
 from cosim.output.plotting import figure
 from cosim.output.results import ResultsFolder
 
@@ -29,25 +37,15 @@ COLUMNS = CONTACT_COLUMNS
 
 def thesis_row(radius, speed, friction):
     """The matching rows of Tables 7-1/7-2 (shipped as components/data/thesis_curving_results.yaml), or None."""
-
-    data = read_shipped("thesis_curving_results.yaml")
-    for case in data["cases"]:
-        c = case["curve"]
-        if abs(c["R_m"] - radius) < 1e-6 and abs(c["V_m_s"] - speed) < 1e-6:
-            rows = case.get(f"mu0_{friction:g}")
-            if rows:
-                return {k: dict(v) for k, v in rows.items()}
-    return None
+    rows = curving_results_contacts(read_shipped("thesis_curving_results.yaml"), "the thesis' Tables 7-1/7-2")
+    return find_contacts(rows, radius, speed, friction)
 
 
-def hertz_validity(geometry: ContactGeometry, state, lateral_shift: float, side: str) -> dict:
+def hertz_validity(geometry: ContactGeometry, point, state) -> dict:
     """Whether Hertz and Kalker's table hold at a curving contact (components/contact/hertz_validity.py):
-    {valid, flags, semi_axis_ratio, curvature_change, text}. The contact point is the geometry's at the
-    wheelset's lateral shift; a, b the contact's at its load."""
-
-    w = geometry.solve(lateral_shift)
-    point = w.left if side == "left" else w.right
-    floored = point.curvature_transverse < 1e-3 * point.curvature_rolling
+    {valid, flags, semi_axis_ratio, curvature_change, text}. ``point``: the geometry's contact point at
+    the wheelset's lateral shift; a, b those of the contact ``state`` at its load."""
+    floored = point.curvature_transverse < CONFORMAL_CURVATURE_FLOOR * point.curvature_rolling
     v = check_contact(state.semi_axis_a, state.semi_axis_b, geometry.transverse_curvature_near(point),
                       conformal=floored)
     return {"valid": v.valid, "flags": list(v.flags), "semi_axis_ratio": v.semi_axis_ratio,
@@ -169,7 +167,8 @@ def run_curving(out_dir, vehicle: str = "class158", radius: float = 150.0, speed
     q, forces = veh.steady_state(table, curve, qs[-1])
     residual = veh.generalised_forces(table, curve, q)[0]
     rows = {name: contact_row(forces[w].contacts[side], side) for name, w, side in CONTACTS}
-    hertz = {name: hertz_validity(cg, forces[w].contacts[side], float(q[COORDINATES.index(f"y{w}")]), side)
+    points = {w: cg.solve(float(q[COORDINATES.index(f"y{w}")])) for w in dict.fromkeys(w for _n, w, _s in CONTACTS)}
+    hertz = {name: hertz_validity(cg, getattr(points[w], side), forces[w].contacts[side])
              for name, w, side in CONTACTS}
     thesis = thesis_row(radius, speed, friction)
     roll_ok = all(f.roll_balance for f in forces.values())

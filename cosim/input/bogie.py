@@ -13,8 +13,7 @@ from pathlib import Path
 
 from components.definitions import read_shipped
 from components.errors import InputError
-from components.vehicle_curving import CONTACT_COLUMNS as COLUMNS
-from components.vehicle_curving import CONTACTS
+from components.vehicle_curving import CONTACTS, curving_results_contacts
 from components.yamlio import YamlDocument, read_yaml
 from cosim.input.curving import load_curving
 from cosim.input.scenario import apply_overrides
@@ -121,7 +120,6 @@ def load_bogie_squeal(path, overrides: dict | None = None, contacts_from: str | 
 
 def _contact_rows(study: dict, path: Path, doc) -> dict:
     """The contact table as data: {(R, V, mu0): {contact: row}} (rows in the columns of Tables 7-1/7-2)."""
-
     if study["contact_table"] is None:
         table, where = read_shipped("thesis_curving_results.yaml"), "the thesis' Tables 7-1/7-2"
     else:
@@ -131,23 +129,4 @@ def _contact_rows(study: dict, path: Path, doc) -> dict:
         table, where = read_yaml(p).data, str(p)
     if not isinstance(table, dict) or table.get("kind") != "curving_results":
         raise doc.error(("contact_table",), f"{where} is not a curving-results file (kind: curving_results)")
-
-    rows = {}
-    for i, case in enumerate(table.get("cases") or []):
-        try:
-            c = case["curve"]
-            key0 = (float(c["R_m"]), float(c["V_m_s"]))
-        except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(f"case {i}: needs curve: {{R_m, V_m_s}} ({exc})", file=where, field="cases") from None
-        for k, contacts in case.items():
-            if not k.startswith("mu0_"):
-                continue
-            mu = float(k[4:])
-            for name, row in contacts.items():
-                missing = [col for col in COLUMNS if not isinstance((row or {}).get(col), (int, float))]
-                if name not in CONTACT_NAMES or missing:
-                    raise InputError(f"case {i} {k} {name}: " + (f"unknown contact (one of {', '.join(CONTACT_NAMES)})"
-                                     if name not in CONTACT_NAMES else f"missing or not numbers: {', '.join(missing)}"),
-                                     file=where, field="cases")
-            rows[key0 + (mu,)] = {n: {col: float(r[col]) for col in COLUMNS} for n, r in contacts.items()}
-    return {"source": where, "rows": rows}
+    return {"source": where, "rows": curving_results_contacts(table, where)}

@@ -24,7 +24,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from components.wheelset_curving import Wheelset
+from components.vehicle_curving import find_contacts
+from components.wheelset_curving import STEEL_POISSON, STEEL_SHEAR_MODULUS
 from cosim.analyses.curving import run_curving
 from cosim.input.curving import curving_arguments, load_curving
 from cosim.output.report import table as html_table
@@ -77,12 +78,10 @@ def run_curving_case(curving: dict, key: str, out_dir: str) -> dict:
 def tabulated_curving(study: dict, curving_path: str, friction: float) -> dict:
     """A curving summary whose contacts are the study's contact table's (contacts_from: table) for the
     radius and speed of the curving scenario at this friction, or {status: failed, reason}."""
-
     cur = load_curving(curving_path, {**study["curve_overrides"], "curve.friction": friction})
     radius, speed = cur["curve"]["radius_m"], cur["curve"]["speed_m_s"]
     table = study["contact_rows"]
-    rows = next((r for (rr, vv, mu), r in table["rows"].items()
-                 if abs(rr - radius) < 1e-6 and abs(vv - speed) < 1e-6 and abs(mu - friction) < 1e-9), None)
+    rows = find_contacts(table["rows"], radius, speed, friction)
     if rows is None:
         return {"status": "failed", "reason": f"no contacts for R {radius:g} m, {speed:g} m/s, mu0 {friction:g} "
                                               f"in {table['source']}"}
@@ -91,11 +90,10 @@ def tabulated_curving(study: dict, curving_path: str, friction: float) -> dict:
         return {"status": "failed", "reason": f"{table['source']} has no {', '.join(missing)} for R {radius:g} m, "
                                               f"{speed:g} m/s, mu0 {friction:g}"}
 
-    steel = Wheelset(mass=1.0, yaw_inertia=1.0, axle_load=1.0)     # the curving model's steel
     return {"analysis": "curving", "complete": True, "vehicle": f"contacts from {table['source']}",
             "curve": {"radius_m": radius, "speed_m_s": speed, "cant_deg": cur["curve"]["cant_deg"]},
             "contacts": rows, "roll_balance": True, "residual_max_N": 0.0, "tabulated": True,
-            "material": {"shear_modulus_Pa": steel.shear_modulus, "poisson_ratio": steel.poisson}}
+            "material": {"shear_modulus_Pa": STEEL_SHEAR_MODULUS, "poisson_ratio": STEEL_POISSON}}
 
 
 def _curve_label(c: dict) -> str:

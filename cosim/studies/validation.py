@@ -110,19 +110,16 @@ def sensitivity_cases(bases=SENSITIVITY_BASES) -> list[dict]:
 
 
 # sound only: recomputed from the stored time histories of the case (the same vibration)
+_SOUND_CHANGES = (("axial mean-square ratio 0.25 (0.5 shipped)", {"acoustics.axial_mean_square_ratio": 0.25}),
+                  ("axial mean-square ratio 1.0", {"acoustics.axial_mean_square_ratio": 1.0}),
+                  ("radiation ratio 1 for every mode", {"acoustics.radiation_ratio": "unity"}),
+                  ("radiation ratio onset an octave higher", {"acoustics.radiation_ratio": "late_onset"}))
 SOUND_SENSITIVITY = {
-    "case01": (("axial mean-square ratio 0.25 (0.5 shipped)", {"acoustics.axial_mean_square_ratio": 0.25}),
-               ("axial mean-square ratio 1.0", {"acoustics.axial_mean_square_ratio": 1.0}),
-               ("radiation ratio 1 for every mode", {"acoustics.radiation_ratio": "unity"}),
-               ("radiation ratio onset an octave higher", {"acoustics.radiation_ratio": "late_onset"}),
-               ("dipole directivity, receiver on the axle axis (before: the default)",
-                {"acoustics.directivity": True, "acoustics.angle_deg": 0.0})),
-    "twin_dry_0.02": (("axial mean-square ratio 0.25 (0.5 shipped)", {"acoustics.axial_mean_square_ratio": 0.25}),
-                      ("axial mean-square ratio 1.0", {"acoustics.axial_mean_square_ratio": 1.0}),
-                      ("radiation ratio 1 for every mode", {"acoustics.radiation_ratio": "unity"}),
-                      ("radiation ratio onset an octave higher", {"acoustics.radiation_ratio": "late_onset"}),
-                      ("point source, no directivity", {"acoustics.directivity": False}),
-                      ("dipole directivity, receiver on the axle axis (before)", {"acoustics.angle_deg": 0.0})),
+    "case01": _SOUND_CHANGES + (("dipole directivity, receiver on the axle axis (before: the default)",
+                                 {"acoustics.directivity": True, "acoustics.angle_deg": 0.0}),),
+    "twin_dry_0.02": _SOUND_CHANGES + (("point source, no directivity", {"acoustics.directivity": False}),
+                                       ("dipole directivity, receiver on the axle axis (before)",
+                                        {"acoustics.angle_deg": 0.0})),
 }
 
 
