@@ -90,7 +90,10 @@ def test_interrupted_run_keeps_partial_results(tmp_path):
     out = tmp_path / "int"
     p = subprocess.Popen([sys.executable, "-m", "cosim.cli", "run", str(SCENARIOS / "case01.yaml"), "--native",
                           "--duration", "60", "--out", str(out), "--no-plots"], cwd=REPO, stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True)
+                         stderr=subprocess.PIPE, text=True,
+                         # a shell without job control starts background jobs with SIGINT ignored, and
+                         # Python keeps an inherited SIG_IGN: give the run the default, as a terminal does
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
     while time.time() < deadline and not (out / "connections.txt").exists():
         time.sleep(0.2)
