@@ -114,7 +114,7 @@ def build_scenario_fmus(scenario, out_dir: str | Path = BUILD_DIR, roles=("wheel
         if role == "contact":
             d = None
         else:
-            dname = scenario.data[role]["definition"]
+            dname = getattr(scenario, role).definition
             if dname is None:
                 continue
             d = resolve_definition_path(dname, scenario.base_dir)

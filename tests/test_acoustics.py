@@ -61,19 +61,19 @@ def test_spl_of_a_single_tone_by_hand():
     7.5 m (Section 5.7.2.3, no directivity): W = rho c S_a sigma eta V^2/2, L_p = L_W - 20 lg r - 11;
     with the dipole directivity of an axial mode, + 10 lg(3 cos^2 theta) from the axle axis."""
     sc = Scenario.load(SCENARIOS / "case01.yaml")
-    assert sc.data["acoustics"]["directivity"] is False
+    assert sc.acoustics.directivity is False
     fs, f, amp = 20000.0, 1100.0, 0.2
     t = np.arange(0, 1.0, 1 / fs)
     v = amp * np.sin(2 * math.pi * f * t)
     s = wheel_sound(sc, t, v, np.zeros_like(v))
-    ac = sc.data["acoustics"]
-    r0, rh = ac["wheel_radius_m"], ac["hub_radius_m"]
+    ac = sc.acoustics
+    r0, rh = ac.wheel_radius_m, ac.hub_radius_m
     area = 2 * math.pi * (r0 ** 2 - rh ** 2)
     fm = 1000.0                               # 1100 Hz lies in the 1 kHz band; its axial mode is (3,0), n = 3
     ka = 2 * math.pi * fm * r0 / C0
     xq = (ka / 4.0) ** 10
     sigma = xq / (1 + xq)
-    w = RHO0 * C0 * area * sigma * ac["axial_mean_square_ratio"] * amp ** 2 / 2
+    w = RHO0 * C0 * area * sigma * ac.axial_mean_square_ratio * amp ** 2 / 2
     lp = 10 * math.log10(w / 1e-12) - 20 * math.log10(7.5) - 11.0
     assert s["spl_db"] == pytest.approx(lp, abs=0.01)
     for theta, di in ((0.0, 10 * math.log10(3.0)), (60.0, 10 * math.log10(0.75)), (90.0, None)):

@@ -69,9 +69,9 @@ def test_squeal_case_forces_are_the_curving_forces_on_the_rail(table, where):
         scale = 0.3 * st.normal_load
         np.testing.assert_allclose(np.asarray(got)[:3] / scale, np.asarray(expected) / scale, atol=1e-6)
         if where == "flange" and side == "left":
-            assert sc.data["contact"]["contact_angle_deg"] > 30.0          # flange of a left wheel: + angle
-            assert sc.data["wheel"]["contact_position_m"]["lateral"] > 0.02     # ... and + ly (Table 7-1)
-            assert sc.data["wheel"]["contact_position_m"]["vertical"] > 0.002   # lower: larger radius
+            assert sc.contact.contact_angle_deg > 30.0          # flange of a left wheel: + angle
+            assert sc.wheel.contact_position_m.lateral > 0.02     # ... and + ly (Table 7-1)
+            assert sc.wheel.contact_position_m.vertical > 0.002   # lower: larger radius
 
 
 def test_squeal_lateral_creepage_is_the_sliding_of_the_yawed_wheel(table):
@@ -171,7 +171,7 @@ variants:
     for name in ("curving_behaviour.png", "creepages.png", "normal_forces.png", "contact_positions.png"):
         assert (folder / name).stat().st_size > 0
     sc = Scenario.load(out / "scenarios" / "curving_R150_V10_mu0.3_leading_inner.yaml")
-    assert sc.data["wheel"]["side"] == "right"
+    assert sc.wheel.side == "right"
     np.testing.assert_allclose(sc.steady_creepages(), (-row["gamma1_pct"] / 100, -row["gamma2_pct"] / 100,
                                                        -row["gamma6_per_m"]))
     base = next(c for c in s["cases"] if c["variant"] == "base")
@@ -214,8 +214,8 @@ def test_curving_jobs_carry_the_profiles_as_data(tmp_path):
         (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / name)
     path = str(tmp_path / "curving_R150_V6_worn.yaml")
     data, key = curving_job(path, {"curve.friction": 0.3})
-    assert len(data["track"]["wheel_profile_points"].lateral_mm) > 100
-    assert len(data["track"]["rail_profile_points"].vertical_mm) > 100
+    assert len(data.wheel_profile_points.lateral_mm) > 100
+    assert len(data.rail_profile_points.vertical_mm) > 100
     csv = tmp_path / "profiles" / "s1002_hollow_worn.csv"
     lines = csv.read_text().splitlines()
     i = next(k for k, ln in enumerate(lines) if ln and ln[0] in "-0123456789")
@@ -252,10 +252,10 @@ def test_tabulated_contacts_are_the_squeal_cases_of_the_table(tmp_path):
         sc = Scenario.load(m["scenario"])
         np.testing.assert_allclose(sc.steady_creepages(), (-row["gamma1_pct"] / 100, -row["gamma2_pct"] / 100,
                                                            -row["gamma6_per_m"]), rtol=1e-12)
-        assert sc.data["contact"]["normal_load_N"] == pytest.approx(row["N0_kN"] * 1e3)
-        assert sc.data["contact"]["contact_angle_deg"] == row["delta_deg"]
-        assert sc.data["wheel"]["side"] == SIDES[m["contact"]]
-        assert sc.data["wheel"]["contact_position_m"]["lateral"] == pytest.approx(row["wheel_ly_mm"] * 1e-3)
+        assert sc.contact.normal_load_N == pytest.approx(row["N0_kN"] * 1e3)
+        assert sc.contact.contact_angle_deg == row["delta_deg"]
+        assert sc.wheel.side == SIDES[m["contact"]]
+        assert sc.wheel.contact_position_m.lateral == pytest.approx(row["wheel_ly_mm"] * 1e-3)
     assert not (tmp_path / "out" / "curving").exists()
     # the leading outer wheel of Table 7-1 at 6 m/s, mu0 0.3: the 39 deg flange of the left wheel
     lo = next(m for m in meta if m["contact"] == "leading_outer" and m["friction"] == 0.3)

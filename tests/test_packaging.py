@@ -164,7 +164,7 @@ def test_installed_package_ships_the_sample_profiles(installed):
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     code = ('from scenarios import SCENARIO_DIR, shipped_scenario; from cosim.input.curving import load_curving; '
             'd = load_curving(shipped_scenario("curving_R150_V6_worn")); '
-            'print(SCENARIO_DIR, d["track"]["wheel_profile_points"].lateral_mm.size)')  # no ' (see _hide_checkout)
+            'print(SCENARIO_DIR, d.wheel_profile_points.lateral_mm.size)')  # no ' (see _hide_checkout)
     r = subprocess.run(_hide_checkout([installed["python"], "-c", code]), cwd=installed["work"], capture_output=True,
                        text=True, env=env, timeout=300)
     assert r.returncode == 0, r.stderr

@@ -102,7 +102,7 @@ def test_full_roots_are_zeros_of_det_i_minus_q():
 @pytest.mark.parametrize("name", ALL_SCENARIOS)
 def test_nyquist_count_equals_full_root_count(name):
     sc, b = load_blocks(name)
-    r = analyse(b, sc.data["frequency"]["range_hz"])
+    r = analyse(b, sc.frequency.range_hz)
     assert abs(r.nyquist_raw - r.nyquist_unstable_count) < 0.05
     assert r.nyquist_unstable_count == count_unstable(r.roots_full)
 
@@ -110,7 +110,7 @@ def test_nyquist_count_equals_full_root_count(name):
 @pytest.mark.parametrize("name", ["case01.yaml", "case10.yaml", "twin_disc_dry.yaml"])
 def test_refining_the_grid_does_not_change_the_unstable_set(name):
     sc, b = load_blocks(name)
-    rng = sc.data["frequency"]["range_hz"]
+    rng = sc.frequency.range_hz
     r1 = analyse(b, rng, density=1.0)
     r3 = analyse(b, rng, density=3.0)
     assert len(r1.unstable) == len(r3.unstable)
@@ -142,6 +142,6 @@ def test_rigid_rail_without_vertical_coupling_reduces_to_eq_5_92():
 def test_wheel_only_and_full_roots_can_differ_as_in_case_5():
     """Section 5.7.3.3: Case 5 unstable in the MIMO analysis, stable in the reduced lateral loop."""
     sc, b = load_blocks("case05.yaml")
-    r = analyse(b, sc.data["frequency"]["range_hz"])
+    r = analyse(b, sc.frequency.range_hz)
     assert r.nyquist_unstable_count > 0
     assert count_unstable(r.roots_wheel_only) == 0

@@ -42,7 +42,7 @@ def test_adaptive_integrator_agrees_with_rk4():
     """Two independent integrators on the same loop, from an impulse given as initial modal velocities
     (a smooth start: a force pulse's edges cost RK4 an error of order h/duration)."""
     sc = Scenario.load(SCENARIOS / "case01.yaml")
-    w = sc.wheel()
+    w = sc.wheel_structure()
     out = []
     for method in ("rk4", "DOP853"):
         s = native_system(sc)
@@ -91,7 +91,7 @@ def test_energy_balance_over_a_limit_cycle():
     sc = Scenario.load(SCENARIOS / "single_mode_wheel_unstable.yaml")
     s = native_system(sc)
     t, y, _ = run(s, 0.6, h=5e-6, out=5e-6)
-    w = sc.wheel()
+    w = sc.wheel_structure()
     c1 = 2 * w.damping_ratio[0] * w.omega[0] * w.modal_mass_kg[0]
     v = lateral(s, y)
     f_on_wheel = -y[:, s.signal_index("contact.force_lateral")]

@@ -12,7 +12,7 @@ from .conftest import SCENARIOS
 
 def both(name, tmp_path, duration=0.6):
     sc = Scenario.load(SCENARIOS / name, overrides={"time_domain.blocks": "native"})
-    r = analyse(blocks_from_scenario(sc), sc.data["frequency"]["range_hz"])
+    r = analyse(blocks_from_scenario(sc), sc.frequency.range_hz)
     s = cosim.run(sc, tmp_path / name, duration=duration, quiet=True, plots=False)
     return r, s
 

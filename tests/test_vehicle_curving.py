@@ -92,7 +92,7 @@ def test_curving_scenarios_load_and_refuse_bad_fields(tmp_path):
     from .conftest import SCENARIOS
 
     d = load_curving(SCENARIOS / "curving_R150_V6.yaml", {"curve.friction": 0.4})
-    assert d["curve"]["radius_m"] == 150.0 and d["curve"]["friction"] == 0.4
+    assert d.curve.radius_m == 150.0 and d.curve.friction == 0.4
     with pytest.raises(InputError, match="cosim curving"):
         Scenario.load(SCENARIOS / "curving_R150_V6.yaml")
     bad = tmp_path / "bad.yaml"

@@ -60,18 +60,18 @@ def _band_mode(wheel, kind: str, f_lo: float, f_hi: float, fm: float) -> ModeTyp
 
 
 def wheel_sound(scenario, t, wheel_lateral, wheel_vertical) -> dict:
-    ac = scenario.data["acoustics"]
-    wheel = scenario.wheel()
-    th = math.radians(scenario.data["contact"]["contact_angle_deg"])
+    ac = scenario.acoustics
+    wheel = scenario.wheel_structure()
+    th = math.radians(scenario.contact.contact_angle_deg)
     axial = math.cos(th) * np.asarray(wheel_lateral) - math.sin(th) * np.asarray(wheel_vertical)
     radial = math.sin(th) * np.asarray(wheel_lateral) + math.cos(th) * np.asarray(wheel_vertical)
-    rad = WheelRadiator(ac["wheel_radius_m"], ac["hub_radius_m"], ac["tyre_width_m"],
-                        ac["axial_mean_square_ratio"], ac["radial_mean_square_ratio"])
+    rad = WheelRadiator(ac.wheel_radius_m, ac.hub_radius_m, ac.tyre_width_m,
+                        ac.axial_mean_square_ratio, ac.radial_mean_square_ratio)
     dt = float(np.median(np.diff(t)))
     x = band_indices(20.0, min(20000.0, 0.5 / dt / 10 ** 0.05))
     fm = 1000.0 * 10 ** (x / 10)
     lo, hi = band_edges(x)
-    last = scenario.data["time_domain"]["spectrum"]["last_s"]
+    last = scenario.time_domain.spectrum.last_s
     ms_a = band_mean_squares(t, axial, last, x)
     ms_r = band_mean_squares(t, radial, last, x)
     lp = np.empty(len(x))
@@ -80,22 +80,22 @@ def wheel_sound(scenario, t, wheel_lateral, wheel_vertical) -> dict:
         levels = []
         for ms, kind in ((ms_a[k], "axial"), (ms_r[k], "radial")):
             mt = _band_mode(wheel, kind, lo[k], hi[k], fm[k])
-            w = float(sound_power(ms, fm[k], rad, mt, RADIATION_RATIOS[ac["radiation_ratio"]]))
+            w = float(sound_power(ms, fm[k], rad, mt, RADIATION_RATIOS[ac.radiation_ratio]))
             lw = float(power_level_db(w))
             lw_total.append(w)
-            di = directivity_index_db(kind, ac["angle_deg"], ac["directivity"])
-            levels.append(float(pressure_level_db(lw, ac["distance_m"], di)))
+            di = directivity_index_db(kind, ac.angle_deg, ac.directivity)
+            levels.append(float(pressure_level_db(lw, ac.distance_m, di)))
         lp[k] = total_level_db(levels)
     lpa = lp + a_weighting_db(fm)
-    return {"distance_m": ac["distance_m"], "angle_deg": ac["angle_deg"], "directivity": ac["directivity"],
-            "radiation_ratio": ac["radiation_ratio"], "axial_mean_square_ratio": ac["axial_mean_square_ratio"],
+    return {"distance_m": ac.distance_m, "angle_deg": ac.angle_deg, "directivity": ac.directivity,
+            "radiation_ratio": ac.radiation_ratio, "axial_mean_square_ratio": ac.axial_mean_square_ratio,
             "spl_db": total_level_db(lp), "spl_dba": total_level_db(lpa),
             "sound_power_level_db": float(power_level_db(sum(lw_total))),
             "bands": {"centre_hz": fm.tolist(), "spl_db": lp.tolist(), "spl_dba": lpa.tolist(),
                       "axial_mean_square_m2_s2": ms_a.tolist(), "radial_mean_square_m2_s2": ms_r.tolist()},
-            "method": f"Appendix G, radiation ratios {ac['radiation_ratio']} (components/radiation.py), "
-                      + (f"dipole directivity of axial modes at {ac['angle_deg']:g} deg from the axle"
-                         if ac["directivity"] else "point source without directivity")}
+            "method": f"Appendix G, radiation ratios {ac.radiation_ratio} (components/radiation.py), "
+                      + (f"dipole directivity of axial modes at {ac.angle_deg:g} deg from the axle"
+                         if ac.directivity else "point source without directivity")}
 
 
 def band_plot(res, scenario, sound):

@@ -78,11 +78,11 @@ def _variants(model: ContactModel) -> dict:
 
 def run_curve(scenario, out_dir, *, points: int | None = None, quiet: bool = True) -> dict:
     res = ResultsFolder(out_dir, scenario)
-    settings = scenario.data["curve"]
-    direction = DIRECTIONS[settings["direction"]]
+    settings = scenario.friction_curve
+    direction = DIRECTIONS[settings.direction]
     k = INDEX[direction]
-    gmax = settings["max_creepage"] or (3.0 if direction == 6 else 0.03)
-    n = points or settings["points"]
+    gmax = settings.max_creepage or (3.0 if direction == 6 else 0.03)
+    n = points or settings.points
     creep = np.linspace(-gmax, gmax, n)
     steady = list(scenario.steady_creepages())
     model = scenario.contact_model()
@@ -114,7 +114,7 @@ def run_curve(scenario, out_dir, *, points: int | None = None, quiet: bool = Tru
     ax1.axvline(tp["creepage"], color="grey", lw=0.6)
     ax1.set_ylabel(f"non-dimensional friction force mu{direction}")
     ax1.legend(loc="best")
-    ax1.set_title(f"{scenario.title}\nfriction curve, {settings['direction']} creepage "
+    ax1.set_title(f"{scenario.title}\nfriction curve, {settings.direction} creepage "
                   f"(N0 = {model.nominal_normal_load / 1e3:g} kN, mu0 = {model.friction.mu0:g}, "
                   f"lambda = {model.friction.falling_ratio:g}, kappa = {model.friction.saturation_coefficient:g})")
     ax2.plot(creep, deriv, "-")
@@ -122,9 +122,9 @@ def run_curve(scenario, out_dir, *, points: int | None = None, quiet: bool = Tru
     ax2.set_yscale("symlog", linthresh=lin_thresh)
     ax2.axhline(0.0, color="k", lw=0.5)
     ax2.set_ylabel(f"d mu{direction} / d gamma{direction}")
-    ax2.set_xlabel(f"{settings['direction']} creepage gamma{direction} [{unit}]")
+    ax2.set_xlabel(f"{settings.direction} creepage gamma{direction} [{unit}]")
     res.save_figure("friction_curve.png", fig)
-    summary = {"analysis": "curve", "title": scenario.title, "direction": settings["direction"],
+    summary = {"analysis": "curve", "title": scenario.title, "direction": settings.direction,
                "law": {"variant": model.friction.variant, "creep_model": model.creep_model,
                        "mu0": model.friction.mu0, "falling_ratio": model.friction.falling_ratio,
                        "saturation_coefficient": model.friction.saturation_coefficient},

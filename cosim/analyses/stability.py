@@ -15,8 +15,8 @@ def _linearised_fmu(scenario, role, labels_from):
     from cosim.master.fmu_block import FmuBlock
     from cosim.master.fmu_linear import LinearisedStructure
 
-    d = scenario.data[role]
-    b = FmuBlock(role, scenario.fmu_file(role), dict(d["fmu_parameters"]), names=dict(d["fmu_variables"]))
+    d = getattr(scenario, role)
+    b = FmuBlock(role, scenario.fmu_file(role), dict(d.fmu_parameters), names=dict(d.fmu_variables))
     try:
         return LinearisedStructure(b, labels_from=labels_from)
     finally:
@@ -27,14 +27,14 @@ def blocks_from_scenario(scenario) -> LoopBlocks:
     """The loop of a scenario; a third-party wheel or rail FMU enters linearised (cosim/master/fmu_linear.py)."""
     model = scenario.contact_model()
     d = friction_derivatives(model, scenario.steady_creepages())
-    wheel = scenario.wheel()
-    if scenario.data["wheel"]["fmu"] is not None:
+    wheel = scenario.wheel_structure()
+    if scenario.wheel.fmu is not None:
         wheel = _linearised_fmu(scenario, "wheel", wheel)
-    rail = scenario.rail()
-    if scenario.data["rail"]["fmu"] is not None:
+    rail = scenario.rail_structure()
+    if scenario.rail.fmu is not None:
         rail = _linearised_fmu(scenario, "rail", None)
     return LoopBlocks(wheel=wheel, rail=rail, hertz_stiffness=scenario.hertz_stiffness(),
-                      derivatives=d, rolling_speed=scenario.data["contact"]["rolling_speed_m_s"])
+                      derivatives=d, rolling_speed=scenario.contact.rolling_speed_m_s)
 
 
 DIR_NAMES = ("longitudinal", "lateral", "vertical", "spin")
@@ -60,14 +60,14 @@ def stability_summary(scenario, blocks, r) -> dict:
         "steady_state": {"creepages": list(d.creepages), "normal_load_N": d.normal_load, "mu": d.mu.tolist(),
                          "d_mu_d_gamma": d.d_mu_d_gamma.tolist(), "d_mu_d_normal_load": d.d_mu_d_normal_load.tolist(),
                          "h1_N_s_m": blocks.h1().tolist(), "hertz_stiffness_N_m": blocks.hertz_stiffness},
-        "frequency_range_hz": scenario.data["frequency"]["range_hz"],
+        "frequency_range_hz": scenario.frequency.range_hz,
         "grid": r.timings,
     }
 
 
 def _plots(res: ResultsFolder, scenario, blocks, r):
     f = r.frequency_hz
-    lo, hi = scenario.data["frequency"]["range_hz"]
+    lo, hi = scenario.frequency.range_hz
     m = (f >= max(lo, 1e-2)) & (f <= hi)
     # Figure 5-21: modulus of the eigenloci, unstable frequencies marked
     fig, ax = figure()
@@ -142,7 +142,7 @@ def _plots(res: ResultsFolder, scenario, blocks, r):
 def run_stability(scenario, out_dir, *, plots: bool = True, density: float = 1.0) -> dict:
     res = ResultsFolder(out_dir, scenario)
     blocks = blocks_from_scenario(scenario)
-    r = analyse(blocks, scenario.data["frequency"]["range_hz"], density=density)
+    r = analyse(blocks, scenario.frequency.range_hz, density=density)
     summary = stability_summary(scenario, blocks, r)
     res.write_npz("eigenloci.npz", frequency_hz=r.frequency_hz, eigenloci=r.loci, det_i_minus_q=r.det,
                   roots_full=r.roots_full, roots_wheel_only=r.roots_wheel_only, q_siso_lateral=r.siso_lateral)

@@ -52,10 +52,10 @@ def build_system(scenario, blocks=None):
 def initial_states_for(system, scenario, lateral_displacement: float, lateral_creepage: float) -> np.ndarray:
     """States with the wheel at a lateral displacement and a total lateral creepage (rigid rail,
     min-norm modal states), for the phase-plane runs of Chapter 4."""
-    wheel = scenario.wheel()
+    wheel = scenario.wheel_structure()
     n = wheel.n_modes
     phi2 = wheel.contact_modeshape[1]
-    v0 = scenario.data["contact"]["rolling_speed_m_s"]
+    v0 = scenario.contact.rolling_speed_m_s
     v = (scenario.steady_creepages()[1] - lateral_creepage) * v0     # gamma = gamma0 + (0 - v_w)/V0
     x0 = system.initial_states()
     sl = system.state_slices["wheel"]
@@ -68,19 +68,19 @@ def initial_states_for(system, scenario, lateral_displacement: float, lateral_cr
 
 
 def integrate(system, scenario, x0, duration, observers, pulses):
-    td = scenario.data["time_domain"]
-    h, dt_out = td["time_step_s"], td["output_interval_s"]
-    bounds = {f"{b}.{VEL[d]}": td["max_velocity_m_s"] for b in ("wheel", "rail") if b in system.blocks for d in DIRS}
-    if td["integrator"] == "rk4":
+    td = scenario.time_domain
+    h, dt_out = td.time_step_s, td.output_interval_s
+    bounds = {f"{b}.{VEL[d]}": td.max_velocity_m_s for b in ("wheel", "rail") if b in system.blocks for d in DIRS}
+    if td.integrator == "rk4":
         if can_run_fast(system):                     # all native: the compiled path
             return run_fast_rk4(system, x0, 0.0, duration, h, dt_out, observers, pulses, bounds=bounds)
         observers = [*observers, DivergenceGuard(bounds)]
         return run_rk4(system, x0, 0.0, duration, h, dt_out, observers, pulses)
-    if td["integrator"] in SCIPY_METHODS:
+    if td.integrator in SCIPY_METHODS:
         observers = [*observers, DivergenceGuard(bounds)]
-        return run_scipy(system, x0, 0.0, duration, td["integrator"], dt_out, observers, pulses, rtol=td["rtol"],
-                         atol=td["atol"])
-    raise ValueError(td["integrator"])
+        return run_scipy(system, x0, 0.0, duration, td.integrator, dt_out, observers, pulses, rtol=td.rtol,
+                         atol=td.atol)
+    raise ValueError(td.integrator)
 
 
 def _signal(names, y, ref):
@@ -88,11 +88,11 @@ def _signal(names, y, ref):
 
 
 def analyse_run(scenario, names, t, y, detectors) -> dict:
-    td = scenario.data["time_domain"]
-    v0 = scenario.data["contact"]["rolling_speed_m_s"]
-    wheel = scenario.wheel()
-    last = td["spectrum"]["last_s"]
-    win = td["spectrum"]["window_s"]
+    td = scenario.time_domain
+    v0 = scenario.contact.rolling_speed_m_s
+    wheel = scenario.wheel_structure()
+    last = td.spectrum.last_s
+    win = td.spectrum.window_s
     spectra = {}
     peaks = {}
     for body in ("wheel", "rail"):
@@ -176,7 +176,7 @@ def analyse_run(scenario, names, t, y, detectors) -> dict:
 
 
 def _plots(res, scenario, names, t, y, spectra, summary):
-    v0 = scenario.data["contact"]["rolling_speed_m_s"]
+    v0 = scenario.contact.rolling_speed_m_s
     fig, axs = figure(2, 2, figsize=(11, 6.5))
     detail = t >= t[-1] - 0.01
     for row, d in enumerate(("longitudinal", "lateral")):
@@ -208,7 +208,7 @@ def _plots(res, scenario, names, t, y, spectra, summary):
         ax.set_ylabel(f"{d} velocity amplitude [m/s]")
         ax.legend(loc="best")
     if summary["dominant_frequency_hz"]:
-        axs[0].set_title(f"{scenario.title}\nspectra of the last {scenario.data['time_domain']['spectrum']['last_s']:g}"
+        axs[0].set_title(f"{scenario.title}\nspectra of the last {scenario.time_domain.spectrum.last_s:g}"
                          f" s; dominant {summary['dominant_frequency_hz']:.1f} Hz ({summary['dominant_mode']}, "
                          f"{summary['dominant_direction']})")
     axs[-1].set_xlabel("frequency [Hz]")
@@ -218,8 +218,8 @@ def _plots(res, scenario, names, t, y, spectra, summary):
 
 def _phase_plane(res, scenario, blocks, quiet):
     """Chapter 4: runs from the given initial (displacement, creepage) pairs, plotted y vs gamma2."""
-    td = scenario.data["time_domain"]
-    ics = td["initial_conditions"]
+    td = scenario.time_domain
+    ics = td.initial_conditions
     if not ics:
         return None
     fig, ax = figure()
@@ -227,18 +227,18 @@ def _phase_plane(res, scenario, blocks, quiet):
     for ic in ics:
         system, _ = build_system(scenario, blocks)
         try:
-            x0 = initial_states_for(system, scenario, ic["lateral_displacement_m"], ic["lateral_creepage"])
+            x0 = initial_states_for(system, scenario, ic.lateral_displacement_m, ic.lateral_creepage)
             rec = Recorder()
-            integrate(system, scenario, x0, min(td["duration_s"], 0.5), [rec], [])
+            integrate(system, scenario, x0, min(td.duration_s, 0.5), [rec], [])
         finally:
             system.terminate()
         t, y, _ = rec.result()
         names = system.signal_names()
         v = _signal(names, y, "wheel.velocity_lateral")
-        disp = ic["lateral_displacement_m"] + np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+        disp = ic.lateral_displacement_m + np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
         g = _signal(names, y, "contact.creepage_lateral")
-        ax.plot(g, disp * 1e6, lw=0.7, label=f"y0 = {ic['lateral_displacement_m']:g} m, gamma2 = "
-                                            f"{ic['lateral_creepage']:g}")
+        ax.plot(g, disp * 1e6, lw=0.7, label=f"y0 = {ic.lateral_displacement_m:g} m, gamma2 = "
+                                            f"{ic.lateral_creepage:g}")
         out.append({"initial": ic, "final_displacement_amplitude_m": float(np.ptp(disp[len(disp) // 2:]) / 2)})
     ax.axvline(scenario.steady_creepages()[1], color="grey", lw=0.5, ls="--")
     ax.set_xlabel("total lateral creepage gamma2")
@@ -251,21 +251,21 @@ def _phase_plane(res, scenario, blocks, quiet):
 
 def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks: str | None = None,
                     quiet: bool = False, plots: bool = True) -> dict:
-    td = scenario.data["time_domain"]
+    td = scenario.time_domain
     blocks = scenario.block_kinds(blocks)              # {role: "fmu" | "native"}
     label = describe_blocks(blocks)
-    duration = float(duration or td["duration_s"])
+    duration = float(duration or td.duration_s)
     res = ResultsFolder(out_dir, scenario)
     w0 = time.perf_counter()
     system, fmu_files = build_system(scenario, blocks)
     reason = None
     try:
         res.write_text("connections.txt", system.connection_table() + "\n")
-        dist = td["disturbance"]
-        pulses = [ForcePulse(dist["target"], dist["value"], dist["start_s"], dist["duration_s"])]
-        system._resolve(dist["target"], "input")
-        lc = td["limit_cycle"]
-        detectors = [LimitCycleDetector(f"wheel.{VEL[d]}", lc["window_s"], lc["windows"], lc["tolerance"],
+        dist = td.disturbance
+        pulses = [ForcePulse(dist.target, dist.value, dist.start_s, dist.duration_s)]
+        system._resolve(dist.target, "input")
+        lc = td.limit_cycle
+        detectors = [LimitCycleDetector(f"wheel.{VEL[d]}", lc.window_s, lc.windows, lc.tolerance,
                                         min_rms=1e-7) for d in DIRS]
         rec = Recorder()
         observers = [rec, *detectors, Progress(enabled=not quiet)]
@@ -299,11 +299,11 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
         if plots:
             _plots(res, scenario, names, t, y, spectra, summary)
             band_plot(res, scenario, sound)
-    if plots and reason is None and td["initial_conditions"]:
+    if plots and reason is None and td.initial_conditions:
         summary["phase_plane"] = _phase_plane(res, scenario, blocks, quiet)
     wall = time.perf_counter() - w0
-    summary["integration"] = {"method": stats.method if stats else td["integrator"], "time_step_s":
-                              td["time_step_s"], "n_steps": stats.n_steps if stats else None,
+    summary["integration"] = {"method": stats.method if stats else td.integrator, "time_step_s":
+                              td.time_step_s, "n_steps": stats.n_steps if stats else None,
                               "n_rhs": stats.n_rhs if stats else None,
                               "fmi_calls_per_rhs": (calls / stats.n_rhs if stats and stats.n_rhs and calls else None),
                               "wall_s": wall, "realtime_factor": (float(t[-1]) / wall if len(t) else 0.0)}

@@ -82,8 +82,8 @@ def load_bogie_squeal(path, overrides: dict | None = None, contacts_from: str | 
     kind = doc.data.get("kind") if isinstance(doc.data, dict) else None
     if kind == "curving":
         cur = load_curving(path, overrides)
-        study = {"title": f"Bogie squeal: {cur['title']}", "source": cur["source"], "kind": "bogie_squeal",
-                 "curves": [path.name], "frictions": [cur["curve"]["friction"]]}
+        study = {"title": f"Bogie squeal: {cur.title}", "source": cur.source, "kind": "bogie_squeal",
+                 "curves": [path.name], "frictions": [cur.curve.friction]}
         if contacts_from is not None:
             study["contacts_from"] = contacts_from
         d = validate(YamlDocument(study, doc.lines, doc.file), BOGIE_SQUEAL_SCHEMA)

@@ -7,12 +7,13 @@ that a run elsewhere (a Dask worker) needs the data, not the files."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 from components.measured_profiles import DEFAULT_SMOOTHING_MM, as_rail, as_wheel, read_profile_csv
 from components.yamlio import read_yaml
 from cosim.input.scenario import apply_overrides
-from cosim.input.schema import Field, Section, validate
+from cosim.input.schema import Field, Section, record_class, typed, validate
 
 CURVING_SCHEMA = Section({
     "title": Field("str", required=True, doc="what the scenario is"),
@@ -50,42 +51,45 @@ CURVING_SCHEMA = Section({
 })
 
 
-def load_curving(path, overrides: dict | None = None) -> dict:
-    """A validated curving scenario; measured profiles read, checked and kept as points in
-    track.wheel_profile_points / track.rail_profile_points (None for the nominal profiles)."""
+@dataclass(frozen=True)
+class CurvingScenario(record_class(CURVING_SCHEMA, "CurvingFields", __name__)):
+    """A validated curving scenario: the fields of CURVING_SCHEMA as attributes
+    (``cur.curve.radius_m``), and the measured profiles' points (None for the nominal profiles), read
+    from the files when the scenario is loaded, so that a worker elsewhere needs no file."""
+
+    wheel_profile_points: object = None
+    rail_profile_points: object = None
+
+
+def load_curving(path, overrides: dict | None = None) -> CurvingScenario:
+    """A validated curving scenario; measured profiles read, checked and kept as points."""
 
     doc = apply_overrides(read_yaml(path), overrides)
     data = validate(doc, CURVING_SCHEMA)
     track = data["track"]
+    points = {}
     for kind, build in (("wheel", as_wheel), ("rail", as_rail)):
         name = track[f"{kind}_profile"]
-        points = None
+        points[f"{kind}_profile_points"] = None
         if name is not None:
             p = Path(path).parent / name
             if not p.is_file():
                 raise doc.error(("track", f"{kind}_profile"), f"profile file not found: {name} (relative to the "
                                                                "scenario file)")
-            points = read_profile_csv(p, kind)
-            build(points, track["profile_smoothing_mm"])          # a profile that folds back is refused here
-        track[f"{kind}_profile_points"] = points
-    return data
+            points[f"{kind}_profile_points"] = read_profile_csv(p, kind)
+            build(points[f"{kind}_profile_points"], track["profile_smoothing_mm"])   # refuses a folded profile
+    return typed(CURVING_SCHEMA, data, CurvingScenario, **points)
 
 
-def curving_arguments(data: dict) -> dict:
-    """The keyword arguments of curving_run.run_curving for a validated curving scenario."""
-    return dict(vehicle=data["vehicle"]["parameters"], vehicle_overrides=data["vehicle"]["overrides"],
-                radius=data["curve"]["radius_m"], speed=data["curve"]["speed_m_s"],
-                cant_deg=data["curve"]["cant_deg"], friction=data["curve"]["friction"],
-                rail_inclination=1.0 / data["track"]["rail_inclination"],
-                settle=data["integration"]["settle_s"], title=data["title"], **profile_arguments(data))
+def curving_arguments(cur: CurvingScenario) -> dict:
+    """The keyword arguments of analyses.curving.run_curving for a loaded curving scenario."""
+    return dict(vehicle=cur.vehicle.parameters, vehicle_overrides=dict(cur.vehicle.overrides),
+                radius=cur.curve.radius_m, speed=cur.curve.speed_m_s, cant_deg=cur.curve.cant_deg,
+                friction=cur.curve.friction, rail_inclination=1.0 / cur.track.rail_inclination,
+                settle=cur.integration.settle_s, title=cur.title, **profile_arguments(cur))
 
 
-def profile_arguments(data: dict) -> dict:
+def profile_arguments(cur: CurvingScenario) -> dict:
     """run_curving's profile arguments: the measured profiles' points (not their files) or None."""
-    track = data["track"]
-    out = {"profile_smoothing_mm": track["profile_smoothing_mm"]}
-    for kind in ("wheel", "rail"):
-        if track[f"{kind}_profile"] is not None and track.get(f"{kind}_profile_points") is None:
-            raise ValueError(f"track.{kind}_profile is not read: load the scenario with load_curving")
-        out[f"{kind}_profile"] = track.get(f"{kind}_profile_points")
-    return out
+    return {"profile_smoothing_mm": cur.track.profile_smoothing_mm, "wheel_profile": cur.wheel_profile_points,
+            "rail_profile": cur.rail_profile_points}

@@ -23,7 +23,7 @@ from components.errors import DefinitionError, InputError
 from components.modal import ModalStructure
 from components.wheel import prepare_wheel
 from components.yamlio import YamlDocument, read_yaml, read_yaml_text
-from cosim.input.schema import Field, ListOf, Section, set_path, validate
+from cosim.input.schema import Field, ListOf, Section, record_class, set_path, typed, validate
 
 POSITION = Section({
     "lateral": Field("float", default=0.0, minimum=-0.2, maximum=0.2, unit="m",
@@ -242,13 +242,55 @@ def apply_overrides(doc: YamlDocument, overrides: dict | None) -> YamlDocument:
     return YamlDocument(data, doc.lines, doc.file)
 
 
+ContactSettings = record_class(CONTACT_SCHEMA, "ContactSettings", __name__)
+
+
 @dataclass
 class Scenario:
-    """A validated contact scenario."""
+    """A validated contact scenario. Its fields are typed records of CONTACT_SCHEMA:
+    ``sc.contact.friction.mu0``, ``sc.wheel.definition``, ``sc.time_domain.duration_s``
+    (``sc.data`` is the same as plain data, for writing and hashing)."""
 
     data: dict
     path: Path | None
     text: str
+
+    def __post_init__(self):
+        self.settings: ContactSettings = typed(CONTACT_SCHEMA, self.data, ContactSettings)
+
+    # ---- the fields, typed ---------------------------------------------------------------
+    @property
+    def wheel(self):
+        return self.settings.wheel
+
+    @property
+    def rail(self):
+        return self.settings.rail
+
+    @property
+    def contact(self):
+        return self.settings.contact
+
+    @property
+    def frequency(self):
+        return self.settings.frequency
+
+    @property
+    def time_domain(self):
+        return self.settings.time_domain
+
+    @property
+    def acoustics(self):
+        return self.settings.acoustics
+
+    @property
+    def friction_curve(self):
+        """The settings of `cosim curve` (the scenario's ``curve`` section)."""
+        return self.settings.curve
+
+    @property
+    def variants(self):
+        return self.settings.variants
 
     # ---- loading -----------------------------------------------------------------------
     @classmethod
@@ -289,7 +331,7 @@ class Scenario:
 
     @property
     def title(self) -> str:
-        return self.data["title"]
+        return self.settings.title
 
     def _definition_error(self, field_path, exc):
         if isinstance(exc, DefinitionError):
@@ -299,7 +341,7 @@ class Scenario:
     def _check_definitions(self):
         """Definitions must exist and be valid: their errors name their own file and field."""
         for body in ("wheel", "rail"):
-            name = self.data[body]["definition"]
+            name = getattr(self.settings, body).definition
             if name is None:
                 continue
             p = resolve_definition_path(name, self.base_dir)
@@ -312,69 +354,69 @@ class Scenario:
 
     def variant(self, name: str) -> Scenario:
         """This scenario with the overrides of one named variant applied."""
-        for v in self.data["variants"]:
-            if v["name"] == name:
-                return Scenario._from_doc(self._doc, self.path, dict(v["set"]))
-        names = [v["name"] for v in self.data["variants"]]
+        for v in self.variants:
+            if v.name == name:
+                return Scenario._from_doc(self._doc, self.path, dict(v.set))
+        names = [v.name for v in self.variants]
         raise InputError(f"no variant {name!r} (known: {', '.join(names) or 'none'})",
                          file=str(self.path), field="variants")
 
     # ---- building blocks ---------------------------------------------------------------
     def contact_model(self) -> ContactModel:
-        c = self.data["contact"]
-        f = c["friction"]
-        cc = c["creep_coefficients"]
+        c = self.contact
+        f = c.friction
+        cc = c.creep_coefficients
         override = None
         if cc is not None:
-            override = (cc["C11"], cc["C22"], cc["C23"]) + ((cc["C33"],) if cc["C33"] is not None else ())
+            override = (cc.C11, cc.C22, cc.C23) + ((cc.C33,) if cc.C33 is not None else ())
         try:
-            friction = FallingFriction(f["mu0"], f["falling_ratio"], f["saturation_coefficient"], f["variant"],
-                                       f["spin_in_resultant"])
-            return ContactModel((c["semi_axes_m"]["a"], c["semi_axes_m"]["b"]), c["normal_load_N"], friction,
-                                shear_modulus=c["material"]["shear_modulus_Pa"],
-                                poisson=c["material"]["poisson_ratio"], nx=c["fastsim"]["nx"],
-                                ny=c["fastsim"]["ny"], bound=c["fastsim"]["bound"],
-                                creep_model=c["creep_model"], ellipse_scaling=c["ellipse_scaling"],
-                                slip_rule=c["slip_rule"], creep_coefficients_override=override)
+            friction = FallingFriction(f.mu0, f.falling_ratio, f.saturation_coefficient, f.variant,
+                                       f.spin_in_resultant)
+            return ContactModel((c.semi_axes_m.a, c.semi_axes_m.b), c.normal_load_N, friction,
+                                shear_modulus=c.material.shear_modulus_Pa, poisson=c.material.poisson_ratio,
+                                nx=c.fastsim.nx, ny=c.fastsim.ny, bound=c.fastsim.bound,
+                                creep_model=c.creep_model, ellipse_scaling=c.ellipse_scaling,
+                                slip_rule=c.slip_rule, creep_coefficients_override=override)
         except ValueError as exc:
             raise self._doc.error(("contact",), str(exc)) from None
 
     def steady_creepages(self) -> tuple[float, float, float]:
-        g = self.data["contact"]["creepages"]
-        return (g["longitudinal"], g["lateral"], g["spin_per_m"])
+        g = self.contact.creepages
+        return (g.longitudinal, g.lateral, g.spin_per_m)
 
-    def wheel(self) -> ModalStructure:
-        w = self.data["wheel"]
-        path = resolve_definition_path(w["definition"], self.base_dir)
+    def wheel_structure(self) -> ModalStructure:
+        """The wheel at the contact: the definition mirrored, moved and damped as the scenario says."""
+        w = self.wheel
+        path = resolve_definition_path(w.definition, self.base_dir)
         s = load_structure(path)
         if not isinstance(s, ModalStructure):
             raise self._doc.error(("wheel", "definition"), "a wheel must be a modal definition (kind: modal)")
-        return prepare_wheel(s, side=w["side"], lateral_offset=w["contact_position_m"]["lateral"],
-                             vertical_offset=w["contact_position_m"]["vertical"],
-                             contact_angle_deg=self.data["contact"]["contact_angle_deg"],
-                             damping_factor=w["damping_factor"], damping_cap=w["damping_cap"],
-                             damping_applies_to=w["damping_applies_to"],
-                             flexible_modeshape_factor=w["flexible_modeshape_factor"])
+        return prepare_wheel(s, side=w.side, lateral_offset=w.contact_position_m.lateral,
+                             vertical_offset=w.contact_position_m.vertical,
+                             contact_angle_deg=self.contact.contact_angle_deg,
+                             damping_factor=w.damping_factor, damping_cap=w.damping_cap,
+                             damping_applies_to=w.damping_applies_to,
+                             flexible_modeshape_factor=w.flexible_modeshape_factor)
 
-    def rail(self):
+    def rail_structure(self):
         """The rail at the contact, or None for a rigid rail."""
-        r = self.data["rail"]
-        if r["definition"] is None:
+        r = self.rail
+        if r.definition is None:
             return None
-        s = load_structure(resolve_definition_path(r["definition"], self.base_dir))
-        ang = math.radians(self.data["contact"]["contact_angle_deg"])
-        pos = r["contact_position_m"]
-        if pos["lateral"] or pos["vertical"] or ang:
-            s = s.at_contact(pos["lateral"], pos["vertical"], ang)
+        s = load_structure(resolve_definition_path(r.definition, self.base_dir))
+        ang = math.radians(self.contact.contact_angle_deg)
+        pos = r.contact_position_m
+        if pos.lateral or pos.vertical or ang:
+            s = s.at_contact(pos.lateral, pos.vertical, ang)
         return s
 
     def block_kinds(self, override=None) -> dict:
         """{role: "fmu" | "native"}: ``override`` (e.g. --native) or the scenario's time_domain.blocks."""
-        return block_kinds(override if override is not None else self.data["time_domain"]["blocks"])
+        return block_kinds(override if override is not None else self.time_domain.blocks)
 
     def fmu_file(self, body: str):
         """The FMU file a scenario names for the wheel or rail, or None (then it is built)."""
-        p = self.data[body]["fmu"]
+        p = getattr(self.settings, body).fmu
         if p is None:
             return None
         path = Path(p) if Path(p).is_absolute() else self.base_dir / p
@@ -384,11 +426,9 @@ class Scenario:
 
     def hertz_stiffness(self) -> float:
         """k_H from the scenario, or from the ellipse at N0 (Hertz, Appendix B)."""
-        c = self.data["contact"]
-        if c["hertz_stiffness_N_m"] is not None:
-            return c["hertz_stiffness_N_m"]
-
-        m = c["material"]
-        e = m["youngs_modulus_Pa"] or 2.0 * m["shear_modulus_Pa"] * (1.0 + m["poisson_ratio"])
-        return hertz_stiffness_from_ellipse(c["semi_axes_m"]["a"], c["semi_axes_m"]["b"], c["normal_load_N"],
-                                            e, m["poisson_ratio"])
+        c = self.contact
+        if c.hertz_stiffness_N_m is not None:
+            return c.hertz_stiffness_N_m
+        m = c.material
+        e = m.youngs_modulus_Pa or 2.0 * m.shear_modulus_Pa * (1.0 + m.poisson_ratio)
+        return hertz_stiffness_from_ellipse(c.semi_axes_m.a, c.semi_axes_m.b, c.normal_load_N, e, m.poisson_ratio)

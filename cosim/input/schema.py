@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import difflib
 import math
-from dataclasses import dataclass, field
+import sys
+from dataclasses import dataclass, field, fields, is_dataclass, make_dataclass
 from typing import Any
 
 from components.errors import InputError
@@ -196,6 +197,86 @@ def validate(doc: YamlDocument, schema: Section) -> dict:
     return _validate(doc, (), schema, doc.data)
 
 
+# ---- typed records -------------------------------------------------------------------------
+# A validated document becomes frozen dataclasses generated from its schema: code reads
+# ``scenario.contact.friction.mu0``, not ``data["contact"]["friction"]["mu0"]``, and the schema
+# stays the one place where a field is declared (its type, unit, range, default and doc).
+
+_FIELD_TYPES = {"float": float, "int": int, "str": str, "bool": bool, "floats": tuple, "any": Any}
+_RECORD_CLASSES: dict = {}
+
+
+def _camel(name: str) -> str:
+    return "".join(p[:1].upper() + p[1:] for p in str(name).split("_"))
+
+
+def _as_dict(record):
+    """The plain data of a record (nested records as dicts, tuples as lists)."""
+    out = {}
+    for f in fields(record):
+        out[f.name] = _plain(getattr(record, f.name))
+    return out
+
+
+def _plain(value):
+    if is_dataclass(value) and not isinstance(value, type):
+        return _as_dict(value)
+    if isinstance(value, tuple | list):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+def _annotation(spec, name, module):
+    if isinstance(spec, Field):
+        t = _FIELD_TYPES[spec.kind]
+        return t | None if spec.nullable and t is not Any else t
+    if isinstance(spec, ListOf):
+        if isinstance(spec.item, Section) and not spec.item.open:
+            record_class(spec.item, name, module)
+        return tuple
+    if spec.open:
+        return dict
+    cls = record_class(spec, name, module)
+    return cls | None if spec.nullable else cls
+
+
+def record_class(schema: Section, name: str, module: str):
+    """The frozen dataclass of a (closed) section: one attribute per field, in schema order; nested
+    sections are records of their own (``<name><Field>``), lists are tuples, free-form sections stay
+    dicts. The classes live in ``module`` (the one that declares the schema), so that records pickle
+    (Dask). Derive from it (``@dataclass(frozen=True) class Study(record_class(SCHEMA, "StudyFields",
+    __name__)): extra: int = 0``) to add what the loader derives from the file."""
+    key = (id(schema), name, module)
+    if key not in _RECORD_CLASSES:
+        attrs = [(k, _annotation(s, name + _camel(k), module)) for k, s in schema.fields.items()]
+        cls = make_dataclass(name, attrs, frozen=True,
+                             namespace={"as_dict": _as_dict, "__doc__": schema.doc or f"the fields of {name}"})
+        cls.__module__ = module
+        setattr(sys.modules[module], name, cls)
+        _RECORD_CLASSES[key] = (schema, cls)
+    return _RECORD_CLASSES[key][1]
+
+
+def _record(spec, value, name):
+    if isinstance(spec, Field):
+        return tuple(value) if spec.kind == "floats" and value is not None else value
+    if isinstance(spec, ListOf):
+        return tuple(_record(spec.item, v, name) for v in value)
+    if value is None or spec.open:
+        return None if value is None else dict(value)
+    cls = next(c for (sid, n, _m), (_s, c) in _RECORD_CLASSES.items() if sid == id(spec) and n == name)
+    return cls(**{k: _record(s, value[k], name + _camel(k)) for k, s in spec.fields.items()})
+
+
+def typed(schema: Section, data: dict, cls, **extra):
+    """Validated ``data`` as records of ``schema``: the top level is ``cls`` (``record_class(schema,
+    NAME, module)`` or a subclass of it, with ``extra`` fields)."""
+    name = next(n for (sid, n, _m), (_s, c) in _RECORD_CLASSES.items() if sid == id(schema) and issubclass(cls, c))
+    return cls(**{k: _record(s, data[k], name + _camel(k)) for k, s in schema.fields.items()}, **extra)
+
+
 def set_path(data: dict, dotted: str, value) -> None:
     """Apply an override ``a.b.c = value`` (lists by index: ``a.list.0.x``)."""
     keys = dotted.split(".")
@@ -251,5 +332,5 @@ def describe(schema: Section, prefix: str = "") -> list[str]:
     return lines
 
 
-__all__ = ["Field", "Section", "ListOf", "validate", "check_value", "field_at", "set_path", "describe", "format_path",
-           "InputError"]
+__all__ = ["Field", "Section", "ListOf", "validate", "record_class", "typed", "check_value", "field_at", "set_path",
+           "describe", "format_path", "InputError"]

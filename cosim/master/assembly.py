@@ -35,7 +35,7 @@ def standard_connections(has_rail: bool, names=("wheel", "rail", "contact")) -> 
 
 def contact_dynamics(scenario) -> ContactDynamics:
     return ContactDynamics(scenario.contact_model(), scenario.steady_creepages(),
-                           scenario.data["contact"]["rolling_speed_m_s"], scenario.hertz_stiffness())
+                           scenario.contact.rolling_speed_m_s, scenario.hertz_stiffness())
 
 
 def native_system(scenario) -> InterconnectedSystem:
@@ -43,31 +43,31 @@ def native_system(scenario) -> InterconnectedSystem:
 
 
 def wheel_fmu_parameters(scenario) -> dict:
-    w = scenario.data["wheel"]
-    pos = w["contact_position_m"]
-    return {"lateral_offset": pos["lateral"], "vertical_offset": pos["vertical"],
-            "contact_angle": scenario.data["contact"]["contact_angle_deg"], "left_hand_wheel": w["side"] == "left",
-            "damping_factor": w["damping_factor"], "damping_cap": w["damping_cap"] or 0.0,
-            "damping_all_modes": w["damping_applies_to"] == "all",
-            "flexible_modeshape_factor": w["flexible_modeshape_factor"]}
+    w = scenario.wheel
+    pos = w.contact_position_m
+    return {"lateral_offset": pos.lateral, "vertical_offset": pos.vertical,
+            "contact_angle": scenario.contact.contact_angle_deg, "left_hand_wheel": w.side == "left",
+            "damping_factor": w.damping_factor, "damping_cap": w.damping_cap or 0.0,
+            "damping_all_modes": w.damping_applies_to == "all",
+            "flexible_modeshape_factor": w.flexible_modeshape_factor}
 
 
 def rail_fmu_parameters(scenario) -> dict:
-    r = scenario.data["rail"]
-    pos = r["contact_position_m"]
-    return {"lateral_offset": pos["lateral"], "vertical_offset": pos["vertical"],
-            "contact_angle": scenario.data["contact"]["contact_angle_deg"]}
+    r = scenario.rail
+    pos = r.contact_position_m
+    return {"lateral_offset": pos.lateral, "vertical_offset": pos.vertical,
+            "contact_angle": scenario.contact.contact_angle_deg}
 
 
 def contact_fmu_parameters(scenario) -> dict:
     m = scenario.contact_model()
     g = scenario.steady_creepages()
-    c = scenario.data["contact"]
-    if c["creep_coefficients"] is not None:
+    c = scenario.contact
+    if c.creep_coefficients is not None:
         raise ValueError("the contact FMU takes Kalker's coefficients from its table; a scenario that overrides "
                          "them runs natively only")
     return {"steady_creepage_longitudinal": g[0], "steady_creepage_lateral": g[1], "steady_creepage_spin": g[2],
-            "steady_normal_load": m.nominal_normal_load, "rolling_speed": c["rolling_speed_m_s"],
+            "steady_normal_load": m.nominal_normal_load, "rolling_speed": c.rolling_speed_m_s,
             "hertz_stiffness": scenario.hertz_stiffness(), "semi_axis_a": m.semi_axes[0], "semi_axis_b": m.semi_axes[1],
             "mu0": m.friction.mu0, "falling_ratio": m.friction.falling_ratio,
             "saturation_coefficient": m.friction.saturation_coefficient, "shear_modulus": m.shear_modulus,
@@ -103,7 +103,7 @@ def fmu_system(scenario, fmu_paths: dict) -> InterconnectedSystem:
 
 def has_rail_block(scenario) -> bool:
     """The loop has a rail block (a definition or a rail FMU); without one the rail is rigid."""
-    return scenario.data["rail"]["definition"] is not None or scenario.data["rail"]["fmu"] is not None
+    return scenario.rail.definition is not None or scenario.rail.fmu is not None
 
 
 def loop_system(scenario, kinds: dict, fmu_paths: dict) -> InterconnectedSystem:
@@ -117,22 +117,22 @@ def loop_system(scenario, kinds: dict, fmu_paths: dict) -> InterconnectedSystem:
     def fmu(role, params):
         from cosim.master.fmu_block import FmuBlock
 
-        d = scenario.data.get(role, {})
-        if d.get("fmu") is not None:
-            return FmuBlock(role, fmu_paths[role], dict(d["fmu_parameters"]), names=dict(d["fmu_variables"]))
+        d = getattr(scenario, role) if role in ("wheel", "rail") else None     # the contact is always ours
+        if d is not None and d.fmu is not None:
+            return FmuBlock(role, fmu_paths[role], dict(d.fmu_parameters), names=dict(d.fmu_variables))
         return FmuBlock(role, fmu_paths[role], params)
 
     has_rail = has_rail_block(scenario)
     if kinds["wheel"] == "fmu":
         blocks = [fmu("wheel", wheel_fmu_parameters(scenario))]
     else:
-        wheel = scenario.wheel()
+        wheel = scenario.wheel_structure()
         blocks = [StructureBlock("wheel", wheel.state_space(), description=wheel.name)]
     if has_rail:
         if kinds["rail"] == "fmu":
             blocks.append(fmu("rail", rail_fmu_parameters(scenario)))
         else:
-            rail = scenario.rail()
+            rail = scenario.rail_structure()
             blocks.append(StructureBlock("rail", rail.state_space(), description=getattr(rail, "name", "rail")))
     if kinds["contact"] == "fmu":
         blocks.append(fmu("contact", contact_fmu_parameters(scenario)))

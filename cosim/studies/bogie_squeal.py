@@ -48,8 +48,7 @@ def curving_job(curving_path: str, overrides: dict) -> tuple[dict, str]:
 
     data = load_curving(curving_path, overrides)
     digest = hashlib.sha1(case_key(curving_path, overrides, ["curving"]).encode())
-    for kind in ("wheel", "rail"):
-        pts = data["track"].get(f"{kind}_profile_points")
+    for pts in (data.wheel_profile_points, data.rail_profile_points):
         if pts is None:
             digest.update(b"none")
         else:
@@ -79,7 +78,7 @@ def tabulated_curving(study: dict, curving_path: str, friction: float) -> dict:
     """A curving summary whose contacts are the study's contact table's (contacts_from: table) for the
     radius and speed of the curving scenario at this friction, or {status: failed, reason}."""
     cur = load_curving(curving_path, {**study["curve_overrides"], "curve.friction": friction})
-    radius, speed = cur["curve"]["radius_m"], cur["curve"]["speed_m_s"]
+    radius, speed = cur.curve.radius_m, cur.curve.speed_m_s
     table = study["contact_rows"]
     rows = find_contacts(table["rows"], radius, speed, friction)
     if rows is None:
@@ -91,7 +90,7 @@ def tabulated_curving(study: dict, curving_path: str, friction: float) -> dict:
                                               f"{speed:g} m/s, mu0 {friction:g}"}
 
     return {"analysis": "curving", "complete": True, "vehicle": f"contacts from {table['source']}",
-            "curve": {"radius_m": radius, "speed_m_s": speed, "cant_deg": cur["curve"]["cant_deg"]},
+            "curve": {"radius_m": radius, "speed_m_s": speed, "cant_deg": cur.curve.cant_deg},
             "contacts": rows, "roll_balance": True, "residual_max_N": 0.0, "tabulated": True,
             "material": {"shear_modulus_Pa": STEEL_SHEAR_MODULUS, "poisson_ratio": STEEL_POISSON}}
 

@@ -36,7 +36,7 @@ def bench_stability() -> dict:
 
     def run():
         blocks = blocks_from_scenario(sc)
-        return analyse(blocks, sc.data["frequency"]["range_hz"])
+        return analyse(blocks, sc.frequency.range_hz)
 
     r = run()  # compile / warm caches
     best = float("inf")
@@ -60,8 +60,8 @@ def bench_timedomain(fmu_seconds: float = 0.05) -> dict:
     from fmus.builder import build_scenario_fmus
 
     sc = Scenario.load(SCENARIO_DIR / "case01.yaml")
-    td = sc.data["time_domain"]
-    h, dt_out = td["time_step_s"], td["output_interval_s"]
+    td = sc.time_domain
+    h, dt_out = td.time_step_s, td.output_interval_s
     pulse = [ForcePulse("wheel.force_lateral", 100.0, 0.0, 1e-4)]
     ns = native_system(sc)
     run_fast_rk4(ns, ns.initial_states(), 0.0, 0.01, h, dt_out, [Recorder()], pulse)   # compile
