@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .contact.fastsim import fastsim
-from .contact.hertz import hertz_contact
+from .contact.hertz import hertz_contact, semi_axes_at_load
 from .contact_geometry import ContactGeometry
 
 GRAVITY = 9.81
@@ -207,8 +207,7 @@ def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y:
         out, axes = {}, {}
         for side, n in (("left", n_left), ("right", n_right)):
             n = max(n, 1.0)
-            scale = (n / table.reference_load) ** (1.0 / 3.0)
-            a, b = c[f"{side}_semi_axis_a"] * scale, c[f"{side}_semi_axis_b"] * scale
+            a, b = semi_axes_at_load(c[f"{side}_semi_axis_a"], c[f"{side}_semi_axis_b"], table.reference_load, n)
             axes[side] = (a, b)
             g1, g2, g6 = creep[side]
             f1, f2, mz = fastsim(-g1, g2, g6, a=a, b=b, normal_load=n, mu=ws.friction,

@@ -21,51 +21,76 @@ from numba import njit
 
 from .fastsim import BOUNDS, SLIP_RULES
 from .friction import CREEP_MODELS, VARIANTS, ContactModel, contact_forces_kernel
+from .hertz import semi_axes_at_load
 
 #: order of the packed contact parameters used by the kernels
 PARAMETER_NAMES = ("gamma10", "gamma20", "gamma60", "normal_load", "rolling_speed", "hertz_stiffness",
                    "a0", "b0", "ellipse_scaling", "mu0", "falling_ratio", "saturation_coefficient", "variant",
                    "spin_in_resultant", "shear_modulus", "c11", "c22", "c23", "c33", "nx", "ny", "bound",
                    "creep_model", "slip_rule", "f1_steady", "f2_steady", "f6_steady")
+# their positions, by name (module constants: numba compiles them in)
+GAMMA10 = PARAMETER_NAMES.index("gamma10")
+GAMMA20 = PARAMETER_NAMES.index("gamma20")
+GAMMA60 = PARAMETER_NAMES.index("gamma60")
+NORMAL_LOAD = PARAMETER_NAMES.index("normal_load")
+ROLLING_SPEED = PARAMETER_NAMES.index("rolling_speed")
+HERTZ_STIFFNESS = PARAMETER_NAMES.index("hertz_stiffness")
+A0 = PARAMETER_NAMES.index("a0")
+B0 = PARAMETER_NAMES.index("b0")
+ELLIPSE_SCALING = PARAMETER_NAMES.index("ellipse_scaling")
+MU0 = PARAMETER_NAMES.index("mu0")
+FALLING_RATIO = PARAMETER_NAMES.index("falling_ratio")
+SATURATION_COEFFICIENT = PARAMETER_NAMES.index("saturation_coefficient")
+VARIANT = PARAMETER_NAMES.index("variant")
+SPIN_IN_RESULTANT = PARAMETER_NAMES.index("spin_in_resultant")
+SHEAR_MODULUS = PARAMETER_NAMES.index("shear_modulus")
+C11 = PARAMETER_NAMES.index("c11")
+C22 = PARAMETER_NAMES.index("c22")
+C23 = PARAMETER_NAMES.index("c23")
+C33 = PARAMETER_NAMES.index("c33")
+NX = PARAMETER_NAMES.index("nx")
+NY = PARAMETER_NAMES.index("ny")
+BOUND = PARAMETER_NAMES.index("bound")
+CREEP_MODEL = PARAMETER_NAMES.index("creep_model")
+SLIP_RULE = PARAMETER_NAMES.index("slip_rule")
+F1_STEADY = PARAMETER_NAMES.index("f1_steady")
+F2_STEADY = PARAMETER_NAMES.index("f2_steady")
+F6_STEADY = PARAMETER_NAMES.index("f6_steady")
 
 
 @njit(cache=True, error_model="numpy")
 def _total_forces(g1, g2, g6, n, p):
-    a0 = p[6]
-    b0 = p[7]
-    if p[8] > 0.5 and n > 0.0:
-        s = (n / p[3]) ** (1.0 / 3.0)
-        a = a0 * s
-        b = b0 * s
+    if p[ELLIPSE_SCALING] > 0.5 and n > 0.0:
+        a, b = semi_axes_at_load(p[A0], p[B0], p[NORMAL_LOAD], n)
     else:
-        a = a0
-        b = b0
-    return contact_forces_kernel(g1, g2, g6, a, b, n, p[9], p[10], p[11], int(p[12]), p[13] > 0.5, p[14],
-                                 p[15], p[16], p[17], p[18], int(p[19]), int(p[20]), int(p[21]), int(p[22]),
-                                 int(p[23]))
+        a, b = p[A0], p[B0]
+    return contact_forces_kernel(g1, g2, g6, a, b, n, p[MU0], p[FALLING_RATIO], p[SATURATION_COEFFICIENT],
+                                 int(p[VARIANT]), p[SPIN_IN_RESULTANT] > 0.5, p[SHEAR_MODULUS], p[C11], p[C22],
+                                 p[C23], p[C33], int(p[NX]), int(p[NY]), int(p[BOUND]), int(p[CREEP_MODEL]),
+                                 int(p[SLIP_RULE]))
 
 
 @njit(cache=True, error_model="numpy")
 def contact_dynamics_kernel(v_wheel, x3_wheel, v_rail, x3_rail, p, out):
     """Dynamic contact forces on the rail into ``out`` (4: f1, f2, f3, f6); returns the total
     normal load. ``v_wheel``, ``v_rail``: velocities in 1, 2, 3, 6; ``p``: packed parameters."""
-    v0 = p[4]
-    g1 = p[0] + (v_rail[0] - v_wheel[0]) / v0
-    g2 = p[1] + (v_rail[1] - v_wheel[1]) / v0
-    g6 = p[2] + (v_rail[3] - v_wheel[3]) / v0
-    n0 = p[3]
-    n = n0 + p[5] * (x3_wheel - x3_rail)
+    v0 = p[ROLLING_SPEED]
+    g1 = p[GAMMA10] + (v_rail[0] - v_wheel[0]) / v0
+    g2 = p[GAMMA20] + (v_rail[1] - v_wheel[1]) / v0
+    g6 = p[GAMMA60] + (v_rail[3] - v_wheel[3]) / v0
+    n0 = p[NORMAL_LOAD]
+    n = n0 + p[HERTZ_STIFFNESS] * (x3_wheel - x3_rail)
     if n <= 0.0:
-        out[0] = -p[24]
-        out[1] = -p[25]
+        out[0] = -p[F1_STEADY]
+        out[1] = -p[F2_STEADY]
         out[2] = -n0
-        out[3] = -p[26]
+        out[3] = -p[F6_STEADY]
         return 0.0
     f1, f2, f6 = _total_forces(g1, g2, g6, n, p)
-    out[0] = f1 - p[24]
-    out[1] = f2 - p[25]
+    out[0] = f1 - p[F1_STEADY]
+    out[1] = f2 - p[F2_STEADY]
     out[2] = n - n0
-    out[3] = f6 - p[26]
+    out[3] = f6 - p[F6_STEADY]
     return n
 
 
@@ -76,10 +101,10 @@ def contact_outputs_kernel(u, p, y):
     velocities (1, 2, 3, 6), wheel normal displacement, rail velocities, rail normal displacement."""
     f = y[:4]
     n = contact_dynamics_kernel(u[0:4], u[4], u[5:9], u[9], p, f)
-    v0 = p[4]
-    y[4] = p[0] + (u[5] - u[0]) / v0
-    y[5] = p[1] + (u[6] - u[1]) / v0
-    y[6] = p[2] + (u[8] - u[3]) / v0
+    v0 = p[ROLLING_SPEED]
+    y[4] = p[GAMMA10] + (u[5] - u[0]) / v0
+    y[5] = p[GAMMA20] + (u[6] - u[1]) / v0
+    y[6] = p[GAMMA60] + (u[8] - u[3]) / v0
     y[7] = n
 
 
@@ -103,12 +128,16 @@ class ContactDynamics:
         g0 = [float(x) for x in self.steady_creepages]
         steady = m.forces(*g0, m.nominal_normal_load)
         c11, c22, c23, c33 = m.coefficients
-        return np.array([g0[0], g0[1], g0[2], m.nominal_normal_load, self.rolling_speed, self.hertz_stiffness,
-                         m.semi_axes[0], m.semi_axes[1], 1.0 if m.ellipse_scaling == "hertz" else 0.0, fr.mu0,
-                         fr.falling_ratio, fr.saturation_coefficient, VARIANTS.index(fr.variant),
-                         1.0 if fr.spin_in_resultant else 0.0, m.shear_modulus, c11, c22, c23, c33, m.nx, m.ny,
-                         BOUNDS[m.bound], CREEP_MODELS.index(m.creep_model), SLIP_RULES[m.slip_rule],
-                         steady[0], steady[1], steady[2]], dtype=float)
+        values = {"gamma10": g0[0], "gamma20": g0[1], "gamma60": g0[2], "normal_load": m.nominal_normal_load,
+                  "rolling_speed": self.rolling_speed, "hertz_stiffness": self.hertz_stiffness,
+                  "a0": m.semi_axes[0], "b0": m.semi_axes[1], "ellipse_scaling": m.ellipse_scaling == "hertz",
+                  "mu0": fr.mu0, "falling_ratio": fr.falling_ratio, "saturation_coefficient": fr.saturation_coefficient,
+                  "variant": VARIANTS.index(fr.variant), "spin_in_resultant": fr.spin_in_resultant,
+                  "shear_modulus": m.shear_modulus, "c11": c11, "c22": c22, "c23": c23, "c33": c33, "nx": m.nx,
+                  "ny": m.ny, "bound": BOUNDS[m.bound], "creep_model": CREEP_MODELS.index(m.creep_model),
+                  "slip_rule": SLIP_RULES[m.slip_rule], "f1_steady": steady[0], "f2_steady": steady[1],
+                  "f6_steady": steady[2]}
+        return np.array([float(values[k]) for k in PARAMETER_NAMES])
 
     def forces(self, wheel_velocity, wheel_normal_displacement, rail_velocity, rail_normal_displacement):
         """Dynamic forces on the rail (f1, f2, f3, f6) and the total normal load."""

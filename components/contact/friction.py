@@ -28,6 +28,7 @@ import numpy as np
 from numba import njit
 
 from .fastsim import BOUNDS, SLIP_RULES, fastsim_kernel
+from .hertz import semi_axes_at_load
 from .kalker import creep_coefficients
 
 VARIANTS = ("weighting", "local", "none")
@@ -161,8 +162,7 @@ class ContactModel:
         a, b = self.semi_axes
         if self.ellipse_scaling == "fixed" or normal_load <= 0:
             return a, b
-        s = (normal_load / self.nominal_normal_load) ** (1.0 / 3.0)
-        return a * s, b * s
+        return semi_axes_at_load(a, b, self.nominal_normal_load, float(normal_load))
 
     def with_friction(self, **changes) -> ContactModel:
         return replace(self, friction=replace(self.friction, **changes), _coeffs=())

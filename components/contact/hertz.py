@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from numba import njit
 from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
@@ -97,3 +98,13 @@ def hertz_stiffness_from_ellipse(a: float, b: float, normal_load: float, youngs_
     p0 = 3.0 * normal_load / (2.0 * math.pi * a * b)
     delta = p0 * minor * float(ellipk(1.0 - g * g)) / e_star
     return 1.5 * normal_load / delta
+
+
+@njit(cache=True)
+def semi_axes_at_load(a0, b0, reference_load, normal_load):
+    """Semi-axes (a, b) of an ellipse (a0, b0) at ``reference_load`` when the load is ``normal_load``:
+    with the curvatures fixed, both scale as N^(1/3) (Eq B.2; the ratio a/b, and so Kalker's
+    coefficients, stay). The one copy of that rule: the contact FMU's kernel, the contact model and the
+    curving's contacts call it."""
+    s = (normal_load / reference_load) ** (1.0 / 3.0)
+    return a0 * s, b0 * s
