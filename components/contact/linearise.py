@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from components.jacobian import central_difference_jacobian
+
 from .friction import ContactModel
 
 
@@ -43,11 +45,5 @@ def friction_derivatives(model: ContactModel, creepages, normal_load: float | No
     if g0.shape != (3,) or not np.all(np.isfinite(g0)):
         raise ValueError("creepages must be three finite numbers (gamma1, gamma2, gamma6)")
     h = default_steps(model, n0) if steps is None else np.asarray(steps, dtype=float)
-    x0 = np.concatenate([g0, [n0]])
-    jac = np.empty((3, 4))
-    for k in range(4):
-        xp, xm = x0.copy(), x0.copy()
-        xp[k] += h[k]
-        xm[k] -= h[k]
-        jac[:, k] = (model.mu(*xp[:3], normal_load=xp[3]) - model.mu(*xm[:3], normal_load=xm[3])) / (2 * h[k])
+    jac = central_difference_jacobian(lambda x: model.mu(*x[:3], normal_load=x[3]), np.concatenate([g0, [n0]]), h)
     return FrictionDerivatives(tuple(g0), n0, model.mu(*g0, normal_load=n0), jac[:, :3], jac[:, 3])

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from components.jacobian import central_difference_jacobian
 from components.modal import StateSpace
 from cosim.master.blocks import STRUCTURE_INPUTS, STRUCTURE_OUTPUTS
 
@@ -34,22 +35,18 @@ class LinearisedStructure:
             block.set_inputs(u)
             return np.array(block.derivatives(), dtype=float), y
 
-        a = np.zeros((n, n))
-        c = np.zeros((5, n))
-        for k in range(n):
-            xp, xm = x0.copy(), x0.copy()
-            xp[k] += step
-            xm[k] -= step
-            dp, yp = f(xp, u0)
-            dm, ym = f(xm, u0)
-            a[:, k] = (dp - dm) / (2 * step)
-            c[:, k] = (yp[outs] - ym[outs]) / (2 * step) * fout
-        b = np.zeros((n, 4))
-        for j, i in enumerate(ins):
-            up, um = u0.copy(), u0.copy()
-            up[i] += step
-            um[i] -= step
-            b[:, j] = (f(x0, up)[0] - f(x0, um)[0]) / (2 * step) / fin[j]
+        def in_states(x):
+            dx, y = f(x, u0)
+            return np.concatenate([dx, y[outs] * fout])         # outputs in SI
+
+        def in_inputs(u_si):
+            u = u0.copy()
+            u[ins] = u_si / fin                                 # SI inputs in the FMU's units
+            return f(x0, u)[0]
+
+        ac = central_difference_jacobian(in_states, x0, step)
+        a, c = ac[:n], ac[n:]
+        b = central_difference_jacobian(in_inputs, np.zeros(len(ins)), step * fin)
         f(x0, u0)
         self.ss = StateSpace(a, b, c[:4], c[4])
         lam = np.linalg.eigvals(a)

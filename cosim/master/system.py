@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from components.errors import InputError
+from components.jacobian import central_difference_jacobian
 from cosim.master.blocks import Block
 
 
@@ -281,14 +282,8 @@ class InterconnectedSystem:
     def linearize(self, x0: np.ndarray | None = None, t: float = 0.0, steps=None) -> np.ndarray:
         """A = d(rhs)/dx at (t, x0) by central differences through the blocks (FMU or native)."""
         x0 = self.initial_states() if x0 is None else np.asarray(x0, dtype=float)
-        h = (1e-8 + 1e-6 * np.abs(x0)) if steps is None else np.broadcast_to(np.asarray(steps, float), x0.shape)
-        a = np.empty((self.n_states, self.n_states))
-        for k in range(self.n_states):
-            xp, xm = x0.copy(), x0.copy()
-            xp[k] += h[k]
-            xm[k] -= h[k]
-            a[:, k] = (self.rhs(t, xp) - self.rhs(t, xm)) / (2 * h[k])
-        return a
+        h = (1e-8 + 1e-6 * np.abs(x0)) if steps is None else steps
+        return central_difference_jacobian(lambda x: self.rhs(t, x), x0, h)
 
     def terminate(self):
         for b in self.order_blocks:
