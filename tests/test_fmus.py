@@ -14,7 +14,7 @@ from cosim.frequency.closed_loop import full_closed_loop
 from cosim.input.scenario import Scenario
 from cosim.master.assembly import fmu_system, native_system
 from cosim.master.fmu_block import FmuBlock, FmuError
-from cosim.master.integrators import run_rk4
+from cosim.master.integrators import RK4
 from cosim.master.manipulators import ForcePulse
 from cosim.master.observers import Recorder
 from cosim.master.system import InterconnectedSystem
@@ -107,7 +107,7 @@ def test_wheel_fmu_impulse_response_is_the_modal_sum(built):
     x0 = system.initial_states()
     x0[:wheel.n_modes] = phi * impulse
     rec = Recorder()
-    run_rk4(system, x0, 0.0, 0.01, 2e-6, 1e-5, [rec])
+    RK4(2e-6).run(system, x0, 0.0, 0.01, 1e-5, [rec])
     system.terminate()
     t, y, _ = rec.result()
     v = y[:, system.signal_index("wheel.velocity_lateral")]
@@ -149,7 +149,7 @@ def test_fmu_run_equals_native_run(built, overrides, kinds):
     out = []
     for s in (fs, ns):
         rec = Recorder()
-        run_rk4(s, s.initial_states(), 0.0, 0.02, 1e-5, 5e-5, [rec], [pulse])
+        RK4(1e-5).run(s, s.initial_states(), 0.0, 0.02, 5e-5, [rec], [pulse])
         s.terminate()
         out.append(rec.result()[1])
     scale = np.maximum(np.max(np.abs(out[1]), axis=0), 1e-300)

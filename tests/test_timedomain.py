@@ -10,9 +10,9 @@ import pytest
 
 from cosim.input.scenario import Scenario
 from cosim.master.assembly import native_system
-from cosim.master.integrators import run_rk4, run_scipy
+from cosim.master.integrators import RK4, ScipyIntegrator
 from cosim.master.manipulators import ForcePulse
-from cosim.master.native_fast import run_fast_rk4
+from cosim.master.native_fast import CompiledRK4
 from cosim.master.observers import LimitCycleDetector, Recorder
 
 from .conftest import REPO, SCENARIOS
@@ -21,8 +21,8 @@ from .conftest import REPO, SCENARIOS
 def run(system, duration, fast=True, h=1e-5, out=5e-5, pulse=100.0, observers=()):
     rec = Recorder()
     p = [ForcePulse("wheel.force_lateral", pulse, 0.0, 1e-4)]
-    f = run_fast_rk4 if fast else run_rk4
-    _, stats = f(system, system.initial_states(), 0.0, duration, h, out, [rec, *observers], p)
+    solver = CompiledRK4(h) if fast else RK4(h)
+    _, stats = solver.run(system, system.initial_states(), 0.0, duration, out, [rec, *observers], p)
     t, y, _ = rec.result()
     return t, y, stats
 
@@ -49,11 +49,9 @@ def test_adaptive_integrator_agrees_with_rk4():
         x0 = s.initial_states()
         x0[s.state_slices["wheel"]][:w.n_modes] = w.contact_modeshape[1] * 0.01
         rec = Recorder()
-        if method == "rk4":
-            run_rk4(s, x0, 0.0, 0.01, 2.5e-6, 5e-5, [rec])
-        else:
-            _, st = run_scipy(s, x0, 0.0, 0.01, "DOP853", 5e-5, [rec], rtol=1e-10, atol=1e-14)
-            assert st.complete
+        solver = RK4(2.5e-6) if method == "rk4" else ScipyIntegrator("DOP853", rtol=1e-10, atol=1e-14)
+        _, st = solver.run(s, x0, 0.0, 0.01, 5e-5, [rec])
+        assert st.complete
         out.append(lateral(s, rec.result()[1]))
     assert np.max(np.abs(out[0] - out[1])) < 1e-5 * np.max(np.abs(out[0]))
 

@@ -18,10 +18,10 @@ from cosim.analyses.spectra import amplitude_spectrum
 from cosim.input.scenario import describe_blocks
 from cosim.master.assembly import has_rail_block, loop_system
 from cosim.master.fmu_block import FmuError
-from cosim.master.integrators import SCIPY_METHODS, run_rk4, run_scipy
+from cosim.master.integrators import ScipyIntegrator
 from cosim.master.manipulators import ForcePulse
-from cosim.master.native_fast import can_run_fast, run_fast_rk4
-from cosim.master.observers import DivergenceGuard, LimitCycleDetector, Progress, Recorder
+from cosim.master.native_fast import rk4_for
+from cosim.master.observers import LimitCycleDetector, Progress, Recorder
 from cosim.output.plotting import figure
 from cosim.output.results import ResultsFolder
 
@@ -71,16 +71,8 @@ def integrate(system, scenario, x0, duration, observers, pulses):
     td = scenario.time_domain
     h, dt_out = td.time_step_s, td.output_interval_s
     bounds = {f"{b}.{VEL[d]}": td.max_velocity_m_s for b in ("wheel", "rail") if b in system.blocks for d in DIRS}
-    if td.integrator == "rk4":
-        if can_run_fast(system):                     # all native: the compiled path
-            return run_fast_rk4(system, x0, 0.0, duration, h, dt_out, observers, pulses, bounds=bounds)
-        observers = [*observers, DivergenceGuard(bounds)]
-        return run_rk4(system, x0, 0.0, duration, h, dt_out, observers, pulses)
-    if td.integrator in SCIPY_METHODS:
-        observers = [*observers, DivergenceGuard(bounds)]
-        return run_scipy(system, x0, 0.0, duration, td.integrator, dt_out, observers, pulses, rtol=td.rtol,
-                         atol=td.atol)
-    raise ValueError(td.integrator)
+    solver = rk4_for(system, h) if td.integrator == "rk4" else ScipyIntegrator(td.integrator, td.rtol, td.atol)
+    return solver.run(system, x0, 0.0, duration, dt_out, observers, pulses, bounds=bounds)
 
 
 def _signal(names, y, ref):
@@ -263,7 +255,7 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
         res.write_text("connections.txt", system.connection_table() + "\n")
         dist = td.disturbance
         pulses = [ForcePulse(dist.target, dist.value, dist.start_s, dist.duration_s)]
-        system._resolve(dist.target, "input")
+        system.resolve(dist.target, "input")
         lc = td.limit_cycle
         detectors = [LimitCycleDetector(f"wheel.{VEL[d]}", lc.window_s, lc.windows, lc.tolerance,
                                         min_rms=1e-7) for d in DIRS]

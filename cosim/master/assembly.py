@@ -86,12 +86,10 @@ def convert_units(conns: list, blocks: dict) -> list:
         g, o = c.gain, c.offset
         sb, sname = c.source.split(".", 1)
         tb, tname = c.target.split(".", 1)
-        if hasattr(blocks[sb], "si_transform"):
-            f, off = blocks[sb].si_transform(sname)          # source SI = f y + off
-            g, o = g * f, g * off + o
-        if hasattr(blocks[tb], "si_transform"):
-            f, off = blocks[tb].si_transform(tname)          # target value = (SI - off) / f
-            g, o = g / f, (o - off) / f
+        f, off = blocks[sb].si_transform(sname)              # source SI = f y + off
+        g, o = g * f, g * off + o
+        f, off = blocks[tb].si_transform(tname)              # target value = (SI - off) / f
+        g, o = g / f, (o - off) / f
         out.append(Connection(c.source, c.target, g, o))
     return out
 

@@ -61,6 +61,11 @@ class Block:
     def terminate(self) -> None:
         pass
 
+    def si_transform(self, name: str) -> tuple[float, float]:
+        """(factor, offset) with value_SI = factor * value + offset for a signal: (1, 0) for our blocks,
+        which work in SI; a third-party FMU converts its declared units (FmuBlock)."""
+        return 1.0, 0.0
+
     def describe(self) -> str:
         return f"{self.name} ({self.kind})"
 

@@ -91,6 +91,10 @@ class FmuBlock(Block):
                            float(b.offset if b.offset is not None else 0.0), {k: v for k, v in dims.items() if v})
         return out
 
+    def unit_dimensions(self, unit: str) -> dict | None:
+        """SI base dimensions {base unit: exponent} of a unit the FMU's model description defines, or None."""
+        return self._units_si[unit][2] if unit in self._units_si else None
+
     def si_transform(self, name: str) -> tuple[float, float]:
         """(factor, offset) with value_SI = factor * value_FMU + offset for a signal (1, 0 if unknown)."""
         u = self.units.get(name)

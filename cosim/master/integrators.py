@@ -18,6 +18,54 @@ import numpy as np
 SCIPY_METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 
 
+class Integrator:
+    """The one solver interface: ``run(system, x0, t0, t_end, output_interval, observers,
+    manipulators, bounds)`` -> (final state, RunStats). ``bounds`` {signal: largest |value|} stops a
+    diverging run (a DivergenceGuard, or the compiled path's own check)."""
+
+    name = ""
+
+    def run(self, system, x0, t0: float, t_end: float, output_interval: float, observers=(), manipulators=(),
+            bounds: dict | None = None):
+        raise NotImplementedError
+
+    @staticmethod
+    def _guarded(observers, bounds):
+        from cosim.master.observers import DivergenceGuard
+
+        return [*observers, DivergenceGuard(bounds)] if bounds else list(observers)
+
+
+@dataclass
+class RK4(Integrator):
+    """Fixed-step classical Runge-Kutta through the blocks (FMU or native)."""
+
+    step: float
+    name = "rk4"
+
+    def run(self, system, x0, t0, t_end, output_interval, observers=(), manipulators=(), bounds=None):
+        return run_rk4(system, x0, t0, t_end, self.step, output_interval, self._guarded(observers, bounds),
+                       manipulators)
+
+
+@dataclass
+class ScipyIntegrator(Integrator):
+    """One of scipy's solve_ivp methods (SCIPY_METHODS)."""
+
+    method: str
+    rtol: float = 1e-8
+    atol: float = 1e-12
+    max_step: float | None = None
+
+    @property
+    def name(self):
+        return self.method
+
+    def run(self, system, x0, t0, t_end, output_interval, observers=(), manipulators=(), bounds=None):
+        return run_scipy(system, x0, t0, t_end, self.method, output_interval, self._guarded(observers, bounds),
+                         manipulators, rtol=self.rtol, atol=self.atol, max_step=self.max_step)
+
+
 @dataclass
 class RunStats:
     method: str
@@ -42,7 +90,7 @@ class _Sink:
     def started(cls, observers, system, t0, t_end, n_samples) -> _Sink:
         """Start the observers (those that can, told how many samples to expect)."""
         for ob in observers:
-            ob.on_start(system, t0, t_end, n_samples=n_samples) if _takes_n(ob) else ob.on_start(system, t0, t_end)
+            ob.on_start(system, t0, t_end, n_samples=n_samples)
         return cls(observers)
 
     def sample(self, t, x, y):
@@ -84,7 +132,7 @@ def run_rk4(system, x0, t0, t_end, h, output_interval, observers=(), manipulator
             _apply(manipulators, system, t)
             k1 = system.rhs(t, x)
             stats.n_rhs += 1
-            if n % every == 0 and not sink.sample(t, x, system._y):
+            if n % every == 0 and not sink.sample(t, x, system.last_outputs):
                 break
             if n == n_steps:
                 break
@@ -102,12 +150,6 @@ def run_rk4(system, x0, t0, t_end, h, output_interval, observers=(), manipulator
         for ob in observers:
             ob.on_end()
     return x, sink.finish(stats, w0, t)
-
-
-def _takes_n(ob):
-    import inspect
-
-    return "n_samples" in inspect.signature(ob.on_start).parameters
 
 
 def run_scipy(system, x0, t0, t_end, method, output_interval, observers=(), manipulators=(), rtol=1e-8,
@@ -128,11 +170,11 @@ def run_scipy(system, x0, t0, t_end, method, output_interval, observers=(), mani
 
     w0 = time.perf_counter()
     kw = {}
-    pulse = [m for m in manipulators if hasattr(m, "end")]
+    pulses = [iv for iv in (m.active_interval() for m in manipulators) if iv is not None]
     if max_step is not None:
         kw["max_step"] = max_step
-    elif pulse:
-        kw["max_step"] = min((m.end - m.start) / 2 for m in pulse)
+    elif pulses:
+        kw["max_step"] = min((end - start) / 2 for start, end in pulses)       # do not step over a pulse
     sink = _Sink.started(observers, system, t0, t_end, n + 1)
     try:
         sol = solve_ivp(f, (t0, t_end), np.asarray(x0, float), method=method, t_eval=t_eval, rtol=rtol, atol=atol,

@@ -7,6 +7,10 @@ class Manipulator:
     def apply(self, system, t: float) -> None:
         pass
 
+    def active_interval(self) -> tuple[float, float] | None:
+        """(start, end) of a short action an adaptive integrator must not step over, or None."""
+        return None
+
 
 class ForcePulse(Manipulator):
     """A rectangular force pulse added to a block input, e.g. ``wheel.force_lateral``.
@@ -21,6 +25,9 @@ class ForcePulse(Manipulator):
         self.start = float(start_s)
         self.end = float(start_s) + float(duration_s)
         self._last = {}
+
+    def active_interval(self):
+        return self.start, self.end
 
     def apply(self, system, t):
         v = self.value if self.start <= t < self.end else 0.0

@@ -18,7 +18,7 @@ from numba import njit
 
 from components.contact.dynamics import contact_outputs_kernel
 from cosim.master.blocks import ContactBlock, StructureBlock
-from cosim.master.integrators import RunStats, _Sink, fixed_steps
+from cosim.master.integrators import RK4, Integrator, RunStats, _Sink, fixed_steps
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
@@ -137,11 +137,31 @@ def _matrices(block):
     return _csr(ss.a), np.ascontiguousarray(ss.b), np.ascontiguousarray(c)
 
 
+class CompiledRK4(Integrator):
+    """RK4 of the standard all-native loop in compiled code (run_fast_rk4): the same stages and
+    samples as RK4, the fast path."""
+
+    name = "rk4 (native, compiled)"
+
+    def __init__(self, step: float, chunk_s: float = 0.02):
+        self.step, self.chunk_s = step, chunk_s
+
+    def run(self, system, x0, t0, t_end, output_interval, observers=(), manipulators=(), bounds=None):
+        return run_fast_rk4(system, x0, t0, t_end, self.step, output_interval, observers, manipulators,
+                            chunk_s=self.chunk_s, bounds=bounds)
+
+
+def rk4_for(system, step: float) -> Integrator:
+    """RK4 for ``system``: the compiled path when it can take it (the standard loop, all native), else
+    through the blocks."""
+    return CompiledRK4(step) if can_run_fast(system) else RK4(step)
+
+
 def can_run_fast(system) -> bool:
     names = list(system.blocks)
     ok = names in (["wheel", "contact"], ["wheel", "rail", "contact"])
     return ok and all(isinstance(system.blocks[n], StructureBlock) for n in names if n != "contact") and \
-        isinstance(system.blocks["contact"], ContactBlock) and not any(system._extra_inputs[n].any() for n in names)
+        isinstance(system.blocks["contact"], ContactBlock) and not system.has_extra_inputs()
 
 
 def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses=(), chunk_s: float = 0.02,

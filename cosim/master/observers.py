@@ -13,8 +13,8 @@ import numpy as np
 
 
 class Observer:
-    def on_start(self, system, t0: float, t_end: float) -> None:
-        pass
+    def on_start(self, system, t0: float, t_end: float, n_samples: int | None = None) -> None:
+        """The run starts; ``n_samples``: how many samples to expect (None: unknown)."""
 
     def on_sample(self, t: float, x: np.ndarray, y: np.ndarray) -> str | None:
         return None

@@ -63,7 +63,9 @@ class InterconnectedSystem:
         self._build()
 
     # ---- names ------------------------------------------------------------------------
-    def _resolve(self, ref: str, kind: str) -> tuple[str, int]:
+    def resolve(self, ref: str, kind: str) -> tuple[str, int]:
+        """(block, index) of the signal ``block.name`` among that block's inputs or outputs (``kind``);
+        an InputError with close matches when there is none."""
         if "." not in ref:
             raise InputError(f"{ref!r}: a signal is named block.{kind}", field="connections")
         bname, sig = ref.split(".", 1)
@@ -97,13 +99,13 @@ class InterconnectedSystem:
         # inputs: per block arrays of (source global index, gain, offset) or constant
         self.input_map = {b.name: [None] * len(b.input_names) for b in self.order_blocks}
         for c in self.connections:
-            sb, si = self._resolve(c.source, "output")
-            tb, ti = self._resolve(c.target, "input")
+            sb, si = self.resolve(c.source, "output")
+            tb, ti = self.resolve(c.target, "input")
             if self.input_map[tb][ti] is not None:
                 raise InputError(f"input {c.target} is connected twice", field="connections")
             self.input_map[tb][ti] = ("signal", self.output_slices[sb].start + si, c.gain, c.offset, sb)
         for ref, value in self.fixed.items():
-            tb, ti = self._resolve(ref, "input")
+            tb, ti = self.resolve(ref, "input")
             if self.input_map[tb][ti] is not None:
                 raise InputError(f"input {ref} is connected and fixed", field="connections")
             self.input_map[tb][ti] = ("const", None, 0.0, float(value), None)
@@ -204,17 +206,16 @@ class InterconnectedSystem:
         g = np.ones(self.n_signals)
         o = np.zeros(self.n_signals)
         for b in self.order_blocks:
-            if hasattr(b, "si_transform"):
-                sl = self.output_slices[b.name]
-                for k, name in enumerate(b.output_names):
-                    g[sl.start + k], o[sl.start + k] = b.si_transform(name)
+            sl = self.output_slices[b.name]
+            for k, name in enumerate(b.output_names):
+                g[sl.start + k], o[sl.start + k] = b.si_transform(name)
         return g, o
 
     def signal_names(self) -> list[str]:
         return [f"{b.name}.{o}" for b in self.order_blocks for o in b.output_names]
 
     def signal_index(self, ref: str) -> int:
-        bname, k = self._resolve(ref, "output")
+        bname, k = self.resolve(ref, "output")
         return self.output_slices[bname].start + k
 
     def initial_states(self) -> np.ndarray:
@@ -223,10 +224,9 @@ class InterconnectedSystem:
     # ---- evaluation --------------------------------------------------------------------------
     def set_extra_input(self, ref: str, value: float) -> None:
         """Add ``value`` (SI) to an input on top of its connection (used by manipulators)."""
-        bname, k = self._resolve(ref, "input")
+        bname, k = self.resolve(ref, "input")
         b = self.blocks[bname]
-        if hasattr(b, "si_transform"):                  # ``value`` is in SI: into the block's unit
-            value = value / b.si_transform(b.input_names[k])[0]
+        value = value / b.si_transform(b.input_names[k])[0]     # ``value`` is in SI: into the block's unit
         self._extra_inputs[bname][k] = value
         self._extra_active[bname] = bool(np.any(self._extra_inputs[bname] != 0.0))
 
@@ -243,6 +243,15 @@ class InterconnectedSystem:
     def _inputs_of(self, b: Block, y: np.ndarray) -> np.ndarray:
         idx, gain, off = self._gather[b.name]
         return self._gathered((idx, gain, off, False, b.name), y)
+
+    @property
+    def last_outputs(self) -> np.ndarray:
+        """The global signal vector of the last evaluation (``evaluate``/``rhs``), not a copy."""
+        return self._y
+
+    def has_extra_inputs(self) -> bool:
+        """Some input carries a value on top of its connection (set_extra_input, a manipulator)."""
+        return any(v.any() for v in self._extra_inputs.values())
 
     def evaluate(self, t: float, x: np.ndarray) -> np.ndarray:
         """Set time and states, evaluate every output; returns the global signal vector."""

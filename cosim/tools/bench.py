@@ -53,9 +53,9 @@ def bench_timedomain(fmu_seconds: float = 0.05) -> dict:
 
     from cosim.input.scenario import Scenario
     from cosim.master.assembly import fmu_system, loop_system, native_system
-    from cosim.master.integrators import run_rk4
+    from cosim.master.integrators import RK4
     from cosim.master.manipulators import ForcePulse
-    from cosim.master.native_fast import run_fast_rk4
+    from cosim.master.native_fast import CompiledRK4
     from cosim.master.observers import Recorder
     from fmus.builder import build_scenario_fmus
 
@@ -64,24 +64,25 @@ def bench_timedomain(fmu_seconds: float = 0.05) -> dict:
     h, dt_out = td.time_step_s, td.output_interval_s
     pulse = [ForcePulse("wheel.force_lateral", 100.0, 0.0, 1e-4)]
     ns = native_system(sc)
-    run_fast_rk4(ns, ns.initial_states(), 0.0, 0.01, h, dt_out, [Recorder()], pulse)   # compile
+    fast, generic = CompiledRK4(h), RK4(h)
+    fast.run(ns, ns.initial_states(), 0.0, 0.01, dt_out, [Recorder()], pulse)   # compile
     wall_native = float("inf")
     for _ in range(2):
         t0 = time.perf_counter()
-        run_fast_rk4(ns, ns.initial_states(), 0.0, 1.0, h, dt_out, [Recorder()], pulse)
+        fast.run(ns, ns.initial_states(), 0.0, 1.0, dt_out, [Recorder()], pulse)
         wall_native = min(wall_native, time.perf_counter() - t0)
     tracemalloc.start()                          # memory of recording 1 s of every output at 20 kHz
     rec = Recorder()
-    run_fast_rk4(ns, ns.initial_states(), 0.0, 1.0, h, 5e-5, [rec], pulse)
+    fast.run(ns, ns.initial_states(), 0.0, 1.0, 5e-5, [rec], pulse)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     def generic_run(system):
         """Wall time of ``fmu_seconds`` on the generic master after a warm-up, and FMI calls per RHS."""
         try:
-            run_rk4(system, system.initial_states(), 0.0, 1e-3, h, dt_out, [Recorder()], pulse)      # warm up
+            generic.run(system, system.initial_states(), 0.0, 1e-3, dt_out, [Recorder()], pulse)      # warm up
             calls0 = sum(getattr(b, "call_count", 0) for b in system.blocks.values())
             t0 = time.perf_counter()
-            _, st = run_rk4(system, system.initial_states(), 0.0, fmu_seconds, h, dt_out, [Recorder()], pulse)
+            _, st = generic.run(system, system.initial_states(), 0.0, fmu_seconds, dt_out, [Recorder()], pulse)
             wall = time.perf_counter() - t0
             calls = sum(getattr(b, "call_count", 0) for b in system.blocks.values()) - calls0
         finally:

@@ -29,9 +29,8 @@ SI_DIMS = {"N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2}, "
 def _dims_of(block: FmuBlock, unit: str | None):
     if unit is None:
         return None
-    if unit in block._units_si:
-        return block._units_si[unit][2]
-    return SI_DIMS.get(unit)
+    dims = block.unit_dimensions(unit)
+    return dims if dims is not None else SI_DIMS.get(unit)
 
 
 def check_fmu(path, role: str, names: dict | None = None, dynamic: bool = True) -> tuple[list[str], list[str]]:
@@ -126,7 +125,7 @@ def _passivity(b: FmuBlock) -> list[str]:
     passive (positive-real) mobility keeps Re Y >= 0 there."""
     import warnings
 
-    from cosim.master.integrators import run_rk4
+    from cosim.master.integrators import RK4
     from cosim.master.manipulators import ForcePulse
     from cosim.master.observers import Recorder
     from cosim.master.system import InterconnectedSystem
@@ -138,7 +137,7 @@ def _passivity(b: FmuBlock) -> list[str]:
     h, tau, dur, f0 = 1e-5, 1e-4, 0.2, 1.0
     for r, vel in zip(STRUCTURE_INPUTS, STRUCTURE_OUTPUTS[:4], strict=True):
         rec = Recorder()
-        run_rk4(system, b.initial_states(), 0.0, dur, h, h, [rec], [ForcePulse(f"{b.name}.{r}", f0, 0.0, tau)])
+        RK4(h).run(system, b.initial_states(), 0.0, dur, h, [rec], [ForcePulse(f"{b.name}.{r}", f0, 0.0, tau)])
         system.set_extra_input(f"{b.name}.{r}", 0.0)
         t, y, _ = rec.result()
         v = y[:, system.signal_index(f"{b.name}.{vel}")]
