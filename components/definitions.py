@@ -1,12 +1,11 @@
 """Load and validate component definition files (YAML in ``components/data/`` or the user's own).
 
 Every problem raises :class:`components.errors.DefinitionError` naming the file, the line and the
-field, e.g. ``my_wheel.yaml:31: modes[3].modal_mass_kg: must be positive (got -1.0)``.
+field, e.g. ``my_wheel.yaml:31: modes[3].modal_mass_kg: must be greater than 0 (got -1.0)``.
 """
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +14,7 @@ from . import DATA_DIR
 from .errors import DefinitionError
 from .modal import ModalStructure
 from .rail import DIRECTION_KEYS, RationalRail, rational_rail_from_coefficients
+from .schema import Field, ListOf, Section, validate
 from .yamlio import YamlDocument, read_yaml
 
 KINDS = ("modal", "rational")
@@ -33,110 +33,100 @@ def resolve_definition_path(path: str | Path, base_dir: str | Path | None = None
     return (Path(base_dir) / p) if base_dir is not None else p
 
 
-class _Checker:
-    def __init__(self, doc: YamlDocument):
-        self.doc = doc
+MODE_KINDS = ("rigid", "axle", "flexible")
 
-    def fail(self, path, message):
-        return self.doc.error(path, message, cls=DefinitionError)
+MODE = Section({
+    "id": Field("any", nullable=True, doc="the mode's number in the source table (null: none)"),
+    "label": Field("str", nullable=True, doc="e.g. (0, 2, a) or rigid; default: mode N"),
+    "kind": Field("str", nullable=True, choices=MODE_KINDS,
+                  doc="rigid, axle or flexible; default from the label (rigid, axle) else flexible"),
+    "frequency_hz": Field("float", required=True, minimum=0.0, exclusive_minimum=True, unit="Hz"),
+    "modal_mass_kg": Field("float", required=True, minimum=0.0, exclusive_minimum=True, unit="kg"),
+    "damping_ratio": Field("float", required=True, minimum=0.0, maximum=1.0, exclusive_minimum=True,
+                           exclusive_maximum=True),
+    "modeshape": Field("floats", required=True, length=6,
+                       doc="translations along 1, 2, 3 and rotations about 1, 2, 3 at the contact"),
+}, allow_extra=True, doc="one mode")
 
-    def get(self, mapping, path, key, required=True, default=None):
-        if not isinstance(mapping, dict):
-            raise self.fail(path, "must be a mapping")
-        if key not in mapping:
-            if required:
-                raise self.fail(tuple(path) + (key,), "missing field")
-            return default
-        return mapping[key]
+MODAL_SCHEMA = Section({
+    "kind": Field("str", required=True, choices=KINDS),
+    "name": Field("str", nullable=True, doc="default: the file name"),
+    "title": Field("str", default=""),
+    "source": Field("str", default=""),
+    "side": Field("str", default="right", choices=("right", "left")),
+    "modes": ListOf(MODE, required=True, doc="the modes (Eqs 5.3-5.6)"),
+}, allow_extra=True, doc="a modal wheel or rail (kind: modal)")
 
-    def number(self, value, path, *, positive=False, nonnegative=False, open01=False):
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.fail(path, f"must be a number (got {value!r})")
-        v = float(value)
-        if not math.isfinite(v):
-            raise self.fail(path, f"must be finite (got {value!r})")
-        if positive and not v > 0:
-            raise self.fail(path, f"must be positive (got {v!r})")
-        if nonnegative and v < 0:
-            raise self.fail(path, f"must not be negative (got {v!r})")
-        if open01 and not (0.0 < v < 1.0):
-            raise self.fail(path, f"must lie in (0, 1) (got {v!r})")
-        return v
+RATIONAL_DIRECTION = Section({
+    "denominator": Field("floats", required=True, doc="a1 ... am of s^m + a1 s^(m-1) + ... + am"),
+    "numerator": Field("floats", required=True, doc="b1 ... bm"),
+}, allow_extra=True)
 
-    def vector(self, value, path, length=None):
-        if not isinstance(value, list):
-            raise self.fail(path, "must be a list of numbers")
-        if length is not None and len(value) != length:
-            raise self.fail(path, f"must have {length} entries (got {len(value)})")
-        return np.array([self.number(v, tuple(path) + (i,)) for i, v in enumerate(value)], dtype=float)
+RATIONAL_SCHEMA = Section({
+    "kind": Field("str", required=True, choices=KINDS),
+    "name": Field("str", nullable=True, doc="default: the file name"),
+    "title": Field("str", default=""),
+    "source": Field("str", default=""),
+    "directions": Section({k: Section(RATIONAL_DIRECTION.fields, required=True, allow_extra=True)
+                           for k in DIRECTION_KEYS}, required=True, doc="point mobilities per direction"),
+}, allow_extra=True, doc="a rail as rational point mobilities (kind: rational, Appendix L)")
 
 
-def _modal(doc: YamlDocument, ck: _Checker) -> ModalStructure:
-    d = doc.data
-    modes = ck.get(d, (), "modes")
-    if not isinstance(modes, list) or not modes:
-        raise ck.fail(("modes",), "must be a non-empty list of modes")
-    f, z, m, phi, labels, ids, kinds = [], [], [], [], [], [], []
-    for i, mode in enumerate(modes):
-        p = ("modes", i)
-        if not isinstance(mode, dict):
-            raise ck.fail(p, "must be a mapping")
-        f.append(ck.number(ck.get(mode, p, "frequency_hz"), p + ("frequency_hz",), positive=True))
-        m.append(ck.number(ck.get(mode, p, "modal_mass_kg"), p + ("modal_mass_kg",), positive=True))
-        z.append(ck.number(ck.get(mode, p, "damping_ratio"), p + ("damping_ratio",), open01=True))
-        phi.append(ck.vector(ck.get(mode, p, "modeshape"), p + ("modeshape",), length=6))
-        label = str(mode.get("label", f"mode {i + 1}"))
-        kind = mode.get("kind", "rigid" if label == "rigid" else "axle" if label == "axle" else "flexible")
-        if kind not in ("rigid", "axle", "flexible"):
-            raise ck.fail(p + ("kind",), f"must be rigid, axle or flexible (got {kind!r})")
+def _fail(doc, path, message):
+    return doc.error(path, message, cls=DefinitionError)
+
+
+def _modal(doc: YamlDocument) -> ModalStructure:
+    d = validate(doc, MODAL_SCHEMA, error_class=DefinitionError)
+    if not d["modes"]:
+        raise _fail(doc, ("modes",), "must be a non-empty list of modes")
+    labels, kinds = [], []
+    for i, mode in enumerate(d["modes"]):
+        label = mode["label"] if mode["label"] is not None else f"mode {i + 1}"
         labels.append(label)
-        kinds.append(kind)
-        ids.append(mode.get("id"))
-    side = d.get("side", "right")
-    if side not in ("right", "left"):
-        raise ck.fail(("side",), f"must be right or left (got {side!r})")
-    return ModalStructure(np.array(f), np.array(z), np.array(m), np.array(phi).T, tuple(labels),
-                          tuple(ids), tuple(kinds), name=str(d.get("name", Path(doc.file).stem)),
-                          side=side, source=str(d.get("source", "")),
-                          meta={"title": d.get("title", ""), "file": doc.file})
+        kinds.append(mode["kind"] or ("rigid" if label == "rigid" else "axle" if label == "axle" else "flexible"))
+    col = {k: np.array([m[k] for m in d["modes"]], dtype=float)
+           for k in ("frequency_hz", "damping_ratio", "modal_mass_kg")}
+    phi = np.array([m["modeshape"] for m in d["modes"]], dtype=float).T
+    return ModalStructure(col["frequency_hz"], col["damping_ratio"], col["modal_mass_kg"], phi, tuple(labels),
+                          tuple(m["id"] for m in d["modes"]), tuple(kinds),
+                          name=str(d["name"] or Path(doc.file).stem), side=d["side"], source=d["source"],
+                          meta={"title": d["title"], "file": doc.file})
 
 
-def _rational(doc: YamlDocument, ck: _Checker) -> RationalRail:
-    d = doc.data
-    dirs = ck.get(d, (), "directions")
+def _rational(doc: YamlDocument) -> RationalRail:
+    d = validate(doc, RATIONAL_SCHEMA, error_class=DefinitionError)
     coeffs = {}
     for key in DIRECTION_KEYS:
-        p = ("directions", key)
-        e = ck.get(dirs, ("directions",), key)
-        den = ck.vector(ck.get(e, p, "denominator"), p + ("denominator",))
-        num = ck.vector(ck.get(e, p, "numerator"), p + ("numerator",))
+        e = d["directions"][key]
+        den, num = np.array(e["denominator"], dtype=float), np.array(e["numerator"], dtype=float)
         if len(den) == 0 or len(num) != len(den):
-            raise ck.fail(p + ("numerator",), "needs as many coefficients as the denominator "
-                          f"(strictly proper, got {len(num)} and {len(den)})")
+            raise _fail(doc, ("directions", key, "numerator"), "needs as many coefficients as the denominator "
+                        f"(strictly proper, got {len(num)} and {len(den)})")
         coeffs[key] = {"denominator": den, "numerator": num}
-    rail = rational_rail_from_coefficients(coeffs, name=str(d.get("name", Path(doc.file).stem)),
-                                           source=str(d.get("source", "")),
-                                           meta={"title": d.get("title", ""), "file": doc.file})
+    rail = rational_rail_from_coefficients(coeffs, name=str(d["name"] or Path(doc.file).stem), source=d["source"],
+                                           meta={"title": d["title"], "file": doc.file})
     for key in DIRECTION_KEYS:
         poles = rail.functions[key].poles_residues()[0]
         if np.any(poles.real >= 0):
-            raise ck.fail(("directions", key, "denominator"),
-                          "has poles in the right half-plane: the equivalent system is unstable")
+            raise _fail(doc, ("directions", key, "denominator"),
+                        "has poles in the right half-plane: the equivalent system is unstable")
     return rail
 
 
 def load_structure(path: str | Path) -> ModalStructure | RationalRail:
     """Load a wheel or rail definition (``kind: modal`` or ``kind: rational``)."""
     doc = read_yaml(path)
-    ck = _Checker(doc)
     if not isinstance(doc.data, dict):
-        raise ck.fail((), "must be a mapping with a 'kind' field")
-    kind = ck.get(doc.data, (), "kind")
+        raise _fail(doc, (), "must be a mapping with a 'kind' field")
+    kind = doc.data.get("kind")
     if kind == "modal":
-        return _modal(doc, ck)
+        return _modal(doc)
     if kind == "rational":
-        return _rational(doc, ck)
-    raise ck.fail(("kind",), f"must be one of {', '.join(KINDS)} (got {kind!r})")
+        return _rational(doc)
+    if kind is None:
+        raise _fail(doc, ("kind",), "missing field")
+    raise _fail(doc, ("kind",), f"must be one of {', '.join(KINDS)} (got {kind!r})")
 
 
 def load_shipped(name: str):

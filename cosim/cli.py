@@ -13,8 +13,8 @@ from pathlib import Path
 import yaml
 
 from components.errors import InputError
+from components.schema import Field, check_value, field_at
 from components.yamlio import read_yaml
-from cosim.input.schema import Field, check_value, field_at
 from cosim.tools.bench import BENCHES
 
 

@@ -10,9 +10,9 @@ from components import DATA_DIR
 from components.definitions import load_shipped
 from components.errors import InputError
 from components.fitting import fit_report, fit_to_tolerance
+from components.schema import Field, Section, validate
 from components.track import Track, point_mobilities
 from components.yamlio import dump_yaml, read_yaml
-from cosim.input.schema import Field, Section, validate
 from cosim.output.plotting import figure
 from cosim.output.results import ResultsFolder
 

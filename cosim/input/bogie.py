@@ -13,11 +13,11 @@ from pathlib import Path
 
 from components.definitions import read_shipped
 from components.errors import InputError
+from components.schema import Field, ListOf, Section, validate
 from components.vehicle_curving import CONTACTS, curving_results_contacts
 from components.yamlio import YamlDocument, read_yaml
 from cosim.input.curving import load_curving
 from cosim.input.scenario import apply_overrides
-from cosim.input.schema import Field, ListOf, Section, validate
 
 #: a contact squeals when its time-domain SPL at 7.5 m exceeds this (dB(A)) and does not decay (Table 7-4)
 DEFAULT_SQUEAL_THRESHOLD_DBA = 80.0

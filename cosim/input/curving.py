@@ -11,9 +11,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from components.measured_profiles import DEFAULT_SMOOTHING_MM, as_rail, as_wheel, read_profile_csv
+from components.schema import Field, Section, record_class, typed, validate
 from components.yamlio import read_yaml
 from cosim.input.scenario import apply_overrides
-from cosim.input.schema import Field, Section, record_class, typed, validate
 
 CURVING_SCHEMA = Section({
     "title": Field("str", required=True, doc="what the scenario is"),

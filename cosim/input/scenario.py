@@ -21,9 +21,9 @@ from components.contact.hertz import (
 from components.definitions import load_structure, resolve_definition_path
 from components.errors import DefinitionError, InputError
 from components.modal import ModalStructure
+from components.schema import Field, ListOf, Section, record_class, set_path, typed, validate
 from components.wheel import prepare_wheel
 from components.yamlio import YamlDocument, read_yaml, read_yaml_text
-from cosim.input.schema import Field, ListOf, Section, record_class, set_path, typed, validate
 
 POSITION = Section({
     "lateral": Field("float", default=0.0, minimum=-0.2, maximum=0.2, unit="m",

@@ -5,10 +5,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from components.definitions import MODAL_SCHEMA, RATIONAL_SCHEMA
+from components.schema import describe
 from cosim.input.bogie import BOGIE_SQUEAL_SCHEMA
 from cosim.input.curving import CURVING_SCHEMA
 from cosim.input.scenario import CONTACT_SCHEMA
-from cosim.input.schema import describe
 
 OUT = Path(__file__).resolve().parents[2] / "docs" / "scenarios.md"
 
@@ -23,7 +24,7 @@ A sweep file (`cosim sweep`) names a base scenario and the fields to vary (below
 
 Every field below is checked when the file is loaded: unknown keys, missing fields, wrong types and
 values out of range stop the command with exit status 2 and a message naming the file, the line and
-the field path, e.g. `case01.yaml:22: contact.friction.mu0: must be greater than 0 (got -0.3)`.
+the field path, e.g. `case01.yaml:22: contact.friction.mu0: must lie in (0, 2] (got -0.3)`.
 `--set PATH=VALUE` overrides any field for one run (the value is read as YAML); a sweep varies the
 same paths. Units are SI; angles in degrees where the name says `_deg`.
 
@@ -73,10 +74,27 @@ Fields: `title` (required), `base` (required), `analyses` (default `[stability]`
 `set`, `map` (optional: the first two grid paths by default).
 """
 
+DEFINITIONS = """
+## Wheel and rail definitions
+
+A scenario's `wheel.definition` and `rail.definition` name one of the shipped files
+(`components/data/`) or a file of your own, relative to the scenario. The same validator checks them
+(components/schema.py); other keys (notes, units, frame) are kept as documentation.
+
+### A modal wheel or rail (`kind: modal`)
+
+"""
+
+RATIONAL = """
+### A rail as rational point mobilities (`kind: rational`)
+
+"""
+
 
 def render() -> str:
     return (HEAD + "\n".join(describe(CONTACT_SCHEMA)) + "\n" + CURVING + "\n".join(describe(CURVING_SCHEMA)) + "\n"
-            + BOGIE + "\n".join(describe(BOGIE_SQUEAL_SCHEMA)) + "\n" + SWEEP)
+            + BOGIE + "\n".join(describe(BOGIE_SQUEAL_SCHEMA)) + "\n" + SWEEP + DEFINITIONS
+            + "\n".join(describe(MODAL_SCHEMA)) + "\n" + RATIONAL + "\n".join(describe(RATIONAL_SCHEMA)) + "\n")
 
 
 def main(argv=None) -> int:

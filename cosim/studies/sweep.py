@@ -20,12 +20,12 @@ from pathlib import Path
 import numpy as np
 
 from components.errors import InputError
+from components.schema import Field, ListOf, Section, validate
 from components.yamlio import read_yaml
 from cosim.analyses.friction_curve import run_curve
 from cosim.analyses.stability import run_stability
 from cosim.analyses.time_domain import run_time_domain
 from cosim.input.scenario import Scenario
-from cosim.input.schema import Field, ListOf, Section, validate
 from cosim.output.report import table as html_table
 from cosim.output.results import ResultsFolder
 from cosim.studies.criteria import DEFAULT_SQUEAL_THRESHOLD_DBA, squeals

@@ -1,4 +1,5 @@
-"""A small declarative schema for YAML input, with errors that name file, line and field.
+"""A small declarative schema for YAML input, with errors that name file, line and field: the one
+validator of scenarios, studies and component definitions.
 
 A schema is a :class:`Section` of named :class:`Field`, nested :class:`Section` and
 :class:`ListOf`. :func:`validate` returns plain data with defaults filled in, or raises
@@ -43,6 +44,7 @@ class Section:
     nullable: bool = False
     doc: str = ""
     open: bool = False              # allow unknown keys (free-form mapping)
+    allow_extra: bool = False       # check the known fields, keep other keys as they are (notes, units, ...)
 
 
 @dataclass
@@ -74,16 +76,20 @@ def _check_number(doc, path, spec: Field, value):
         if isinstance(value, float) and not value.is_integer():
             raise _fail(doc, path, f"must be a whole number (got {value!r})")
         v = int(value)
-    if spec.minimum is not None:
-        if spec.exclusive_minimum and not v > spec.minimum:
-            raise _fail(doc, path, f"must be greater than {spec.minimum:g} (got {v!r})")
-        if not spec.exclusive_minimum and v < spec.minimum:
-            raise _fail(doc, path, f"must be at least {spec.minimum:g} (got {v!r})")
-    if spec.maximum is not None:
-        if spec.exclusive_maximum and not v < spec.maximum:
-            raise _fail(doc, path, f"must be less than {spec.maximum:g} (got {v!r})")
-        if not spec.exclusive_maximum and v > spec.maximum:
-            raise _fail(doc, path, f"must be at most {spec.maximum:g} (got {v!r})")
+    lo_ok = spec.minimum is None or (v > spec.minimum if spec.exclusive_minimum else v >= spec.minimum)
+    hi_ok = spec.maximum is None or (v < spec.maximum if spec.exclusive_maximum else v <= spec.maximum)
+    if lo_ok and hi_ok:
+        return v
+    if spec.minimum is not None and spec.maximum is not None:
+        lo, hi = "(" if spec.exclusive_minimum else "[", ")" if spec.exclusive_maximum else "]"
+        raise _fail(doc, path, f"must lie in {lo}{spec.minimum:g}, {spec.maximum:g}{hi} (got {v!r})")
+    if not lo_ok:
+        if spec.minimum == 0:
+            raise _fail(doc, path, f"must be {'positive' if spec.exclusive_minimum else 'non-negative'} (got {v!r})")
+        raise _fail(doc, path, f"must be {'greater than' if spec.exclusive_minimum else 'at least'} "
+                               f"{spec.minimum:g} (got {v!r})")
+    raise _fail(doc, path, f"must be {'less than' if spec.exclusive_maximum else 'at most'} {spec.maximum:g} "
+                           f"(got {v!r})")
     return v
 
 
@@ -134,9 +140,9 @@ def _validate(doc, path, spec, value):
             raise _fail(doc, path, f"must be a mapping of fields (got {value!r})")
         if spec.open:
             return dict(value)
-        out = {}
+        out = {k: v for k, v in value.items() if k not in spec.fields} if spec.allow_extra else {}
         for key in value:
-            if key not in spec.fields:
+            if key not in spec.fields and not spec.allow_extra:
                 close = difflib.get_close_matches(str(key), list(spec.fields), n=3)
                 hint = f"; did you mean {', '.join(close)}?" if close else \
                     f"; known fields: {', '.join(spec.fields)}"
@@ -193,8 +199,20 @@ def field_at(schema: Section, dotted: str) -> Field:
     return spec
 
 
-def validate(doc: YamlDocument, schema: Section) -> dict:
-    return _validate(doc, (), schema, doc.data)
+class _ErrorsAs:
+    """A document whose errors are of another InputError class (DefinitionError for definitions)."""
+
+    def __init__(self, doc, cls):
+        self.doc, self.cls = doc, cls
+
+    def error(self, path, msg):
+        return self.doc.error(path, msg, cls=self.cls)
+
+
+def validate(doc: YamlDocument, schema: Section, error_class=InputError) -> dict:
+    """The document's data checked against ``schema``, defaults filled in; the first problem raises
+    ``error_class`` naming the file, the line and the field."""
+    return _validate(doc if error_class is InputError else _ErrorsAs(doc, error_class), (), schema, doc.data)
 
 
 # ---- typed records -------------------------------------------------------------------------
