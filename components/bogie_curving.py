@@ -130,3 +130,6 @@ def integrate_bogie(bogie: Bogie, table: ContactTable, curve: CurveConditions, d
         np.zeros(6), dt, duration,
         (1.0, h, 1.0, h, 1.0, h), tol_velocity, min_time=0.2)
     return ts, qs, converged
+
+
+__all__ = ["Bogie", "BogieState", "bogie_generalised_forces", "steady_state_bogie", "integrate_bogie"]

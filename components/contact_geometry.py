@@ -270,3 +270,6 @@ def equivalent_conicity(lateral_shifts, rolling_radius_difference, amplitude: fl
         raise ValueError("amplitude beyond the tabulated lateral shifts")
     dr = np.interp(y, lateral_shifts, rolling_radius_difference)
     return float(np.mean(dr * np.sin(t)) / amplitude)
+
+
+__all__ = ["TrackGeometry", "ContactPoint", "WheelsetContact", "ContactGeometry", "equivalent_conicity"]

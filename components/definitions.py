@@ -138,3 +138,7 @@ def read_shipped(name: str) -> dict:
     """The data of a shipped data file (components/data) as plain YAML, e.g. the thesis' curving
     results; for structures use :func:`load_shipped`."""
     return read_yaml(DATA_DIR / name).data
+
+
+__all__ = ["KINDS", "resolve_definition_path", "MODE_KINDS", "MODE", "MODAL_SCHEMA", "RATIONAL_DIRECTION",
+           "RATIONAL_SCHEMA", "load_structure", "load_shipped", "read_shipped"]

@@ -30,3 +30,6 @@ class InputError(ValueError):
 
 class DefinitionError(InputError):
     """A component definition (wheel, rail, contact data) is invalid."""
+
+
+__all__ = ["InputError", "DefinitionError"]

@@ -144,3 +144,6 @@ def fit_to_tolerance(freq_hz, y, max_error_db: float = 1.0, band=(50.0, 5000.0),
         if rep["max_error_db"] <= max_error_db and rep["stable"]:
             return fit, rep
     return best
+
+
+__all__ = ["RationalFit", "vector_fit", "fit_report", "fit_to_tolerance"]

@@ -21,3 +21,6 @@ def write_or_check(files: dict, check: bool) -> int:
         print("out of date: " + ", ".join(changed))
         return 1
     return 0
+
+
+__all__ = ["write_or_check"]

@@ -97,3 +97,6 @@ def lumped_from_mobility(resonances_hz, antiresonances_hz, mass_line_hz, mass_li
                 jac[:, j] = (LumpedSystem(m, k, c + dc).impedance(wr).real - base) / dc[j]
             c, _ = nnls(jac, zt - base + jac @ c)
     return LumpedSystem(m, k, c)
+
+
+__all__ = ["LumpedSystem", "lumped_from_mobility"]

@@ -420,3 +420,9 @@ def describe(profile: SmoothedProfile) -> dict:
             "lateral_range_mm": [float(p.lateral_mm[0]), float(p.lateral_mm[-1])],
             "smoothing_mm": profile.smoothing_mm, "rms_residual_mm": float(np.sqrt(np.mean(residual ** 2))),
             "sha256": digest.hexdigest()}
+
+
+__all__ = ["DEFAULT_SMOOTHING_MM", "DEFAULT_MAX_SPACING_MM", "DEFAULT_MIN_POINTS", "DEFAULT_LATERAL_TOLERANCE_MM",
+           "SPAN_LIMITS_MM", "KINDS", "ProfilePoints", "check_points", "read_profile_csv", "SmoothedProfile",
+           "MeasuredWheel", "MeasuredRail", "read_wheel_profile", "read_rail_profile", "as_wheel", "as_rail",
+           "describe"]

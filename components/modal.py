@@ -168,3 +168,6 @@ class ModalStructure:
 
     def nearest_mode(self, frequency_hz: float) -> int:
         return int(np.argmin(np.abs(self.frequency_hz - frequency_hz)))
+
+
+__all__ = ["StateSpace", "ModalStructure"]

@@ -144,3 +144,4 @@ RAIL_VARIANTS = {
 }
 
 
+__all__ = ["S1002_BREAKS", "FLANGE_BACK_S_MM", "s1002_mm", "RailHead", "RAIL_VARIANTS"]

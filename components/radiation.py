@@ -179,3 +179,9 @@ def total_level_db(levels) -> float:
     if levels.size == 0:
         return float("-inf")
     return float(10 * np.log10(np.sum(10 ** (levels / 10))))
+
+
+__all__ = ["RHO0", "C0", "P_REF", "W_REF", "band_indices", "band_centres", "R10", "nominal_band_centre",
+           "band_edges", "a_weighting_db", "MODE_LABEL", "ModeType", "mode_type", "radiation_ratio",
+           "RADIATION_RATIOS", "WheelRadiator", "sound_power", "power_level_db", "directivity_index_db",
+           "pressure_level_db", "total_level_db"]

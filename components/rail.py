@@ -99,3 +99,6 @@ def rational_rail_from_coefficients(coefficients: dict, **kwargs) -> RationalRai
                                  np.asarray(coefficients[k]["numerator"], dtype=float))
              for k in DIRECTION_KEYS}
     return RationalRail(funcs, **kwargs)
+
+
+__all__ = ["DIRECTION_KEYS", "RationalRail", "rational_rail_from_coefficients"]

@@ -112,3 +112,6 @@ class RationalFunction:
             c[i:i + k] = bc
             i += k
         return a, b, c
+
+
+__all__ = ["RationalFunction"]

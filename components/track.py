@@ -286,3 +286,7 @@ def point_mobilities(track: Track, omega, timoshenko: bool = True, torsion: bool
             "lateral": 1j * w * lateral_receptance(track, w, timoshenko=timoshenko, torsion=torsion),
             "vertical": 1j * w * point_receptance(track, w, "vertical", timoshenko),
             "spin": 1j * w * spin_receptance(track, w, timoshenko)}
+
+
+__all__ = ["Track", "RailSection", "point_receptance", "lateral_receptance", "coupled_lateral_receptance",
+           "spin_receptance", "point_mobilities"]

@@ -62,3 +62,7 @@ def transform_mobility(mobility_p0: np.ndarray, transformation: np.ndarray) -> n
     t = transformation
     y1 = t @ full @ t.T
     return y1[..., idx[:, None], idx[None, :]]
+
+
+__all__ = ["CONTACT_DIRECTIONS", "DIRECTION_NAMES", "CONTACT_ROWS", "rigid_transformation", "mirror_matrix",
+           "transform_mobility"]

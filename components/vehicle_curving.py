@@ -213,3 +213,7 @@ class Vehicle:
         norm = np.where([n.startswith("y") for n in COORDINATES], load, load * self.params["half_wheelset_spacing_h"])
         q = solve_equilibrium(lambda q: self.generalised_forces(table, curve, q)[0], guess, norm, "vehicle")
         return q, self.generalised_forces(table, curve, q)[1]
+
+
+__all__ = ["COORDINATES", "WHEELSETS", "CONTACTS", "CONTACT_COLUMNS", "curving_results_contacts", "find_contacts",
+           "VehicleParameters", "Vehicle"]

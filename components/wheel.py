@@ -34,3 +34,4 @@ def prepare_wheel(wheel: ModalStructure, *, side: str = "right", lateral_offset:
     return w
 
 
+__all__ = ["prepare_wheel"]

@@ -408,3 +408,9 @@ def steady_state_wheelset(ws: Wheelset, table: ContactTable, curve: CurveConditi
     norm = np.array([ws.axle_load, ws.axle_load * ws.half_gauge])
     y, psi = solve_equilibrium(forces, np.array(guess, dtype=float), norm, "wheelset")
     return float(y), float(psi), contact_forces(ws, table, curve, y, psi)
+
+
+__all__ = ["GRAVITY", "STEEL_SHEAR_MODULUS", "STEEL_POISSON", "CONFORMAL_CURVATURE_FLOOR", "ContactTable",
+           "Wheelset", "CurveConditions", "ContactState", "WheelsetForces", "SIDE_SIGN", "contact_creepages",
+           "contact_forces", "CurvingResult", "creep_damping_rate", "rk4_time_step", "rk4_to_steady_state",
+           "solve_equilibrium", "unconstrained_wheelset", "steady_state_wheelset"]

@@ -98,3 +98,6 @@ def dump_yaml(data: Any) -> str:
 
     _Dumper.add_representer(float, _float)
     return yaml.dump(data, Dumper=_Dumper, sort_keys=False, default_flow_style=None, width=110)
+
+
+__all__ = ["format_path", "YamlDocument", "read_yaml_text", "read_yaml", "dump_yaml"]

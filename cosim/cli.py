@@ -575,3 +575,8 @@ def _main(argv=None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+__all__ = ["AnalysisError", "cmd_curve", "cmd_stability", "cmd_run", "cmd_fmus", "cmd_sweep", "cmd_track",
+           "cmd_geometry", "cmd_curving", "cmd_bogie_squeal", "cmd_fit", "cmd_report", "cmd_scenarios", "cmd_bench",
+           "QUIET_HELP", "POSITIVE", "build_parser", "main", "parse_args"]

@@ -146,3 +146,10 @@ class ContactDynamics:
                                     np.asarray(rail_velocity, dtype=float), float(rail_normal_displacement),
                                     self.parameters(), out)
         return out, n
+
+
+__all__ = ["PARAMETER_NAMES", "GAMMA10", "GAMMA20", "GAMMA60", "NORMAL_LOAD", "ROLLING_SPEED", "HERTZ_STIFFNESS",
+           "A0", "B0", "ELLIPSE_SCALING", "MU0", "FALLING_RATIO", "SATURATION_COEFFICIENT", "VARIANT",
+           "SPIN_IN_RESULTANT", "SHEAR_MODULUS", "C11", "C22", "C23", "C33", "NX", "NY", "BOUND", "CREEP_MODEL",
+           "SLIP_RULE", "F1_STEADY", "F2_STEADY", "F6_STEADY", "contact_dynamics_kernel", "contact_outputs_kernel",
+           "ContactDynamics"]

@@ -324,3 +324,5 @@ def fastsim(gamma1, gamma2, gamma6, *, a, b, normal_load, mu, shear_modulus, poi
                           int(nx), int(ny), bnd, lam, kap, rule)
 
 
+__all__ = ["BOUND_PARABOLIC", "BOUND_ELLIPTIC", "BOUNDS", "SLIP_RULES", "flexibilities", "peak_pressure",
+           "fastsim_kernel", "fastsim"]

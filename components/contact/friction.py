@@ -195,3 +195,6 @@ class ContactModel:
             g[k] = float(c)
             out[i] = self.mu(*g, normal_load=normal_load)
         return out
+
+
+__all__ = ["VARIANTS", "CREEP_MODELS", "FallingFriction", "contact_forces_kernel", "ContactModel"]

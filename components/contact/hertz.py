@@ -108,3 +108,7 @@ def semi_axes_at_load(a0, b0, reference_load, normal_load):
     curving's contacts call it."""
     s = (normal_load / reference_load) ** (1.0 / 3.0)
     return a0 * s, b0 * s
+
+
+__all__ = ["HertzContact", "relative_curvatures", "ellipse_ratio", "hertz_contact", "hertz_stiffness_from_ellipse",
+           "semi_axes_at_load"]

@@ -67,3 +67,6 @@ def check_contact(a: float, b: float, transverse_curvature, conformal: bool = Fa
     if conformal:
         flags.append("conformal")
     return HertzValidity(tuple(flags), float(ratio), change)
+
+
+__all__ = ["KALKER_MIN_RATIO", "DEFAULT_CURVATURE_TOLERANCE", "HertzValidity", "check_contact"]

@@ -63,3 +63,6 @@ def creep_coefficients(a: float, b: float, poisson: float) -> CreepCoefficients:
     vals = _nu_interp(coeffs, poisson)          # (r, 4)
     out = [float(np.interp(g, keys, vals[:, k])) for k in range(4)]
     return CreepCoefficients(*out)
+
+
+__all__ = ["CreepCoefficients", "creep_coefficients"]

@@ -47,3 +47,6 @@ def friction_derivatives(model: ContactModel, creepages, normal_load: float | No
     h = default_steps(model, n0) if steps is None else np.asarray(steps, dtype=float)
     jac = central_difference_jacobian(lambda x: model.mu(*x[:3], normal_load=x[3]), np.concatenate([g0, [n0]]), h)
     return FrictionDerivatives(tuple(g0), n0, model.mu(*g0, normal_load=n0), jac[:, :3], jac[:, 3])
+
+
+__all__ = ["FrictionDerivatives", "default_steps", "friction_derivatives"]

@@ -117,3 +117,6 @@ def band_plot(res, scenario, sound):
     ax.set_title(f"{scenario.title}\nwheel radiation: {sound['spl_db']:.1f} dB, {sound['spl_dba']:.1f} dB(A)")
     ax.legend(loc="best")
     res.save_figure("sound_bands.png", fig)
+
+
+__all__ = ["band_mean_squares", "wheel_sound", "band_plot"]

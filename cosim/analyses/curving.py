@@ -203,3 +203,7 @@ def run_curving(out_dir, vehicle: str = "class158", radius: float = 150.0, speed
                "wall_time_s_solution": t_solution, "wall_time_s_curving": time.perf_counter() - t0}
     res.write_summary(summary)
     return summary
+
+
+__all__ = ["COLUMNS", "thesis_row", "hertz_validity", "contact_row", "plot_behaviour", "plot_contact_histories",
+           "run_curving"]

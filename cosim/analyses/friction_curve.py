@@ -132,3 +132,6 @@ def run_curve(scenario, out_dir, *, points: int | None = None, quiet: bool = Tru
                "variants": {nm: curve_features(creep, mu) for nm, mu in curves.items()}}
     res.write_summary(summary)
     return summary
+
+
+__all__ = ["DIRECTIONS", "INDEX", "curve_features", "run_curve"]

@@ -133,3 +133,6 @@ def plot_measured(res, profiles) -> None:
         tw.plot(prof.lateral, prof.curvature(prof.lateral) * 1e3, "-", lw=1, color="C3")
         tw.set_ylabel("curvature [1/m] (+ convex)", color="C3")
     res.save_figure("measured_profiles.png", fig)
+
+
+__all__ = ["run_geometry", "plot_measured"]

@@ -29,3 +29,6 @@ def amplitude_spectrum(t: np.ndarray, v: np.ndarray, last_s: float = 0.5, window
     amp = 2.0 * np.sqrt(power / n_win)
     amp[0] /= 2.0
     return np.fft.rfftfreq(n, dt), amp
+
+
+__all__ = ["amplitude_spectrum"]

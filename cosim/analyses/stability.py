@@ -155,3 +155,6 @@ def run_stability(scenario, out_dir, *, plots: bool = True, density: float = 1.0
         _plots(res, scenario, blocks, r)
     res.write_summary(summary)
     return summary
+
+
+__all__ = ["blocks_from_scenario", "DIR_NAMES", "UNITS", "stability_summary", "run_stability"]

@@ -303,3 +303,7 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
     if reason is not None:
         raise RunFailed(f"{reason} (partial results in {res.dir})")
     return summary
+
+
+__all__ = ["DIRS", "VEL", "RunFailed", "build_system", "initial_states_for", "integrate", "analyse_run",
+           "run_time_domain"]

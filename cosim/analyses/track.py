@@ -180,3 +180,6 @@ def _header_rows(path) -> int:
         return 0
     except ValueError:
         return 1
+
+
+__all__ = ["DIRS", "SHIPPED_TRACK", "TRACK_SCHEMA", "load_track", "fitted_definition", "run_track", "run_fit"]

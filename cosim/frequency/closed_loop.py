@@ -83,3 +83,6 @@ def wheel_only_closed_loop(blocks: LoopBlocks, directions=(1,)) -> np.ndarray:
 def roots(a: np.ndarray, n_wheel_states: int) -> Roots:
     lam = np.linalg.eig(a)[0]            # as before; eigvals would differ at round-off
     return Roots(lam, n_wheel_states)
+
+
+__all__ = ["Roots", "full_closed_loop", "wheel_only_closed_loop", "roots"]

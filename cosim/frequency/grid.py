@@ -58,3 +58,6 @@ def refine_where(f: np.ndarray, values_fn, angle_tol: float = np.pi / 8, max_rou
         f = f_new[order]
         v = np.concatenate([v, vm])[order]
     return f, v
+
+
+__all__ = ["resonance_grid", "refine_where"]

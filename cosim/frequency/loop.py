@@ -112,3 +112,6 @@ def siso_lateral(blocks: LoopBlocks, frequency_hz: np.ndarray) -> np.ndarray:
     h1_22 = blocks.h1()[1, 1]
     h2_22 = -blocks.normal_force_gain()[1] * y[:, NORMAL, 1] / y[:, NORMAL, NORMAL]
     return h1_22 * g22 + h2_22
+
+
+__all__ = ["TANGENTIAL", "NORMAL", "LoopBlocks", "g_matrix", "h2_matrix", "OpenLoop", "open_loop", "siso_lateral"]

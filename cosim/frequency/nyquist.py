@@ -225,3 +225,7 @@ def unstable_roots(blocks, lam: np.ndarray, tol: float = 1e-9) -> list[dict]:
 def count_unstable(lam: np.ndarray, tol: float = 1e-9) -> int:
     """Unstable closed-loop poles, counting each complex pair twice and real ones once."""
     return int(np.sum(lam.real > tol * np.maximum(np.abs(lam), 1.0)))
+
+
+__all__ = ["TYPICAL_SQRT_AB_M", "track_eigenloci", "real_axis_crossings", "nyquist_unstable_count",
+           "StabilityResult", "analyse", "unstable_roots", "count_unstable"]

@@ -130,3 +130,6 @@ def _contact_rows(study: dict, path: Path, doc) -> dict:
     if not isinstance(table, dict) or table.get("kind") != "curving_results":
         raise doc.error(("contact_table",), f"{where} is not a curving-results file (kind: curving_results)")
     return {"source": where, "rows": curving_results_contacts(table, where)}
+
+
+__all__ = ["DEFAULT_SQUEAL_THRESHOLD_DBA", "CONTACT_NAMES", "SQUEAL", "BOGIE_SQUEAL_SCHEMA", "load_bogie_squeal"]

@@ -93,3 +93,6 @@ def profile_arguments(cur: CurvingScenario) -> dict:
     """run_curving's profile arguments: the measured profiles' points (not their files) or None."""
     return {"profile_smoothing_mm": cur.track.profile_smoothing_mm, "wheel_profile": cur.wheel_profile_points,
             "rail_profile": cur.rail_profile_points}
+
+
+__all__ = ["CURVING_SCHEMA", "CurvingScenario", "load_curving", "curving_arguments", "profile_arguments"]

@@ -432,3 +432,7 @@ class Scenario:
         m = c.material
         e = m.youngs_modulus_Pa or 2.0 * m.shear_modulus_Pa * (1.0 + m.poisson_ratio)
         return hertz_stiffness_from_ellipse(c.semi_axes_m.a, c.semi_axes_m.b, c.normal_load_N, e, m.poisson_ratio)
+
+
+__all__ = ["POSITION", "CONTACT_SCHEMA", "BLOCK_ROLES", "BLOCK_KINDS", "block_kinds", "describe_blocks",
+           "apply_overrides", "Scenario"]

@@ -111,3 +111,6 @@ def main(argv=None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+__all__ = ["OUT", "HEAD", "CURVING", "BOGIE", "SWEEP", "DEFINITIONS", "RATIONAL", "render"]

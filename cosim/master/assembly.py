@@ -139,3 +139,8 @@ def loop_system(scenario, kinds: dict, fmu_paths: dict) -> InterconnectedSystem:
     conns, fixed = standard_connections(has_rail)
     conns = convert_units(conns, {b.name: b for b in blocks})
     return InterconnectedSystem(blocks, conns, fixed, name=scenario.title)
+
+
+__all__ = ["standard_connections", "contact_dynamics", "native_system", "wheel_fmu_parameters",
+           "rail_fmu_parameters", "contact_fmu_parameters", "convert_units", "fmu_system", "has_rail_block",
+           "loop_system"]

@@ -122,3 +122,7 @@ class ContactBlock(Block):
         y = np.empty(8)
         contact_outputs_kernel(np.ascontiguousarray(self._u, dtype=float), self.p, y)
         return y
+
+
+__all__ = ["STRUCTURE_INPUTS", "STRUCTURE_OUTPUTS", "STRUCTURE_UNITS", "CONTACT_INPUTS", "CONTACT_OUTPUTS",
+           "CONTACT_UNITS", "Block", "StructureBlock", "ContactBlock"]

@@ -352,3 +352,6 @@ class FmuBlock(Block):
 
     def describe(self):
         return f"{self.name} (FMI {self.fmi_version} ME, {self.path.name})"
+
+
+__all__ = ["STATUS", "LOADED", "FmuError", "safe_extract", "FmuBlock"]

@@ -75,3 +75,6 @@ class LinearisedStructure:
 
     def nearest_mode(self, frequency_hz: float) -> int:
         return int(np.argmin(np.abs(np.asarray(self.frequency_hz) - frequency_hz)))
+
+
+__all__ = ["LinearisedStructure"]

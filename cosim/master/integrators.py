@@ -196,3 +196,6 @@ def run_scipy(system, x0, t0, t_end, method, output_interval, observers=(), mani
     if not ok and sink.reason is None:
         sink.reason = f"integrator failed: {msg}"
     return x, sink.finish(stats, w0, float(ts[-1]) if len(ts) else t0)
+
+
+__all__ = ["SCIPY_METHODS", "Integrator", "RK4", "ScipyIntegrator", "RunStats", "fixed_steps", "run_rk4", "run_scipy"]

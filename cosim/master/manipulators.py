@@ -34,3 +34,6 @@ class ForcePulse(Manipulator):
         if self._last.get(id(system)) != v:
             system.set_extra_input(self.target, v)
             self._last[id(system)] = v
+
+
+__all__ = ["Manipulator", "ForcePulse"]

@@ -223,3 +223,6 @@ def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses
             ob.on_end()
     stats.n_rhs = 4 * stats.n_steps
     return x, sink.finish(stats, w0, float(t_rec[max(m - 1, 0)]) if stats.n_steps else t0)
+
+
+__all__ = ["CompiledRK4", "rk4_for", "can_run_fast", "run_fast_rk4"]

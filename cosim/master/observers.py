@@ -172,3 +172,6 @@ class LimitCycleDetector(Observer):
                 "amplitude": self.amplitude if self.onset_s is not None else (self.history[-1][2] if self.history
                                                                               else None),
                 "rms": self.rms if self.onset_s is not None else (last[1] if self.history else None)}
+
+
+__all__ = ["Observer", "Recorder", "Progress", "DivergenceGuard", "LimitCycleDetector"]

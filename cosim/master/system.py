@@ -297,3 +297,6 @@ class InterconnectedSystem:
     def terminate(self):
         for b in self.order_blocks:
             b.terminate()
+
+
+__all__ = ["AlgebraicLoopError", "Connection", "UnconnectedInputWarning", "InterconnectedSystem"]

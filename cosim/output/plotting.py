@@ -13,3 +13,6 @@ plt.rcParams.update({"figure.figsize": (7.0, 4.2), "axes.grid": True, "grid.alph
 
 def figure(nrows=1, ncols=1, **kw):
     return plt.subplots(nrows, ncols, **kw)
+
+
+__all__ = ["figure"]

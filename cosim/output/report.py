@@ -97,3 +97,6 @@ def render(folder: Path) -> str:
 def write_report(res) -> Path:
     """Write report.html into a results folder (after its summary.json and plots)."""
     return res.write_text("report.html", render(res.dir))
+
+
+__all__ = ["STYLE", "table", "image", "KEY_FIELDS", "render", "write_report"]

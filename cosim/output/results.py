@@ -164,3 +164,6 @@ class ResultsFolder:
 
         write_report(self)
         return path
+
+
+__all__ = ["file_sha256", "versions", "ResultsFolder"]

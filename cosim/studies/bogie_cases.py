@@ -63,3 +63,6 @@ def contact_scenario(row: dict, contact: str, *, speed: float, friction: float, 
         # as the parametric study (Section 5.7.2.3): a point source at 7.5 m, no directivity
         "acoustics": {"distance_m": 7.5, "directivity": False},
     }
+
+
+__all__ = ["SIDES", "contact_scenario"]

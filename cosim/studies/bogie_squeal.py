@@ -450,3 +450,7 @@ def plot_curving_comparison(res, study, curvings, out):
     axs[0].set_title(f"Curving of the leading bogie's wheelsets on the study's curves (Figure 3-21)\n{study['title']}",
                      fontsize=9)
     res.save_figure("curving_comparison.png", fig)
+
+
+__all__ = ["HEADER", "curving_job", "run_curving_case", "tabulated_curving", "plan", "run_bogie_squeal", "cell",
+           "tables_markdown", "bogie_level", "plot_squeal_tables", "plot_example", "plot_curving_comparison"]

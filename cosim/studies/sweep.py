@@ -267,3 +267,7 @@ def _maps(res, sweep, table):
     ax.set_title(f"{sweep['title']}\nsqueal map")
     res.save_figure("squeal_map.png", fig)
     return {"x": x, "y": y}
+
+
+__all__ = ["SWEEP_SCHEMA", "ANALYSES", "load_sweep", "expand", "case_key", "run_case", "dask_client", "execute",
+           "run_sweep"]

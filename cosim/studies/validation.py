@@ -371,3 +371,7 @@ def write_validation(doc_dir, out_dir, scheduler=None, workers=None, quiet=False
               "why it squeals on the thesis' contacts and not on ours.", ""]
     Path(doc_path).write_text("\n".join(lines))
     return Path(doc_path)
+
+
+__all__ = ["W", "C1", "THESIS", "validation_cases", "SENSITIVITY", "SENSITIVITY_BASES", "sensitivity_cases",
+           "SOUND_SENSITIVITY", "sound_sensitivity", "CURVING_COLUMNS", "SECTION_7_6", "write_validation"]

@@ -144,3 +144,7 @@ def run_bench(only=None) -> dict:
             continue
         out.update(fn())
     return out
+
+
+__all__ = ["bench_fastsim", "bench_stability", "bench_timedomain", "bench_curving", "bench_bogie", "BENCHES",
+           "ON_REQUEST", "run_bench"]

@@ -161,3 +161,6 @@ def _passivity(b: FmuBlock) -> list[str]:
             out.append(f"point mobility {vel}/{r} is not passive: Re Y = {ymob[k].real:.3g} at "
                        f"{freq[band][k]:.0f} Hz ({-100 * worst:.0f} % of its peak)")
     return out
+
+
+__all__ = ["SI_DIMS", "check_fmu"]
