@@ -134,3 +134,21 @@ def test_divergence_guard_stops_and_keeps_partial_results(tmp_path):
     assert s["complete"] is False and "divergence" in s["reason"]
     t = np.load(out / "time_histories.npz")["t"]
     assert 0 < t[-1] < 0.4
+
+
+def test_response_classifier_reads_decay_and_growth_rates_of_an_envelope():
+    """An RMS envelope exp(s t): the classifier's growth rate is s (the envelope of a mode of decay rate
+    zeta omega), its class decaying for s < 0 and growing for s > 0; a constant envelope that never
+    settles to the detector's tolerance is sustained; one that dies out is decaying."""
+    from cosim.analyses.response import classify_response
+
+    w = 0.02
+    t = np.arange(40) * w
+    for s, kind in ((-15.0, "decaying"), (8.0, "growing")):
+        r = classify_response(np.exp(s * t), w, limit_cycle_reached=False)
+        assert r.kind == kind and r.growth_rate_per_s == pytest.approx(s, rel=1e-9)
+        assert r.stable is (s < 0)
+    wobble = 1.0 + 0.3 * np.sin(2 * np.pi * t / 0.3)
+    assert classify_response(wobble, w, False).kind == "sustained"
+    assert classify_response(np.r_[np.ones(20), np.full(20, 1e-6)], w, False).kind == "decaying"
+    assert classify_response(wobble, w, True).kind == "limit cycle"

@@ -14,6 +14,7 @@ import time
 import numpy as np
 
 from cosim.analyses.acoustics import band_plot, wheel_sound
+from cosim.analyses.response import classify_response
 from cosim.analyses.spectra import amplitude_spectrum
 from cosim.input.scenario import describe_blocks
 from cosim.master.assembly import has_rail_block, loop_system
@@ -123,35 +124,9 @@ def analyse_run(scenario, names, t, y, detectors) -> dict:
     lc = {d.signal.split(".")[-1]: d.summary() for d in detectors}
     lat = next((d for d in detectors if d.signal == "wheel.velocity_lateral"), detectors[0])
     hist = np.array([h[1] for h in lat.history]) if lat.history else np.zeros(0)
-    growth = None
-    if len(hist) >= 4:
-        # growth rate of the RMS envelope over the second half of the run (the first half holds the
-        # response to the pulse, often dominated by well-damped low modes)
-        k = len(hist)
-        tt = np.arange(k) * lat.window
-        sel = (np.arange(k) >= k // 2) & (hist > 0)
-        growth = float(np.polyfit(tt[sel], np.log(hist[sel]), 1)[0]) if sel.sum() >= 2 else None
     reached = any(d.onset_s is not None for d in detectors)
-    # decaying: the RMS envelope of the lateral response falls through the second half of the run
-    # (negative growth rate, no window above the one at mid-run: no bursts) by 20 % or more of its
-    # mid-run value, or it has died out (below 1e-3 of its largest value, where round-off wobbles are no
-    # bursts); a limit cycle when the detector finds a steady amplitude; growing when rising;
-    # sustained when the envelope stays within a factor 2 over the second half without settling to
-    # the detector's tolerance (a modulated limit cycle); otherwise intermittent (bursts, beating)
-    half = hist[len(hist) // 2:] if len(hist) >= 4 else hist
-    died_out = len(half) > 0 and half[-1] <= 1e-3 * hist.max()
-    if reached:
-        response = "limit cycle"
-    elif died_out or (growth is not None and growth < 0 and len(half) and half.max() <= 1.05 * half[0]
-                      and half[-1] <= 0.8 * half[0]):
-        response = "decaying"
-    elif growth is not None and growth > 0 and len(half) and half[-1] >= half.max() / 1.05:
-        response = "growing"
-    elif len(half) and 0.5 * half[0] <= half[-1] <= 2.0 * half[0] and half.max() <= 2.0 * half.min():
-        response = "sustained"
-    else:
-        response = "intermittent"
-    stable = response == "decaying"
+    resp = classify_response(hist, lat.window, reached)
+    response, growth, stable = resp.kind, resp.growth_rate_per_s, resp.stable
     amp = None
     if dom_dir is not None:
         det = next((d for d in detectors if d.signal == f"wheel.{VEL[dom_dir]}"), None)
