@@ -376,43 +376,46 @@ QUIET_HELP = "print nothing but errors"
 POSITIVE = {"minimum": 0.0, "exclusive_minimum": True}
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="cosim", description="Railway curve squeal: co-simulation of wheel, rail "
-                                "and contact (after Huang, ISVR 2007).")
-    p.add_argument("--quiet", action="store_true", help=QUIET_HELP)
-    sub = p.add_subparsers(dest="command", required=True)
+def _command(sub, name, help_, func, description=None):
+    sp = sub.add_parser(name, help=help_, description=description or help_)
+    # SUPPRESS: a sub-command's --quiet adds to the global one instead of resetting it
+    sp.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS, help=QUIET_HELP)
+    sp.set_defaults(func=func)
+    return sp
 
-    def command(name, help_, func, description=None):
-        sp = sub.add_parser(name, help=help_, description=description or help_)
-        # SUPPRESS: a sub-command's --quiet adds to the global one instead of resetting it
-        sp.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS, help=QUIET_HELP)
-        sp.set_defaults(func=func)
-        return sp
 
-    def scenario_cmd(name, help_, func):
-        sp = command(name, help_, func)
-        sp.add_argument("scenario", help="scenario YAML file (docs/scenarios.md), or the name of a shipped one "
-                        "(`cosim scenarios`)")
-        sp.add_argument("--out", help="results folder (default results/<scenario>-<command>)")
-        sp.add_argument("--set", action="append", metavar="PATH=VALUE",
-                        help="override a scenario field for this run, e.g. contact.friction.mu0=0.4")
-        return sp
+def _scenario_command(sub, name, help_, func):
+    sp = _command(sub, name, help_, func)
+    sp.add_argument("scenario", help="scenario YAML file (docs/scenarios.md), or the name of a shipped one "
+                    "(`cosim scenarios`)")
+    sp.add_argument("--out", help="results folder (default results/<scenario>-<command>)")
+    sp.add_argument("--set", action="append", metavar="PATH=VALUE",
+                    help="override a scenario field for this run, e.g. contact.friction.mu0=0.4")
+    return sp
 
-    def workers(sp):
-        sp.add_argument("--scheduler", help="address of an existing Dask scheduler (default: a local cluster)")
-        sp.add_argument("--workers", type=_number("int", minimum=1, maximum=1024),
-                        help="worker processes of the local cluster (default: one per core)")
 
-    c = scenario_cmd("curve", "draw the creep/friction curves of the scenario's contact", cmd_curve)
+def _worker_options(sp):
+    sp.add_argument("--scheduler", help="address of an existing Dask scheduler (default: a local cluster)")
+    sp.add_argument("--workers", type=_number("int", minimum=1, maximum=1024),
+                    help="worker processes of the local cluster (default: one per core)")
+
+
+def _parser_curve(sub):
+    c = _scenario_command(sub, "curve", "draw the creep/friction curves of the scenario's contact", cmd_curve)
     c.add_argument("--points", type=_scenario_field("curve.points"), help="number of creepage points")
 
-    st = scenario_cmd("stability", "frequency-domain stability: unstable frequencies, Nyquist count, roots",
-                      cmd_stability)
+
+def _parser_stability(sub):
+    st = _scenario_command(sub, "stability", "frequency-domain stability: unstable frequencies, Nyquist count, roots",
+                           cmd_stability)
     st.add_argument("--no-plots", action="store_true", help="write no PNG plots")
     st.add_argument("--density", type=_number(minimum=0.05, maximum=20.0), default=1.0,
                     help="multiply the frequency-grid density (0.05-20)")
 
-    r = scenario_cmd("run", "time-domain co-simulation of the self-excited loop (limit cycle, spectra)", cmd_run)
+
+def _parser_run(sub):
+    r = _scenario_command(sub, "run", "time-domain co-simulation of the self-excited loop (limit cycle, spectra)",
+                          cmd_run)
     r.add_argument("--duration", type=_scenario_field("time_domain.duration_s"),
                    help="simulated time [s] (default: the scenario's)")
     g = r.add_mutually_exclusive_group()
@@ -420,10 +423,15 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--fmu", action="store_true", help="the FMUs (default unless the scenario says native)")
     r.add_argument("--no-plots", action="store_true")
 
-    sc = command("scenarios", "list the shipped scenarios (usable by name, e.g. `cosim run case01`)", cmd_scenarios)
+
+def _parser_scenarios(sub):
+    sc = _command(sub, "scenarios", "list the shipped scenarios (usable by name, e.g. `cosim run case01`)",
+                  cmd_scenarios)
     sc.add_argument("--paths", action="store_true", help="print each file's path too")
 
-    fm = command("fmus", "build (or check) the FMUs", cmd_fmus)
+
+def _parser_fmus(sub):
+    fm = _command(sub, "fmus", "build (or check) the FMUs", cmd_fmus)
     fm.add_argument("action", choices=["build", "check"],
                     help="build: write the FMUs to fmus/build/; check: test an FMU against docs/fmu-interface.md")
     fm.add_argument("fmu", nargs="?", help="check: the FMU file")
@@ -434,13 +442,17 @@ def build_parser() -> argparse.ArgumentParser:
     fm.add_argument("--wheel", action="append", help="wheel definition file(s)")
     fm.add_argument("--rail", action="append", help="rail definition file(s)")
 
-    sw = command("sweep", "run many cases of a base scenario in parallel on Dask", cmd_sweep,
+
+def _parser_sweep(sub):
+    sw = _command(sub, "sweep", "run many cases of a base scenario in parallel on Dask", cmd_sweep,
                  "run the cases of a sweep file (docs/scenarios.md) on Dask; re-running resumes")
     sw.add_argument("sweep", help="sweep YAML file")
     sw.add_argument("--out", help="results folder (default results/<sweep>-sweep)")
-    workers(sw)
+    _worker_options(sw)
 
-    tk = command("track", "analytical track mobilities, their rational fits and a fitted rail", cmd_track,
+
+def _parser_track(sub):
+    tk = _command(sub, "track", "analytical track mobilities, their rational fits and a fitted rail", cmd_track,
                  "analytical track mobilities (default: the UIC 60 track of Table E-1), vector fits, rail_fitted.yaml")
     tk.add_argument("track", nargs="?", help="a track definition like components/data/uic60_track.yaml "
                     "(docs/track.md); default the shipped UIC 60 track")
@@ -448,7 +460,9 @@ def build_parser() -> argparse.ArgumentParser:
     tk.add_argument("--max-error-db", type=_number(minimum=0.01, maximum=20.0), default=1.0,
                     help="fit tolerance over 50 Hz-5 kHz (dB)")
 
-    ge = command("geometry", "S1002 / UIC 60 wheel-rail contact geometry against the lateral shift", cmd_geometry,
+
+def _parser_geometry(sub):
+    ge = _command(sub, "geometry", "S1002 / UIC 60 wheel-rail contact geometry against the lateral shift", cmd_geometry,
                  "rigid contact search with the roll iteration (thesis 3.2.1): contact positions, rolling radii, "
                  "contact angles, roll, Hertz semi-axes, conicity")
     ge.add_argument("--inclination", type=_number(minimum=5.0, maximum=1000.0), default=20.0,
@@ -467,7 +481,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="cut-off wavelength of the measured profiles' smoothing spline [mm] (default %(default)g)")
     ge.add_argument("--out")
 
-    cv = command("curving", "steady-state curving of the 17-DOF vehicle (Tables 7-1/7-2)", cmd_curving,
+
+def _parser_curving(sub):
+    cv = _command(sub, "curving", "steady-state curving of the 17-DOF vehicle (Tables 7-1/7-2)", cmd_curving,
                  "RK4 from rest, then Newton to the steady state of Eq 3.21; per contact of the leading bogie the "
                  "columns of Tables 7-1/7-2")
     cv.add_argument("scenario", nargs="?", help="a curving scenario (kind: curving), or a shipped one by name; "
@@ -485,7 +501,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="seconds of RK4 before the Newton iteration")
     cv.add_argument("--out")
 
-    bs = command("bogie-squeal", "squeal of the four wheels of the leading bogie on curves (Tables 7-4 to 7-6)",
+
+def _parser_bogie_squeal(sub):
+    bs = _command(sub, "bogie-squeal", "squeal of the four wheels of the leading bogie on curves (Tables 7-4 to 7-6)",
                  cmd_bogie_squeal, "curving -> four contacts as squeal cases -> stability, time domain and SPL per "
                  "wheel, on Dask; re-running resumes")
     bs.add_argument("scenario", help="a bogie squeal study (kind: bogie_squeal) or one curving scenario, or a "
@@ -495,16 +513,20 @@ def build_parser() -> argparse.ArgumentParser:
     bs.add_argument("--contacts-from", choices=("curving", "table"), default=None,
                     help="curving: contacts from our steady-state curving (default of the study); table: from "
                          "the study's contact_table (default the thesis' Tables 7-1/7-2), no curving run")
-    workers(bs)
+    _worker_options(bs)
 
-    ft = command("fit", "fit a measured mobility (CSV: frequency_hz, real, imag)", cmd_fit,
+
+def _parser_fit(sub):
+    ft = _command(sub, "fit", "fit a measured mobility (CSV: frequency_hz, real, imag)", cmd_fit,
                  "rational fit of a measured mobility to a stable model, with a fit report")
     ft.add_argument("csv")
     ft.add_argument("--direction", default="lateral", choices=["longitudinal", "lateral", "vertical", "spin"])
     ft.add_argument("--max-error-db", type=_number(minimum=0.01, maximum=20.0), default=1.0)
     ft.add_argument("--out")
 
-    rp = command("report", "(re)write the one-page HTML report of a results folder", cmd_report,
+
+def _parser_report(sub):
+    rp = _command(sub, "report", "(re)write the one-page HTML report of a results folder", cmd_report,
                  "(re)write report.html of a results folder from its summary.json and plots")
     rp.add_argument("folder", help="a results folder written by run, stability, curve or sweep; or 'validation': "
                     "run the thesis' cases and write validation.md with its plots")
@@ -512,13 +534,30 @@ def build_parser() -> argparse.ArgumentParser:
                     "results/validation; `--out docs` regenerates docs/validation.md)")
     rp.add_argument("--work", help="validation: where the case results go (default results/validation); complete "
                     "cases there are reused")
-    workers(rp)
+    _worker_options(rp)
     rp.add_argument("--no-sensitivity", action="store_true", help="validation: skip the sensitivity study")
 
-    b = command("bench", "speed figures as JSON", cmd_bench)
+
+def _parser_bench(sub):
+    b = _command(sub, "bench", "speed figures as JSON", cmd_bench)
     b.add_argument("--only", action="append", choices=sorted(BENCHES),
                    help="run only this benchmark (bogie, the whole bogie squeal table, only when named)")
     b.add_argument("--out", help="also write the JSON to this file")
+
+
+#: one small function per sub-command, in the order of `cosim --help`
+SUBCOMMAND_PARSERS = (_parser_curve, _parser_stability, _parser_run, _parser_scenarios, _parser_fmus, _parser_sweep,
+                      _parser_track, _parser_geometry, _parser_curving, _parser_bogie_squeal, _parser_fit,
+                      _parser_report, _parser_bench)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="cosim", description="Railway curve squeal: co-simulation of wheel, rail "
+                                "and contact (after Huang, ISVR 2007).")
+    p.add_argument("--quiet", action="store_true", help=QUIET_HELP)
+    sub = p.add_subparsers(dest="command", required=True)
+    for add in SUBCOMMAND_PARSERS:
+        add(sub)
     return p
 
 
