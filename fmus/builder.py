@@ -27,6 +27,12 @@ from xml.etree import ElementTree as ET
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 BUILD_DIR = HERE / "build"
+
+
+def build_dir() -> Path:
+    """Where FMUs are built and cached: ``COSIM_FMU_BUILD_DIR`` when set (a Dask worker's own folder,
+    cosim/studies/executor.py), else fmus/build of the package."""
+    return Path(os.environ.get("COSIM_FMU_BUILD_DIR") or BUILD_DIR)
 SCRIPTS = {"wheel": "wheel_fmu.py", "rail": "rail_fmu.py", "contact": "contact_fmu.py"}
 
 
@@ -101,9 +107,10 @@ def build_fmu(kind: str, definition: str | Path | None = None, out_dir: str | Pa
     return final
 
 
-def build_scenario_fmus(scenario, out_dir: str | Path = BUILD_DIR, roles=("wheel", "rail", "contact")) -> dict:
+def build_scenario_fmus(scenario, out_dir: str | Path | None = None, roles=("wheel", "rail", "contact")) -> dict:
     """The FMUs a scenario needs (wheel, rail if any, contact; or only ``roles``), built if missing
-    or older than their sources. Returns {role: path}."""
+    or older than their sources into ``out_dir`` (default :func:`build_dir`). Returns {role: path}."""
+    out_dir = build_dir() if out_dir is None else out_dir
     from components.definitions import resolve_definition_path
 
     out = {}

@@ -53,8 +53,11 @@ cases:
     assert s2["n_skipped"] == 4 and s2["n_failed"] == 1
     assert (out / "cases" / "002_lateral=0.005_damping_factor=1.0" / "done.json").stat().st_mtime_ns == stamp
     assert r2.returncode == 1
-    # a changed base file makes its complete cases stale: they run again
+    # the resume key is the content: a comment changes nothing, a changed field makes the cases stale
     base.write_text(base.read_text() + "\n# edited\n")
+    run()
+    assert json.loads((out / "summary.json").read_text())["n_skipped"] == 4
+    base.write_text(base.read_text().replace("saturation_coefficient: 0.005", "saturation_coefficient: 0.006"))
     run()
     s3 = json.loads((out / "summary.json").read_text())
     assert s3["n_skipped"] == 0 and s3["n_complete"] == 4

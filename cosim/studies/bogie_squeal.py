@@ -18,6 +18,8 @@ Re-running resumes: complete curving and squeal cases are reused.
 from __future__ import annotations
 
 import json
+import shutil
+import tempfile
 import time
 from pathlib import Path
 
@@ -27,51 +29,61 @@ import yaml
 from components.vehicle_curving import find_contacts
 from components.wheelset_curving import STEEL_POISSON, STEEL_SHEAR_MODULUS
 from cosim.analyses.curving import run_curving
-from cosim.input.curving import curving_arguments, load_curving
+from cosim.input.curving import CurvingScenario, curving_arguments, load_curving
 from cosim.output.report import table as html_table
 from cosim.output.results import ResultsFolder
 from cosim.studies.bogie_cases import SIDES, contact_scenario
 from cosim.studies.criteria import squeals
-from cosim.studies.sweep import case_key, dask_client, execute
+from cosim.studies.executor import Job, completed, content_key, dask_client, execute, run_jobs, write_case
 
 HEADER = "# Written by `cosim bogie-squeal` from the steady-state curving result (cosim/studies/bogie_cases.py).\n"
 
 
-def curving_job(curving_path: str, overrides: dict) -> tuple[dict, str]:
+def curving_job(curving_path: str, overrides: dict) -> tuple[CurvingScenario, str]:
     """A curving scenario loaded on the client (measured profiles read into points: a worker on another
     machine gets data, not paths) and its resume key: the file's text, the overrides and the profiles'
     points."""
-    import hashlib
-
-    import numpy as np
-
-
     data = load_curving(curving_path, overrides)
-    digest = hashlib.sha1(case_key(curving_path, overrides, ["curving"]).encode())
-    for pts in (data.wheel_profile_points, data.rail_profile_points):
-        if pts is None:
-            digest.update(b"none")
-        else:
-            for v in (pts.lateral_mm, pts.vertical_mm):
-                digest.update(np.ascontiguousarray(v, dtype=float).tobytes())
-    return data, digest.hexdigest()
+    points = [None if pts is None else (np.ascontiguousarray(pts.lateral_mm, dtype=float).tobytes(),
+                                        np.ascontiguousarray(pts.vertical_mm, dtype=float).tobytes())
+              for pts in (data.wheel_profile_points, data.rail_profile_points)]
+    return data, content_key("curving", Path(curving_path).read_text(), overrides, points)
 
 
-def run_curving_case(curving: dict, key: str, out_dir: str) -> dict:
-    """One curving solution of a loaded curving scenario (in a Dask worker): its summary, or
-    {status: failed, reason}; never raises. A complete result with the same key is reused."""
-    out = Path(out_dir)
-    prev, stamp = out / "summary.json", out / "curving_key.txt"
-    if prev.exists() and stamp.exists() and stamp.read_text().strip() == key:
-        s = json.loads(prev.read_text())
-        if s.get("complete") and s.get("contacts") and s.get("material"):
-            return s                 # the same curving file, overrides and profiles: reuse
+def run_curving_task(curving: CurvingScenario) -> dict:
+    """One steady-state curving solution (in a Dask worker): {"row", "files"} with its results folder as
+    data; complete when it gives the contacts; never raises."""
+    work = Path(tempfile.mkdtemp(prefix="curving-"))
     try:
-        s = run_curving(out, **curving_arguments(curving))
-        stamp.write_text(key + "\n")
-        return s
-    except Exception as exc:  # noqa: BLE001 - recorded, the study goes on
-        return {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+        try:
+            s = run_curving(work, **curving_arguments(curving))
+            if (work / "summary.json").exists():
+                s = json.loads((work / "summary.json").read_text())      # as written (with complete, versions)
+            ok = bool(s.get("complete") and s.get("contacts") and s.get("material"))
+            row = {"status": "complete" if ok else "failed", "reason": None if ok else s.get("reason")}
+        except Exception as exc:  # noqa: BLE001 - recorded, the study goes on
+            row = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+        return {"row": row, "files": {str(p.relative_to(work)): p.read_bytes() for p in work.rglob("*") if p.is_file()}}
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+def curving_result(folder: Path, row: dict) -> dict:
+    """The curving summary of a case folder the client wrote, or {status: failed, reason}."""
+    summary = Path(folder) / "summary.json"
+    if row.get("status") != "complete" or not summary.exists():
+        return {"status": "failed", "reason": row.get("reason") or "no curving result"}
+    return json.loads(summary.read_text())
+
+
+def run_curving_case(curving: CurvingScenario, key: str, out_dir: str) -> dict:
+    """One curving solution here (not on a cluster) into ``out_dir``; a complete one with the same key is
+    reused (its done.json, as every case of a study)."""
+    folder = Path(out_dir)
+    row = completed(folder, key)
+    if row is None:
+        row = write_case(folder, run_curving_task(curving), key)
+    return curving_result(folder, row)
 
 
 def tabulated_curving(study: dict, curving_path: str, friction: float) -> dict:
@@ -133,7 +145,7 @@ def plan(study: dict, curvings: dict, out_dir) -> tuple[list, list]:
             path = scen_dir / f"{cid}_{contact}.yaml"
             text = HEADER + yaml.safe_dump(doc, sort_keys=False)
             if not path.exists() or path.read_text() != text:
-                path.write_text(text)      # a changed file makes its cases run again (sweep.case_key)
+                path.write_text(text)      # a changed file makes its cases run again (their key)
             base["squeal_creepages"] = doc["contact"]["creepages"]
             base["normal_load_N"] = doc["contact"]["normal_load_N"]
             base["contact_angle_deg"] = doc["contact"]["contact_angle_deg"]
@@ -154,7 +166,7 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
     res.write_text("study.yaml", Path(study["file"]).read_text())
     jobs = [(str(p), mu) for p in study["curve_paths"] for mu in study["frictions"]]
     n_cases = len(jobs) * len(study["contacts"]) * (1 + len(study["variants"]))
-    with dask_client(scheduler, workers, n_cases) as client:
+    with dask_client(scheduler, workers, n_cases, quiet=quiet) as client:
         if not quiet:
             print(f"{study['title']}: {len(jobs)} curving solution(s), then up to {n_cases} squeal case(s)",
                   flush=True)
@@ -163,15 +175,16 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
             if not quiet:
                 print(f"  contacts from {study['contact_rows']['source']} (no curving)", flush=True)
         else:
-            futs = {}
+            cjobs = {}
             for p, mu in jobs:
                 data, key = curving_job(p, {**study["curve_overrides"], "curve.friction": mu})
-                futs[(p, mu)] = client.submit(run_curving_case, data, key,
-                                              str(out / "curving" / f"{Path(p).stem}_mu{mu:g}"), pure=False,
-                                              key=f"curving-{Path(p).stem}-{mu:g}")
+                cid = f"{Path(p).stem}_mu{mu:g}"
+                cjobs[(p, mu)] = Job(cid, out / "curving" / cid, key, run_curving_task, (data,))
+            crows = run_jobs(client, list(cjobs.values()), label="curving", quiet=quiet)
+            futs = {job: curving_result(j.folder, crows[j.case_id]) for job, j in cjobs.items()}
         curvings = {}
-        for k, (job, fut) in enumerate(futs.items(), start=1):
-            curvings[job] = tabulated_curving(study, *job) if fut is None else fut.result()
+        for k, (job, done) in enumerate(futs.items(), start=1):
+            curvings[job] = tabulated_curving(study, *job) if done is None else done
             if not quiet:
                 s = curvings[job]
                 if s.get("status") == "failed":
@@ -452,5 +465,6 @@ def plot_curving_comparison(res, study, curvings, out):
     res.save_figure("curving_comparison.png", fig)
 
 
-__all__ = ["HEADER", "curving_job", "run_curving_case", "tabulated_curving", "plan", "run_bogie_squeal", "cell",
-           "tables_markdown", "bogie_level", "plot_squeal_tables", "plot_example", "plot_curving_comparison"]
+__all__ = ["HEADER", "curving_job", "run_curving_task", "curving_result", "run_curving_case", "tabulated_curving",
+           "plan", "run_bogie_squeal", "cell", "tables_markdown", "bogie_level", "plot_squeal_tables",
+           "plot_example", "plot_curving_comparison"]

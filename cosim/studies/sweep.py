@@ -1,20 +1,19 @@
 """`cosim sweep SWEEP.yaml`: many cases of one base scenario, in parallel on Dask.
 
 By default on a local cluster sized to the machine (one single-threaded worker process per core),
-started and stopped by the command; ``--scheduler ADDRESS`` uses an existing Dask cluster. Every
-case writes its own results folder under ``OUT/cases/<id>/``; a case that fails is recorded with its
-reason and the sweep goes on; running the sweep again skips the cases already complete. The sweep
-writes ``table.csv`` and ``table.html`` and, for two varied fields, squeal maps.
+started and stopped by the command; ``--scheduler ADDRESS`` uses an existing Dask cluster, whose
+workers need none of the client's files: the cases go out as data and come back as data
+(cosim/studies/executor.py), and the client writes each case's folder ``OUT/cases/<id>/`` as it
+arrives. A case that fails is recorded with its reason and the sweep goes on; running the sweep
+again skips the cases already complete. The sweep writes ``table.csv`` and ``table.html`` and, for
+two varied fields, squeal maps.
 Time-domain runs in a sweep use the native blocks unless the sweep sets ``time_domain.blocks``.
 """
 
 from __future__ import annotations
 
-import copy
 import itertools
-import json
 import re
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -22,13 +21,10 @@ import numpy as np
 from components.errors import InputError
 from components.schema import Field, ListOf, Section, validate
 from components.yamlio import read_yaml
-from cosim.analyses.friction_curve import run_curve
-from cosim.analyses.stability import run_stability
-from cosim.analyses.time_domain import run_time_domain
-from cosim.input.scenario import Scenario
 from cosim.output.report import table as html_table
 from cosim.output.results import ResultsFolder
 from cosim.studies.criteria import DEFAULT_SQUEAL_THRESHOLD_DBA, squeals
+from cosim.studies.executor import execute
 
 SWEEP_SCHEMA = Section({
     "title": Field("str", required=True),
@@ -90,116 +86,6 @@ def expand(sweep: dict) -> list[dict]:
     for c in out:
         c["set"] = {**common, **c["set"]}
     return out
-
-
-def case_key(base_path: str, overrides: dict, analyses: list) -> str:
-    """What a case's result depends on: the base file's text, the overrides and the analyses."""
-    import hashlib
-
-    text = Path(base_path).read_text() if Path(base_path).exists() else ""
-    blob = json.dumps([text, overrides, analyses], sort_keys=True, default=str)
-    return hashlib.sha1(blob.encode()).hexdigest()
-
-
-def run_case(base_path: str, overrides: dict, out_dir: str, analyses: list) -> dict:
-    """One case (in a Dask worker): returns a row for the table; never raises."""
-    out = Path(out_dir)
-    done = out / "done.json"
-    key = case_key(base_path, overrides, analyses)
-    row = {"status": "failed", "reason": None}
-    try:
-        sc = Scenario.load(base_path, overrides=copy.deepcopy(overrides))
-        results = {}
-        for a in analyses:
-            if a == "stability":
-                s = run_stability(sc, out / "stability", plots=True)
-                results["stability"] = {"nyquist_unstable_count": s["nyquist_unstable_count"],
-                                        "n_unstable_frequencies": len(s["unstable"]),
-                                        "max_gain_hz": s["max_gain"]["frequency_hz"],
-                                        "max_gain": s["max_gain"]["loop_gain"], "max_gain_mode": s["max_gain"]["mode"]}
-            elif a == "run":
-                s = run_time_domain(sc, out / "run", quiet=True)
-                results["run"] = {"dominant_frequency_hz": s.get("dominant_frequency_hz"),
-                                  "dominant_mode": s.get("dominant_mode"), "stable": s.get("stable"),
-                                  "dominant_direction": s.get("dominant_direction"), "response": s.get("response"),
-                                  "limit_cycle": s.get("limit_cycle", {}).get("reached"),
-                                  "spl_dba": s.get("spl_dba")}
-            elif a == "curve":
-                s = run_curve(sc, out / "curve")
-                results["curve"] = {"turning_point": s["turning_point"]["creepage"],
-                                    "abs_mu_max": s["turning_point"]["abs_mu"]}
-        row = {"status": "complete", "reason": None, **{f"{a}.{k}": v for a, r in results.items()
-                                                         for k, v in r.items()}}
-    except Exception as exc:  # noqa: BLE001 - a failing case is recorded, the sweep goes on
-        row = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
-    out.mkdir(parents=True, exist_ok=True)
-    row["case_key"] = key
-    done.write_text(json.dumps(row, default=str) + "\n")
-    return row
-
-
-@contextmanager
-def dask_client(scheduler: str | None = None, workers: int | None = None, n_tasks: int | None = None):
-    """A Dask client: on ``scheduler``, or on a local cluster of single-threaded worker processes
-    (one per core, no more than ``n_tasks``) that is stopped afterwards."""
-    from dask.distributed import Client, LocalCluster
-
-    cluster = None
-    if scheduler:
-        client = Client(scheduler)
-    else:
-        import os
-
-        n = workers or max(1, min(os.cpu_count() or 1, n_tasks or os.cpu_count() or 1))
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
-        client = Client(cluster)
-    try:
-        yield client
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
-
-
-def execute(cases: list, base_path: str | None, out_dir, analyses: list, scheduler: str | None = None,
-            workers: int | None = None, quiet: bool = False, client=None) -> dict:
-    """Run cases {id, set[, base, analyses]} on Dask (``client``, or a local cluster or ``scheduler``),
-    skipping those complete with the same base file, overrides and analyses (case_key).
-
-    Returns {id: row}; every case writes ``out_dir/cases/<id>/done.json``."""
-    todo, rows = [], {}
-    for c in cases:
-        done = Path(out_dir) / "cases" / c["id"] / "done.json"
-        if done.exists():
-            prev = json.loads(done.read_text())
-            key = case_key(c.get("base", base_path), c["set"], c.get("analyses", analyses))
-            if prev.get("status") == "complete" and prev.get("case_key") == key:
-                rows[c["id"]] = {**prev, "skipped": True}
-                continue
-        todo.append(c)
-    if not todo:
-        return rows
-    if client is None:
-        with dask_client(scheduler, workers, len(todo)) as own:
-            return {**rows, **_submit(own, todo, base_path, out_dir, analyses, quiet)}
-    return {**rows, **_submit(client, todo, base_path, out_dir, analyses, quiet)}
-
-
-def _submit(client, todo, base_path, out_dir, analyses, quiet) -> dict:
-    from dask.distributed import as_completed
-
-    rows = {}
-    futs = {client.submit(run_case, c.get("base", base_path), c["set"], str(Path(out_dir) / "cases" / c["id"]),
-                          c.get("analyses", analyses), key=f"case-{c['id']}", pure=False): c for c in todo}
-    for k, fut in enumerate(as_completed(futs), start=1):
-        c = futs[fut]
-        try:
-            rows[c["id"]] = fut.result()
-        except Exception as exc:  # noqa: BLE001 - a worker lost is a failed case
-            rows[c["id"]] = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
-        if not quiet:
-            print(f"  [{k}/{len(todo)}] {c['id']}: {rows[c['id']]['status']}", flush=True)
-    return rows
 
 
 def run_sweep(path, out_dir, scheduler: str | None = None, workers: int | None = None, quiet: bool = False) -> dict:
@@ -269,5 +155,4 @@ def _maps(res, sweep, table):
     return {"x": x, "y": y}
 
 
-__all__ = ["SWEEP_SCHEMA", "ANALYSES", "load_sweep", "expand", "case_key", "run_case", "dask_client", "execute",
-           "run_sweep"]
+__all__ = ["SWEEP_SCHEMA", "ANALYSES", "load_sweep", "expand", "run_sweep"]

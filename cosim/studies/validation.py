@@ -18,7 +18,7 @@ from cosim.analyses.acoustics import wheel_sound
 from cosim.input.bogie import load_bogie_squeal
 from cosim.input.scenario import Scenario
 from cosim.studies.bogie_squeal import cell, run_bogie_squeal, tables_markdown
-from cosim.studies.sweep import execute
+from cosim.studies.executor import execute
 from scenarios import SCENARIO_DIR as SCEN
 
 W = "withheld from our copy"

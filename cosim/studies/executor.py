@@ -1,0 +1,366 @@
+"""Study cases on Dask: tasks carry data, results come back as data (docs/cluster.md).
+
+A worker of a real cluster is another machine: it has the Python environment with this package,
+but none of the client's files. So:
+
+* A scenario case goes out as a :class:`ScenarioTask`: the scenario's YAML data with the case's
+  overrides applied, and every file it names that is not shipped with the package (a user wheel or
+  rail definition, a third-party FMU) by its SHA-256. The file contents go to the cluster once,
+  content-addressed (``client.scatter`` under the key ``file-<sha256>``); a worker gets each once and
+  keeps it in its own cache folder. A curving case carries its measured profiles as points
+  (cosim/input/curving.py).
+* The worker runs the analyses into a private temporary folder and returns the folder as data:
+  ``{"row": ..., "files": {relative path: bytes}}``. It never raises: a failing case is a row with
+  its reason, and what it wrote so far comes back too.
+* The client writes each case's folder as it arrives, atomically (a temporary folder renamed into
+  place, ``done.json`` inside it), so a run stopped at any moment keeps every case it received.
+* Resume has one mechanism for every kind of case: ``done.json`` holds the case's status and its
+  key, a hash of everything the result depends on (the scenario data after the overrides, the
+  contents of its files, the analyses); a complete case with the same key is not run again.
+* A case whose worker dies is run again by the scheduler on another worker (Dask reschedules the
+  tasks of a lost worker); a case lost three times is recorded as failed.
+* FMU blocks: each worker builds the FMUs it needs from the package into its own folder
+  (``COSIM_FMU_BUILD_DIR``, one per worker process) and reuses them.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import os
+import shutil
+import sys
+import tempfile
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+from components import DATA_DIR
+from components.definitions import resolve_definition_path
+from components.errors import InputError
+from components.yamlio import read_yaml
+from cosim.input.scenario import Scenario, apply_overrides
+
+#: the fields of a contact scenario that name files (relative to the scenario, or shipped)
+FILE_FIELDS = (("wheel", "definition"), ("wheel", "fmu"), ("rail", "definition"), ("rail", "fmu"))
+DONE = "done.json"
+
+
+# ---- keys -----------------------------------------------------------------------------------
+def content_key(*parts) -> str:
+    """A hash of JSON-able parts (bytes by their SHA-256): the resume key of a case."""
+    def default(o):
+        if isinstance(o, bytes | bytearray):
+            return hashlib.sha256(o).hexdigest()
+        return str(o)
+
+    return hashlib.sha1(json.dumps(parts, sort_keys=True, default=default).encode()).hexdigest()
+
+
+def sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+# ---- the task of a scenario case ---------------------------------------------------------------
+@dataclass(frozen=True)
+class ScenarioTask:
+    """One contact-scenario case as data: what a worker without the client's files needs."""
+
+    case_id: str
+    document: dict            # the scenario's YAML data, overrides applied; file fields hold "<sha256>/<name>"
+    name: str                 # the base file's name (messages, the results' scenario.yaml)
+    files: dict               # field path ("wheel.definition") -> (sha256, file name)
+    analyses: tuple
+    key: str
+
+
+def scenario_task(case_id: str, base_path, overrides: dict, analyses) -> tuple[ScenarioTask, dict]:
+    """The task of a case and the contents of its files {sha256: bytes}. The scenario is checked here,
+    on the client, so that a bad case names the client's file and field (InputError)."""
+    base = Path(base_path)
+    doc = apply_overrides(read_yaml(base), copy.deepcopy(overrides))
+    Scenario.load(base, overrides=copy.deepcopy(overrides))           # every check, with the client's files
+    data = copy.deepcopy(doc.data)
+    files, blobs = {}, {}
+    for body, field in FILE_FIELDS:
+        section = data.get(body) or {}
+        name = section.get(field)
+        if name is None:
+            continue
+        if field == "definition":
+            path = resolve_definition_path(name, base.parent)
+            if path.resolve().is_relative_to(DATA_DIR.resolve()):
+                continue                                               # shipped: every worker has it
+        else:
+            path = Path(name) if Path(name).is_absolute() else base.parent / name
+        content = path.read_bytes()
+        digest = sha256(content)
+        blobs[digest] = content
+        files[f"{body}.{field}"] = (digest, path.name)
+        section[field] = f"{digest}/{path.name}"
+    key = content_key(data, sorted(files.items()), list(analyses))
+    return ScenarioTask(case_id, data, base.name, files, tuple(analyses), key), blobs
+
+
+def _worker_folder(kind: str) -> Path:
+    """This worker process's own folder for ``kind`` (files, fmus, cases)."""
+    p = Path(tempfile.gettempdir()) / f"cosim-worker-{os.getpid()}" / kind
+    p.mkdir(parents=True, exist_ok=True)
+    return p
+
+
+def _materialise(files: dict, blobs: dict) -> dict:
+    """The task's files in this worker's cache {field path: local path}; each content is written once."""
+    out = {}
+    for field, (digest, name) in files.items():
+        path = _worker_folder("files") / digest / name
+        if not path.exists():
+            content = blobs[digest]
+            if sha256(content) != digest:
+                raise RuntimeError(f"{field}: the file {name} arrived damaged (its SHA-256 differs)")
+            path.parent.mkdir(parents=True, exist_ok=True)
+            part = path.with_name(f"{name}.{os.getpid()}.part")
+            part.write_bytes(content)
+            os.replace(part, path)
+        out[field] = path
+    return out
+
+
+def _use_worker_fmu_folder() -> None:
+    os.environ.setdefault("COSIM_FMU_BUILD_DIR", str(_worker_folder("fmus")))
+
+
+def _folder_as_data(folder: Path) -> dict:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def run_analyses(sc: Scenario, out: Path, analyses) -> dict:
+    """The analyses of one case into ``out``; the row of the study table (prefixed by analysis)."""
+    from cosim.analyses.friction_curve import run_curve
+    from cosim.analyses.stability import run_stability
+    from cosim.analyses.time_domain import run_time_domain
+
+    results = {}
+    for a in analyses:
+        if a == "stability":
+            s = run_stability(sc, out / "stability", plots=True)
+            results["stability"] = {"nyquist_unstable_count": s["nyquist_unstable_count"],
+                                    "n_unstable_frequencies": len(s["unstable"]),
+                                    "max_gain_hz": s["max_gain"]["frequency_hz"],
+                                    "max_gain": s["max_gain"]["loop_gain"], "max_gain_mode": s["max_gain"]["mode"]}
+        elif a == "run":
+            s = run_time_domain(sc, out / "run", quiet=True)
+            results["run"] = {"dominant_frequency_hz": s.get("dominant_frequency_hz"),
+                              "dominant_mode": s.get("dominant_mode"), "stable": s.get("stable"),
+                              "dominant_direction": s.get("dominant_direction"), "response": s.get("response"),
+                              "limit_cycle": s.get("limit_cycle", {}).get("reached"),
+                              "spl_dba": s.get("spl_dba")}
+        elif a == "curve":
+            s = run_curve(sc, out / "curve")
+            results["curve"] = {"turning_point": s["turning_point"]["creepage"],
+                                "abs_mu_max": s["turning_point"]["abs_mu"]}
+        else:
+            raise ValueError(f"unknown analysis {a!r}")
+    return {f"{a}.{k}": v for a, r in results.items() for k, v in r.items()}
+
+
+def run_scenario_task(task: ScenarioTask, blobs: dict) -> dict:
+    """One scenario case (in a worker): {"row", "files"}; never raises."""
+    _use_worker_fmu_folder()
+    work = Path(tempfile.mkdtemp(prefix=f"{task.case_id[:40]}-", dir=_worker_folder("cases")))
+    try:
+        try:
+            local = _materialise(task.files, blobs)
+            data = copy.deepcopy(task.document)
+            for field, path in local.items():
+                body, name = field.split(".")
+                data[body][name] = str(path)
+            import yaml
+
+            sc = Scenario.from_text(yaml.safe_dump(data, sort_keys=False), task.name, base_dir=work)
+            row = {"status": "complete", "reason": None, **run_analyses(sc, work, task.analyses)}
+        except Exception as exc:  # noqa: BLE001 - a failing case is a row with its reason, the study goes on
+            row = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+        return {"row": row, "files": _folder_as_data(work)}
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
+# ---- the client's side: results folders ---------------------------------------------------------
+def completed(folder: Path, key: str) -> dict | None:
+    """The row of a case already complete in ``folder`` with this key, or None."""
+    done = Path(folder) / DONE
+    if not done.exists():
+        return None
+    try:
+        prev = json.loads(done.read_text())
+    except (OSError, ValueError):
+        return None
+    return prev if prev.get("status") == "complete" and prev.get("case_key") == key else None
+
+
+def write_case(folder: Path, result: dict, key: str) -> dict:
+    """Write a case's returned folder atomically (a temporary folder, then renamed into place, replacing
+    an older one); ``done.json`` holds the row and the key. Returns the row."""
+    folder = Path(folder)
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    part = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".part", dir=folder.parent))
+    for rel, content in result.get("files", {}).items():
+        p = part / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_bytes(content)
+    row = {**result["row"], "case_key": key}
+    (part / DONE).write_text(json.dumps(row, default=str) + "\n")
+    old = None
+    if folder.exists():
+        old = folder.with_name(f".{folder.name}.{os.getpid()}.old")
+        os.replace(folder, old)
+    os.replace(part, folder)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+    return row
+
+
+@dataclass
+class Job:
+    """A case for :func:`run_jobs`: the worker function and its arguments, where its folder goes, its key."""
+
+    case_id: str
+    folder: Path
+    key: str
+    function: object
+    args: tuple
+    blobs: dict | None = None          # {sha256: bytes} of the files it needs (scattered once)
+
+
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None, n_tasks: int | None = None,
+                quiet: bool = True):
+    """A Dask client: on ``scheduler``, or on a local cluster of single-threaded worker processes (one per
+    core, no more than ``n_tasks``) that is stopped afterwards. Prints the dashboard's address."""
+    from dask.distributed import Client, LocalCluster
+
+    cluster = None
+    if scheduler:
+        client = Client(scheduler)
+    else:
+        n = workers or max(1, min(os.cpu_count() or 1, n_tasks or os.cpu_count() or 1))
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
+        client = Client(cluster)
+    if not quiet:
+        n_workers = len(client.scheduler_info().get("workers", {}))
+        print(f"Dask: {client.scheduler.address} with {n_workers} worker(s); dashboard {client.dashboard_link}",
+              flush=True)
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+class StudyProgress:
+    """One line per arriving case: cases done, failed and remaining, and the estimated time left."""
+
+    def __init__(self, label: str, total: int, quiet: bool = False, stream=None):
+        self.label, self.total, self.quiet = label, total, quiet
+        self.stream = stream or sys.stdout
+        self.done = self.failed = 0
+        self.t0 = time.perf_counter()
+
+    def eta_s(self) -> float | None:
+        n = self.done + self.failed
+        if n == 0:
+            return None
+        return (time.perf_counter() - self.t0) / n * (self.total - n)
+
+    def update(self, case_id: str, row: dict) -> None:
+        if row.get("status") == "complete":
+            self.done += 1
+        else:
+            self.failed += 1
+        if self.quiet:
+            return
+        n = self.done + self.failed
+        eta = self.eta_s()
+        left = f", about {_duration(eta)} left" if eta is not None and n < self.total else ""
+        state = row.get("status") if row.get("status") == "complete" else f"failed ({row.get('reason')})"
+        print(f"  {self.label} [{n}/{self.total}] {case_id}: {state} | done {self.done}, failed {self.failed}, "
+              f"remaining {self.total - n}{left}", file=self.stream, flush=True)
+
+
+def _duration(s: float) -> str:
+    s = int(round(s))
+    return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
+
+
+def run_jobs(client, jobs: list[Job], label: str = "case", quiet: bool = False) -> dict:
+    """Run jobs on the cluster, skipping those complete with the same key; write each folder as its
+    result arrives. Returns {case_id: row} (rows of skipped cases carry ``skipped: True``)."""
+    from dask.distributed import as_completed
+
+    rows, todo = {}, []
+    for j in jobs:
+        prev = completed(j.folder, j.key)
+        if prev is not None:
+            rows[j.case_id] = {**prev, "skipped": True}
+        else:
+            todo.append(j)
+    if not todo:
+        return rows
+    blobs = {}
+    for j in todo:
+        blobs.update(j.blobs or {})
+    scattered = client.scatter({f"file-{k}": v for k, v in blobs.items()}, broadcast=False) if blobs else {}
+    futures = {}
+    for j in todo:
+        extra = ({k: scattered[f"file-{k}"] for k in j.blobs},) if j.blobs is not None else ()
+        fut = client.submit(j.function, *j.args, *extra, key=f"{label}-{j.case_id}-{j.key[:10]}", pure=False)
+        futures[fut] = j
+    progress = StudyProgress(label, len(todo), quiet)
+    for fut in as_completed(list(futures)):
+        j = futures.pop(fut)
+        try:
+            result = fut.result()
+        except Exception as exc:  # noqa: BLE001 - a case lost with its workers is a failed case
+            result = {"row": {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}, "files": {}}
+        fut.release()
+        rows[j.case_id] = write_case(j.folder, result, j.key)
+        progress.update(j.case_id, rows[j.case_id])
+    return rows
+
+
+def scenario_jobs(cases: list, base_path, out_dir, analyses) -> tuple[list[Job], dict]:
+    """Jobs of scenario cases {id, set[, base, analyses]}, and the rows of cases that fail already on the
+    client (a bad override, a missing file)."""
+    jobs, failed = [], {}
+    for c in cases:
+        folder = Path(out_dir) / "cases" / c["id"]
+        try:
+            task, blobs = scenario_task(c["id"], c.get("base", base_path), c["set"], c.get("analyses", analyses))
+        except (InputError, OSError, ValueError) as exc:
+            row = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
+            failed[c["id"]] = write_case(folder, {"row": row, "files": {}}, content_key(c["id"], str(exc)))
+            continue
+        jobs.append(Job(c["id"], folder, task.key, run_scenario_task, (task,), blobs))
+    return jobs, failed
+
+
+def execute(cases: list, base_path, out_dir, analyses, scheduler: str | None = None, workers: int | None = None,
+            quiet: bool = False, client=None) -> dict:
+    """Run scenario cases {id, set[, base, analyses]} on Dask (``client``, or a local cluster, or
+    ``scheduler``); every case's folder is ``out_dir/cases/<id>/`` with its ``done.json``. Returns {id: row}."""
+    jobs, rows = scenario_jobs(cases, base_path, out_dir, analyses)
+    if all(completed(j.folder, j.key) for j in jobs):
+        return {**rows, **run_jobs(None, jobs, quiet=quiet)}
+    if client is None:
+        with dask_client(scheduler, workers, len(jobs), quiet=quiet) as own:
+            return {**rows, **run_jobs(own, jobs, quiet=quiet)}
+    return {**rows, **run_jobs(client, jobs, quiet=quiet)}
+
+
+__all__ = ["FILE_FIELDS", "DONE", "content_key", "sha256", "ScenarioTask", "scenario_task", "run_analyses",
+           "run_scenario_task", "completed", "write_case", "Job", "dask_client", "StudyProgress", "run_jobs",
+           "scenario_jobs", "execute"]
