@@ -313,7 +313,8 @@ def run_jobs(client, jobs: list[Job], label: str = "case", quiet: bool = False) 
     blobs = {}
     for j in todo:
         blobs.update(j.blobs or {})
-    scattered = client.scatter({f"file-{k}": v for k, v in blobs.items()}, broadcast=False) if blobs else {}
+    # broadcast: every worker keeps a copy, so a file is not lost with a worker
+    scattered = client.scatter({f"file-{k}": v for k, v in blobs.items()}, broadcast=True) if blobs else {}
     futures = {}
     for j in todo:
         extra = ({k: scattered[f"file-{k}"] for k in j.blobs},) if j.blobs is not None else ()
