@@ -541,7 +541,8 @@ def _parser_report(sub):
 def _parser_bench(sub):
     b = _command(sub, "bench", "speed figures as JSON", cmd_bench)
     b.add_argument("--only", action="append", choices=sorted(BENCHES),
-                   help="run only this benchmark (bogie, the whole bogie squeal table, only when named)")
+                   help="run only this benchmark (bogie: the whole bogie squeal table; sweep: cases per minute "
+                        "on 1 and 2 workers; both only when named)")
     b.add_argument("--out", help="also write the JSON to this file")
 
 

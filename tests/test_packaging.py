@@ -177,3 +177,11 @@ def test_installed_package_ships_the_sample_profiles(installed):
     assert r.returncode == 0, r.stderr
     s = json.loads((installed["work"] / "geo" / "summary.json").read_text())
     assert s["wheel"]["file"] == "s1002_hollow_worn.csv" and s["rail"]["file"] == "uic60_worn.csv"
+
+
+def test_the_case_output_kinds_of_the_study_files_are_those_of_the_results_folders():
+    """input may not import output (the layers): the bogie study's choices are a copy, kept equal here."""
+    from cosim.input.bogie import CASE_OUTPUTS
+    from cosim.output.results import OUTPUTS
+
+    assert CASE_OUTPUTS == OUTPUTS

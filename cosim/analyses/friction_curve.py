@@ -76,8 +76,8 @@ def _variants(model: ContactModel) -> dict:
     return out
 
 
-def run_curve(scenario, out_dir, *, points: int | None = None, quiet: bool = True) -> dict:
-    res = ResultsFolder(out_dir, scenario)
+def run_curve(scenario, out_dir, *, points: int | None = None, quiet: bool = True, outputs: str = "full") -> dict:
+    res = ResultsFolder(out_dir, scenario, outputs)
     settings = scenario.friction_curve
     direction = DIRECTIONS[settings.direction]
     k = INDEX[direction]

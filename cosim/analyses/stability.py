@@ -139,8 +139,9 @@ def _plots(res: ResultsFolder, scenario, blocks, r):
     res.save_figure("mobilities.png", fig)
 
 
-def run_stability(scenario, out_dir, *, plots: bool = True, density: float = 1.0) -> dict:
-    res = ResultsFolder(out_dir, scenario)
+def run_stability(scenario, out_dir, *, plots: bool = True, density: float = 1.0, outputs: str = "full") -> dict:
+    res = ResultsFolder(out_dir, scenario, outputs)
+    plots = plots and not res.compact
     blocks = blocks_from_scenario(scenario)
     r = analyse(blocks, scenario.frequency.range_hz, density=density)
     summary = stability_summary(scenario, blocks, r)

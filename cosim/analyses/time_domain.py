@@ -217,12 +217,13 @@ def _phase_plane(res, scenario, blocks, quiet):
 
 
 def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks: str | None = None,
-                    quiet: bool = False, plots: bool = True) -> dict:
+                    quiet: bool = False, plots: bool = True, outputs: str = "full") -> dict:
     td = scenario.time_domain
     blocks = scenario.block_kinds(blocks)              # {role: "fmu" | "native"}
     label = describe_blocks(blocks)
     duration = float(duration or td.duration_s)
-    res = ResultsFolder(out_dir, scenario)
+    res = ResultsFolder(out_dir, scenario, outputs)
+    plots = plots and not res.compact
     w0 = time.perf_counter()
     system, fmu_files = build_system(scenario, blocks)
     reason = None

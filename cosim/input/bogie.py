@@ -19,6 +19,8 @@ from components.yamlio import YamlDocument, read_yaml
 from cosim.input.curving import load_curving
 from cosim.input.scenario import apply_overrides
 
+#: what each case folder holds (the values of cosim.output.results.OUTPUTS; input does not import output)
+CASE_OUTPUTS = ("full", "compact")
 #: a contact squeals when its time-domain SPL at 7.5 m exceeds this (dB(A)) and does not decay (Table 7-4)
 DEFAULT_SQUEAL_THRESHOLD_DBA = 80.0
 CONTACT_NAMES = tuple(name for name, _wheelset, _side in CONTACTS)
@@ -34,6 +36,9 @@ SQUEAL = Section({
     "squeal_threshold_dBA": Field("float", default=DEFAULT_SQUEAL_THRESHOLD_DBA, unit="dB(A)",
                                   doc="a contact squeals when its time-domain SPL at 7.5 m exceeds this "
                                       "and the vibration does not decay (Table 7-4)"),
+    "case_outputs": Field("str", default="full", choices=CASE_OUTPUTS,
+                          doc="full: every contact case with its plots, report and arrays; compact: summary.json "
+                              "and NPZ arrays only (large studies, docs/cluster.md)"),
     "set": Section({}, open=True, doc="overrides PATH: VALUE on every contact case (fields of a contact "
                                       "scenario, e.g. time_domain.duration_s)"),
 }, doc="the squeal model of each contact (Section 7.3.1)")

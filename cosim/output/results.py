@@ -79,10 +79,18 @@ def versions(fmu_files=()) -> dict:
     return out
 
 
-class ResultsFolder:
-    """Write the files of one run into ``out_dir``."""
+#: what a results folder holds: full (plots, report.html, arrays as NPZ, CSV and MAT) or compact (the
+#: summary and the arrays as NPZ: the cases of a large study, docs/cluster.md)
+OUTPUTS = ("full", "compact")
 
-    def __init__(self, out_dir, scenario=None):
+
+class ResultsFolder:
+    """Write the files of one run into ``out_dir`` (``outputs``: one of OUTPUTS)."""
+
+    def __init__(self, out_dir, scenario=None, outputs: str = "full"):
+        if outputs not in OUTPUTS:
+            raise ValueError(f"outputs must be one of {', '.join(OUTPUTS)} (got {outputs!r})")
+        self.compact = outputs == "compact"
         self.dir = Path(out_dir)
         self.dir.mkdir(parents=True, exist_ok=True)
         self.started = time.time()
@@ -106,7 +114,10 @@ class ResultsFolder:
     def write_json(self, name: str, data) -> Path:
         return self.write_text(name, json.dumps(_jsonable(data), indent=2) + "\n")
 
-    def write_csv(self, name: str, header: list[str], rows) -> Path:
+    def write_csv(self, name: str, header: list[str], rows) -> Path | None:
+        """An array as CSV (not in a compact folder: the NPZ has it)."""
+        if self.compact:
+            return None
         buf = io.StringIO()
         w = csv.writer(buf)
         w.writerow(header)
@@ -135,14 +146,23 @@ class ResultsFolder:
         np.savez_compressed(buf, **arrays)
         return self.write_bytes(name, buf.getvalue())
 
-    def write_mat(self, name: str, **arrays) -> Path:
+    def write_mat(self, name: str, **arrays) -> Path | None:
+        """Arrays as MATLAB file (not in a compact folder: the NPZ has them)."""
+        if self.compact:
+            return None
         from scipy.io import savemat
 
         buf = io.BytesIO()
         savemat(buf, arrays)
         return self.write_bytes(name, buf.getvalue())
 
-    def save_figure(self, name: str, fig) -> Path:
+    def save_figure(self, name: str, fig) -> Path | None:
+        """A figure as PNG (a compact folder draws none)."""
+        if self.compact:
+            import matplotlib.pyplot as plt
+
+            plt.close(fig)
+            return None
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=130, bbox_inches="tight")
         import matplotlib.pyplot as plt
@@ -158,12 +178,13 @@ class ResultsFolder:
             s["reason"] = reason
         s["versions"] = versions(fmu_files)
         s["wall_time_s"] = time.time() - self.started
-        s["files"] = sorted(set(self.files) | {"summary.json", "report.html"})
+        s["files"] = sorted(set(self.files) | {"summary.json"} | (set() if self.compact else {"report.html"}))
         path = self.write_json("summary.json", s)
-        from cosim.output.report import write_report
+        if not self.compact:
+            from cosim.output.report import write_report
 
-        write_report(self)
+            write_report(self)
         return path
 
 
-__all__ = ["file_sha256", "versions", "ResultsFolder"]
+__all__ = ["file_sha256", "versions", "OUTPUTS", "ResultsFolder"]

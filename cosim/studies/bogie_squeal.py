@@ -197,7 +197,8 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
                 print(f"  curving [{k}/{len(jobs)}] {Path(job[0]).stem} mu0 {job[1]:g}: {state}", flush=True)
         t_curving = time.perf_counter() - t0
         cases, meta = plan(study, curvings, out)
-        rows = execute(cases, None, out, ["stability", "run"], quiet=quiet, client=client)
+        rows = execute(cases, None, out, ["stability", "run"], quiet=quiet, client=client,
+                       outputs=study["squeal"]["case_outputs"])
     thr = study["squeal"]["squeal_threshold_dBA"]
     table = []
     for m in meta:

@@ -74,9 +74,11 @@ class ScenarioTask:
     files: dict               # field path ("wheel.definition") -> (sha256, file name)
     analyses: tuple
     key: str
+    outputs: str = "full"     # what each case folder holds (cosim.output.results.OUTPUTS)
 
 
-def scenario_task(case_id: str, base_path, overrides: dict, analyses) -> tuple[ScenarioTask, dict]:
+def scenario_task(case_id: str, base_path, overrides: dict, analyses, outputs: str = "full"
+                  ) -> tuple[ScenarioTask, dict]:
     """The task of a case and the contents of its files {sha256: bytes}. The scenario is checked here,
     on the client, so that a bad case names the client's file and field (InputError)."""
     base = Path(base_path)
@@ -100,8 +102,8 @@ def scenario_task(case_id: str, base_path, overrides: dict, analyses) -> tuple[S
         blobs[digest] = content
         files[f"{body}.{field}"] = (digest, path.name)
         section[field] = f"{digest}/{path.name}"
-    key = content_key(data, sorted(files.items()), list(analyses))
-    return ScenarioTask(case_id, data, base.name, files, tuple(analyses), key), blobs
+    key = content_key(data, sorted(files.items()), list(analyses), outputs)
+    return ScenarioTask(case_id, data, base.name, files, tuple(analyses), key, outputs), blobs
 
 
 def _worker_folder(kind: str) -> Path:
@@ -136,8 +138,9 @@ def _folder_as_data(folder: Path) -> dict:
     return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-def run_analyses(sc: Scenario, out: Path, analyses) -> dict:
-    """The analyses of one case into ``out``; the row of the study table (prefixed by analysis)."""
+def run_analyses(sc: Scenario, out: Path, analyses, outputs: str = "full") -> dict:
+    """The analyses of one case into ``out`` (``outputs``: full or compact, cosim.output.results.OUTPUTS);
+    the row of the study table (prefixed by analysis)."""
     from cosim.analyses.friction_curve import run_curve
     from cosim.analyses.stability import run_stability
     from cosim.analyses.time_domain import run_time_domain
@@ -145,20 +148,20 @@ def run_analyses(sc: Scenario, out: Path, analyses) -> dict:
     results = {}
     for a in analyses:
         if a == "stability":
-            s = run_stability(sc, out / "stability", plots=True)
+            s = run_stability(sc, out / "stability", outputs=outputs)
             results["stability"] = {"nyquist_unstable_count": s["nyquist_unstable_count"],
                                     "n_unstable_frequencies": len(s["unstable"]),
                                     "max_gain_hz": s["max_gain"]["frequency_hz"],
                                     "max_gain": s["max_gain"]["loop_gain"], "max_gain_mode": s["max_gain"]["mode"]}
         elif a == "run":
-            s = run_time_domain(sc, out / "run", quiet=True)
+            s = run_time_domain(sc, out / "run", quiet=True, outputs=outputs)
             results["run"] = {"dominant_frequency_hz": s.get("dominant_frequency_hz"),
                               "dominant_mode": s.get("dominant_mode"), "stable": s.get("stable"),
                               "dominant_direction": s.get("dominant_direction"), "response": s.get("response"),
                               "limit_cycle": s.get("limit_cycle", {}).get("reached"),
                               "spl_dba": s.get("spl_dba")}
         elif a == "curve":
-            s = run_curve(sc, out / "curve")
+            s = run_curve(sc, out / "curve", outputs=outputs)
             results["curve"] = {"turning_point": s["turning_point"]["creepage"],
                                 "abs_mu_max": s["turning_point"]["abs_mu"]}
         else:
@@ -180,7 +183,7 @@ def run_scenario_task(task: ScenarioTask, blobs: dict) -> dict:
             import yaml
 
             sc = Scenario.from_text(yaml.safe_dump(data, sort_keys=False), task.name, base_dir=work)
-            row = {"status": "complete", "reason": None, **run_analyses(sc, work, task.analyses)}
+            row = {"status": "complete", "reason": None, **run_analyses(sc, work, task.analyses, task.outputs)}
         except Exception as exc:  # noqa: BLE001 - a failing case is a row with its reason, the study goes on
             row = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
         return {"row": row, "files": _folder_as_data(work)}
@@ -333,14 +336,15 @@ def run_jobs(client, jobs: list[Job], label: str = "case", quiet: bool = False) 
     return rows
 
 
-def scenario_jobs(cases: list, base_path, out_dir, analyses) -> tuple[list[Job], dict]:
+def scenario_jobs(cases: list, base_path, out_dir, analyses, outputs: str = "full") -> tuple[list[Job], dict]:
     """Jobs of scenario cases {id, set[, base, analyses]}, and the rows of cases that fail already on the
     client (a bad override, a missing file)."""
     jobs, failed = [], {}
     for c in cases:
         folder = Path(out_dir) / "cases" / c["id"]
         try:
-            task, blobs = scenario_task(c["id"], c.get("base", base_path), c["set"], c.get("analyses", analyses))
+            task, blobs = scenario_task(c["id"], c.get("base", base_path), c["set"], c.get("analyses", analyses),
+                                        outputs)
         except (InputError, OSError, ValueError) as exc:
             row = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
             failed[c["id"]] = write_case(folder, {"row": row, "files": {}}, content_key(c["id"], str(exc)))
@@ -350,10 +354,10 @@ def scenario_jobs(cases: list, base_path, out_dir, analyses) -> tuple[list[Job],
 
 
 def execute(cases: list, base_path, out_dir, analyses, scheduler: str | None = None, workers: int | None = None,
-            quiet: bool = False, client=None) -> dict:
+            quiet: bool = False, client=None, outputs: str = "full") -> dict:
     """Run scenario cases {id, set[, base, analyses]} on Dask (``client``, or a local cluster, or
     ``scheduler``); every case's folder is ``out_dir/cases/<id>/`` with its ``done.json``. Returns {id: row}."""
-    jobs, rows = scenario_jobs(cases, base_path, out_dir, analyses)
+    jobs, rows = scenario_jobs(cases, base_path, out_dir, analyses, outputs)
     if all(completed(j.folder, j.key) for j in jobs):
         return {**rows, **run_jobs(None, jobs, quiet=quiet)}
     if client is None:

@@ -22,7 +22,7 @@ from components.errors import InputError
 from components.schema import Field, ListOf, Section, validate
 from components.yamlio import read_yaml
 from cosim.output.report import table as html_table
-from cosim.output.results import ResultsFolder
+from cosim.output.results import OUTPUTS, ResultsFolder
 from cosim.studies.criteria import DEFAULT_SQUEAL_THRESHOLD_DBA, squeals
 from cosim.studies.executor import execute
 
@@ -35,6 +35,10 @@ SWEEP_SCHEMA = Section({
                     doc="named cases, each a set of overrides"),
     "set": Section({}, open=True, doc="overrides for every case"),
     "map": Section({"x": Field("str", nullable=True), "y": Field("str", nullable=True)}, doc="squeal-map axes"),
+    "case_outputs": Field("str", default="full", choices=OUTPUTS,
+                          doc="full: every case folder with its plots, report and arrays (NPZ, CSV, MAT); compact: "
+                              "summary.json and NPZ arrays only (large studies: about 1 MB and a few seconds less "
+                              "per case, docs/cluster.md)"),
     "squeal_threshold_dBA": Field("float", default=DEFAULT_SQUEAL_THRESHOLD_DBA, unit="dB(A)",
                                   doc="a case with a run squeals above this SPL if it does not decay "
                                       "(cosim/studies/criteria.py)"),
@@ -93,7 +97,8 @@ def run_sweep(path, out_dir, scheduler: str | None = None, workers: int | None =
     cases = expand(sweep)
     res = ResultsFolder(out_dir)
     res.write_text("sweep.yaml", Path(path).read_text())
-    rows = execute(cases, sweep["base_path"], out_dir, sweep["analyses"], scheduler, workers, quiet)
+    rows = execute(cases, sweep["base_path"], out_dir, sweep["analyses"], scheduler, workers, quiet,
+                   outputs=sweep["case_outputs"])
     table = []
     for c in cases:
         r = rows.get(c["id"], {"status": "failed", "reason": "not run"})

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 from scenarios import SCENARIO_DIR
 
@@ -132,9 +133,45 @@ def bench_bogie() -> dict:
             "bogie_table_cases": s["n_cases"], "bogie_table_complete": s["n_complete"]}
 
 
+def bench_sweep(cases_per_worker: int = 6) -> dict:
+    """Study throughput: cases per minute on a local cluster of 1 and of 2 single-threaded worker
+    processes for the standard case (Case 1, native blocks: stability + 1 s of time domain), through
+    the same executor as a real cluster (cases out as data, results back as data, written by the
+    client): with compact case folders (summary and NPZ arrays, what a network study keeps) on 1 and 2
+    workers, and with full ones (plots, report, CSV and MAT too) on 2. Each cluster first runs one
+    case per worker (numba compilation, not counted). Only with `--only sweep`: about two minutes."""
+    import tempfile
+
+    from cosim.studies.executor import dask_client, execute
+
+    base = SCENARIO_DIR / "case01.yaml"
+    out = {}
+    for n, outputs in ((1, "compact"), (2, "compact"), (2, "full")):
+        with tempfile.TemporaryDirectory() as tmp, dask_client(workers=n) as client:
+            warm = [{"id": f"warm{i}", "set": {"time_domain.blocks": "native", "time_domain.duration_s": 0.05,
+                                               "wheel.damping_factor": 1.0 + 1e-3 * i}} for i in range(n)]
+            execute(warm, str(base), Path(tmp) / "warm", ["stability", "run"], quiet=True, client=client,
+                    outputs=outputs)
+            cases = [{"id": f"c{i:03d}", "set": {"time_domain.blocks": "native", "time_domain.duration_s": 1.0,
+                                                 "wheel.damping_factor": 1.0 + 1e-3 * i}}
+                     for i in range(cases_per_worker * n)]
+            t0 = time.perf_counter()
+            rows = execute(cases, str(base), Path(tmp) / "sweep", ["stability", "run"], quiet=True, client=client,
+                           outputs=outputs)
+            wall = time.perf_counter() - t0
+            size = sum(p.stat().st_size for p in (Path(tmp) / "sweep").rglob("*") if p.is_file())
+        if any(r.get("status") != "complete" for r in rows.values()):
+            raise RuntimeError("a benchmark case failed: " + str(rows))
+        out[f"sweep_{outputs}_{n}_worker_cases_per_min"] = len(cases) / wall * 60.0
+        out[f"sweep_{outputs}_case_disk_mb"] = size / len(cases) / 2 ** 20
+    out["sweep_compact_speedup_2_workers"] = (out["sweep_compact_2_worker_cases_per_min"]
+                                              / out["sweep_compact_1_worker_cases_per_min"])
+    return out
+
+
 BENCHES = {"fastsim": bench_fastsim, "stability": bench_stability, "timedomain": bench_timedomain,
-           "curving": bench_curving, "bogie": bench_bogie}
-ON_REQUEST = ("bogie",)
+           "curving": bench_curving, "bogie": bench_bogie, "sweep": bench_sweep}
+ON_REQUEST = ("bogie", "sweep")
 
 
 def run_bench(only=None) -> dict:
@@ -146,5 +183,6 @@ def run_bench(only=None) -> dict:
     return out
 
 
-__all__ = ["bench_fastsim", "bench_stability", "bench_timedomain", "bench_curving", "bench_bogie", "BENCHES",
+__all__ = ["bench_fastsim", "bench_stability", "bench_timedomain", "bench_curving", "bench_bogie", "bench_sweep",
+           "BENCHES",
            "ON_REQUEST", "run_bench"]
