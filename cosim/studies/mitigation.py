@@ -1,0 +1,237 @@
+"""`cosim mitigate`: how far a lever must move to stop a contact squealing (docs/mitigation.md).
+
+A lever is a numeric scenario field: the wheel damping treatment (``damping``: the factor on the
+flexible modes' damping ratios, with the scenario's cap rule as in Case 12, Section 5.7.5), the
+falling ratio lambda (``falling_ratio``, a friction modifier), the friction level mu0 (``friction``),
+or any numeric field given by its path.
+
+The answer comes from the frequency domain, about 0.2 s per evaluation of the Class 158 wheel: a
+contact is stable when the generalised Nyquist count is 0 (Section 5.6); the closed-loop roots of the
+full linearised loop are counted too and must agree. The lever's range is scanned (log-spaced for
+factors, linear otherwise); every interval where stability changes is bisected to a relative
+tolerance, so levers that do not act monotonically give every stability boundary. The threshold is
+the boundary nearest to the scenario's own value (how far the lever must move from where it is). A
+time-domain run on either side of it (10 % below and above) confirms it: the unstable side keeps or
+grows its vibration, the stable side decays.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from components.schema import field_at
+from cosim.analyses.stability import blocks_from_scenario
+from cosim.frequency.nyquist import analyse
+from cosim.input.scenario import CONTACT_SCHEMA
+
+#: named levers: (scenario field, scale of the scan, default range)
+LEVERS = {
+    "damping": ("wheel.damping_factor", "log", (1.0, 1000.0)),
+    "falling_ratio": ("contact.friction.falling_ratio", "linear", (0.0, 0.9)),
+    "friction": ("contact.friction.mu0", "linear", (0.05, 0.6)),
+}
+#: relative tolerance of a boundary (of the value; of the range width for a boundary at 0)
+TOLERANCE = 2e-3
+SCAN_POINTS = 13
+#: the time-domain confirmation runs this fraction below and above the threshold
+CONFIRM_MARGIN = 0.1
+
+
+@dataclass(frozen=True)
+class Lever:
+    name: str            # what the user typed (damping, falling_ratio, friction, or a path)
+    path: str            # the scenario field
+    scale: str           # log or linear
+    low: float
+    high: float
+
+    def grid(self, n: int = SCAN_POINTS) -> np.ndarray:
+        if self.scale == "log":
+            return np.geomspace(self.low, self.high, n)
+        return np.linspace(self.low, self.high, n)
+
+    def midpoint(self, a: float, b: float) -> float:
+        return math.sqrt(a * b) if self.scale == "log" else 0.5 * (a + b)
+
+    def resolved(self, a: float, b: float) -> bool:
+        ref = max(abs(a), abs(b)) if self.scale == "log" or max(abs(a), abs(b)) > 0 else 1.0
+        return abs(b - a) <= TOLERANCE * max(ref, TOLERANCE * (self.high - self.low))
+
+
+def lever(name: str, current: float | None = None, value_range=None) -> Lever:
+    """The lever ``name`` (one of LEVERS or a numeric field path of a contact scenario), over
+    ``value_range`` (default: the lever's, or 0.5 to 2 times the current value of a field)."""
+    if name in LEVERS:
+        path, scale, rng = LEVERS[name]
+    else:
+        try:
+            spec = field_at(CONTACT_SCHEMA, name)
+        except KeyError:
+            raise ValueError(f"--lever: {name!r} is neither {', '.join(LEVERS)} nor a field of a contact "
+                             "scenario (docs/scenarios.md)") from None
+        if spec.kind not in ("float", "int"):
+            raise ValueError(f"--lever: {name} is not a numeric field")
+        path, scale = name, "linear"
+        if value_range is None:
+            if not current:
+                raise ValueError(f"--lever {name}: its value is {current!r}; give --range LO HI")
+            rng = tuple(sorted((0.5 * current, 2.0 * current)))
+    lo, hi = (float(v) for v in (value_range if value_range is not None else rng))
+    if not hi > lo:
+        raise ValueError(f"--range: must be increasing (got {lo:g} {hi:g})")
+    if scale == "log" and lo <= 0:
+        raise ValueError(f"--range: the {name} lever is a factor, its range must be positive (got {lo:g})")
+    return Lever(name, path, scale, lo, hi)
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """The frequency-domain stability of the scenario at one lever value."""
+
+    value: float
+    nyquist_unstable_count: int
+    unstable_roots: int                 # closed-loop roots of the full linearised loop in the right half-plane
+    max_gain: float                     # the largest loop gain of an eigenlocus crossing (> 1: unstable)
+    max_gain_mode: str | None
+    max_gain_hz: float | None
+    unstable_modes: list = field(default_factory=list)
+
+    @property
+    def stable(self) -> bool:
+        return self.nyquist_unstable_count == 0
+
+    @property
+    def roots_agree(self) -> bool:
+        return (self.unstable_roots == 0) == self.stable
+
+
+def evaluate(scenario, path: str, value: float) -> Evaluation:
+    sc = scenario.with_overrides({path: float(value)})
+    r = analyse(blocks_from_scenario(sc), sc.frequency.range_hz)
+    unstable = sorted(({"mode": c["mode"], "frequency_hz": float(c["frequency_hz"]),
+                        "loop_gain": float(c["loop_gain"])} for c in r.unstable),
+                      key=lambda c: -c["loop_gain"])
+    return Evaluation(float(value), int(r.nyquist_unstable_count), int(np.sum(r.roots_full.real > 0.0)),
+                      float(r.max_gain["loop_gain"]), r.max_gain.get("mode"),
+                      float(r.max_gain["frequency_hz"]) if r.max_gain.get("frequency_hz") is not None else None,
+                      unstable)
+
+
+@dataclass
+class Boundary:
+    value: float                        # where stability changes (midpoint of the final bracket)
+    bracket: tuple                      # (unstable side, stable side) values
+    stable_side: str                    # "above" or "below": the side of the boundary that is stable
+    last_unstable: Evaluation           # the evaluation at the bracket's unstable end
+
+
+def _bisect(scenario, lv: Lever, a: Evaluation, b: Evaluation, evals: list) -> Boundary:
+    while not lv.resolved(a.value, b.value):
+        m = evaluate(scenario, lv.path, lv.midpoint(a.value, b.value))
+        evals.append(m)
+        if m.stable == a.stable:
+            a = m
+        else:
+            b = m
+    unstable, stable = (b, a) if a.stable else (a, b)
+    return Boundary(lv.midpoint(a.value, b.value), (unstable.value, stable.value),
+                    "above" if stable.value > unstable.value else "below", unstable)
+
+
+@dataclass
+class Mitigation:
+    lever: Lever
+    current_value: float
+    current: Evaluation
+    evaluations: list
+    boundaries: list
+    threshold: Boundary | None
+
+    def never_stable(self) -> bool:
+        return not any(e.stable for e in self.evaluations)
+
+    def least_gain(self) -> Evaluation:
+        return min(self.evaluations, key=lambda e: e.max_gain)
+
+    def summary(self) -> dict:
+        evals = sorted(self.evaluations, key=lambda e: e.value)
+        out = {"lever": self.lever.name, "field": self.lever.path, "range": [self.lever.low, self.lever.high],
+               "scale": self.lever.scale, "tolerance": TOLERANCE, "current_value": self.current_value,
+               "current_stable": self.current.stable,
+               "threshold": None if self.threshold is None else self.threshold.value,
+               "stable_side": None if self.threshold is None else self.threshold.stable_side,
+               "boundaries": [{"value": b.value, "bracket": list(b.bracket), "stable_side": b.stable_side,
+                               "last_unstable_mode": _mode(b.last_unstable)} for b in self.boundaries],
+               "last_unstable_mode": None if self.threshold is None else _mode(self.threshold.last_unstable),
+               "never_stable": self.never_stable(),
+               "roots_disagree_at": [e.value for e in evals if not e.roots_agree],
+               "n_evaluations": len(evals),
+               "evaluations": [{**{k: v for k, v in asdict(e).items() if k != "unstable_modes"},
+                                "stable": e.stable, "unstable_modes": e.unstable_modes[:3]} for e in evals]}
+        if self.never_stable():
+            g = self.least_gain()
+            out["least_max_gain"] = {"value": g.value, "loop_gain": g.max_gain, "mode": g.max_gain_mode,
+                                     "frequency_hz": g.max_gain_hz}
+        return out
+
+
+def _mode(e: Evaluation) -> dict | None:
+    if not e.unstable_modes:
+        return None
+    top = e.unstable_modes[0]
+    return {"mode": top["mode"], "frequency_hz": top["frequency_hz"], "loop_gain": top["loop_gain"],
+            "at_value": e.value}
+
+
+def find_thresholds(scenario, lv: Lever, n_scan: int = SCAN_POINTS, progress=None) -> Mitigation:
+    """Scan the lever's range, bisect every change of stability, pick the threshold nearest to the
+    scenario's own value."""
+    current_value = float(_get(scenario.data, lv.path))
+    evals = []
+    scan = []
+    for v in lv.grid(n_scan):
+        e = evaluate(scenario, lv.path, v)
+        evals.append(e)
+        scan.append(e)
+        if progress:
+            progress(e)
+    boundaries = [_bisect(scenario, lv, a, b, evals) for a, b in zip(scan, scan[1:], strict=False)
+                  if a.stable != b.stable]
+    current = evaluate(scenario, lv.path, current_value)
+    threshold = None
+    if boundaries and not current.stable:
+        threshold = min(boundaries, key=lambda b: abs(_coordinate(lv, b.value) - _coordinate(lv, current_value)))
+    elif boundaries:
+        threshold = None                           # stable where it is: nothing to mitigate
+    return Mitigation(lv, current_value, current, evals, boundaries, threshold)
+
+
+def _coordinate(lv: Lever, v: float) -> float:
+    return math.log(max(v, 1e-300)) if lv.scale == "log" else v
+
+
+def _get(data: dict, dotted: str):
+    cur = data
+    for k in dotted.split("."):
+        cur = cur[k]
+    return cur
+
+
+def confirmation_values(m: Mitigation) -> dict:
+    """{"unstable_side": value, "stable_side": value}: CONFIRM_MARGIN beyond the threshold on each side
+    (clipped to the lever's range)."""
+    b = m.threshold
+    up, down = b.value * (1 + CONFIRM_MARGIN), b.value * (1 - CONFIRM_MARGIN)
+    if b.value == 0.0:
+        span = CONFIRM_MARGIN * (m.lever.high - m.lever.low)
+        up, down = span, -span
+    stable, unstable = (up, down) if b.stable_side == "above" else (down, up)
+    clip = lambda v: min(max(v, m.lever.low), m.lever.high)  # noqa: E731
+    return {"unstable_side": clip(unstable), "stable_side": clip(stable)}
+
+
+__all__ = ["LEVERS", "TOLERANCE", "SCAN_POINTS", "CONFIRM_MARGIN", "Lever", "lever", "Evaluation", "evaluate",
+           "Boundary", "Mitigation", "find_thresholds", "confirmation_values"]
