@@ -243,8 +243,8 @@ def test_tabulated_contacts_are_the_squeal_cases_of_the_table(tmp_path):
     from cosim.studies.bogie_squeal import plan, tabulated_curving
 
     study = load_bogie_squeal(_table_study(tmp_path, ["curving_R150_V6.yaml"]))
-    curvings = {(str(p), mu): tabulated_curving(study, str(p), mu) for p in study["curve_paths"]
-                for mu in study["frictions"]}
+    curvings = {(str(p), mu): tabulated_curving(study, str(p), mu) for p in study.curve_paths
+                for mu in study.frictions}
     cases, meta = plan(study, curvings, tmp_path / "out")
     assert len(cases) == 8 and all(m.get("status") != "failed" for m in meta)
     for m in meta:
@@ -300,4 +300,4 @@ def test_bad_study_files_name_the_file_and_the_field(tmp_path):
     with pytest.raises(InputError, match="kind"):
         load_bogie_squeal(SCENARIOS / "case01.yaml")
     one = load_bogie_squeal(SCENARIOS / "curving_R150_V6.yaml", {"curve.friction": 0.4})
-    assert one["frictions"] == [0.4] and one["variants"] == [] and one["contacts"][0] == "leading_outer"
+    assert one.frictions == (0.4,) and one.variants == () and one.contacts[0] == "leading_outer"

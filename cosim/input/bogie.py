@@ -9,11 +9,13 @@ variants. The fields are documented in docs/scenarios.md (generated from BOGIE_S
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from dataclasses import field as dc_field
 from pathlib import Path
 
 from components.definitions import read_shipped
 from components.errors import InputError
-from components.schema import Field, ListOf, Section, validate
+from components.schema import Field, ListOf, Section, record_class, typed, validate
 from components.vehicle_curving import CONTACTS, curving_results_contacts
 from components.yamlio import YamlDocument, read_yaml
 from cosim.input.curving import load_curving
@@ -78,7 +80,26 @@ BOGIE_SQUEAL_SCHEMA = Section({
 })
 
 
-def load_bogie_squeal(path, overrides: dict | None = None, contacts_from: str | None = None) -> dict:
+@dataclass(frozen=True)
+class ContactTable:
+    """Tabulated contacts (contacts_from: table): {(R, V, mu0): {contact: row}} and where they come from."""
+
+    source: str
+    rows: list
+
+
+@dataclass(frozen=True)
+class BogieStudy(record_class(BOGIE_SQUEAL_SCHEMA, "BogieStudyFields", __name__)):
+    """A validated bogie squeal study: the fields of BOGIE_SQUEAL_SCHEMA as attributes
+    (``study.squeal.falling_ratio``), and what the loader derives from the file."""
+
+    file: str = ""
+    curve_paths: tuple = ()             # the curving scenarios, absolute
+    curve_overrides: dict = dc_field(default_factory=dict)     # --set on a curving scenario run as a study
+    contact_rows: ContactTable | None = None
+
+
+def load_bogie_squeal(path, overrides: dict | None = None, contacts_from: str | None = None) -> BogieStudy:
     """A validated bogie squeal study; a curving scenario becomes a study of that one curve.
     contacts_from ("curving" or "table") overrides the study's field of that name."""
 
@@ -92,7 +113,7 @@ def load_bogie_squeal(path, overrides: dict | None = None, contacts_from: str | 
         if contacts_from is not None:
             study["contacts_from"] = contacts_from
         d = validate(YamlDocument(study, doc.lines, doc.file), BOGIE_SQUEAL_SCHEMA)
-        d["curve_overrides"] = dict(overrides or {})
+        curve_overrides = dict(overrides or {})
     else:
         if kind != "bogie_squeal":
             raise InputError("not a bogie squeal study (kind: bogie_squeal) nor a curving scenario "
@@ -100,16 +121,16 @@ def load_bogie_squeal(path, overrides: dict | None = None, contacts_from: str | 
         d = validate(apply_overrides(doc, {**(overrides or {}), **({"contacts_from": contacts_from}
                                                                    if contacts_from is not None else {})}),
                      BOGIE_SQUEAL_SCHEMA)
-        d["curve_overrides"] = {}
+        curve_overrides = {}
     if not d["curves"]:
         raise doc.error(("curves",), "must name at least one curving scenario")
-    d["curve_paths"] = []
+    curve_paths = []
     for i, c in enumerate(d["curves"]):
         p = (path.parent / c).resolve()
         if not p.exists():
             raise doc.error(("curves", i), f"curving scenario not found: {c}")
         load_curving(p)      # errors name that file
-        d["curve_paths"].append(p)
+        curve_paths.append(p)
     ex = d["example"]
     if ex["curve"] is not None and ex["curve"] not in d["curves"]:
         raise doc.error(("example", "curve"), f"must be one of the curves ({', '.join(d['curves'])})")
@@ -118,9 +139,9 @@ def load_bogie_squeal(path, overrides: dict | None = None, contacts_from: str | 
     names = [v["name"] for v in d["variants"]]
     if len(set(names)) != len(names) or "base" in names:
         raise doc.error(("variants",), "variant names must be unique and not 'base'")
-    d["contact_rows"] = _contact_rows(d, path, doc) if d["contacts_from"] == "table" else None
-    d["file"] = str(path)
-    return d
+    rows = _contact_rows(d, path, doc) if d["contacts_from"] == "table" else None
+    return typed(BOGIE_SQUEAL_SCHEMA, d, BogieStudy, file=str(path), curve_paths=tuple(curve_paths),
+                 curve_overrides=curve_overrides, contact_rows=rows)
 
 
 def _contact_rows(study: dict, path: Path, doc) -> dict:
@@ -134,7 +155,7 @@ def _contact_rows(study: dict, path: Path, doc) -> dict:
         table, where = read_yaml(p).data, str(p)
     if not isinstance(table, dict) or table.get("kind") != "curving_results":
         raise doc.error(("contact_table",), f"{where} is not a curving-results file (kind: curving_results)")
-    return {"source": where, "rows": curving_results_contacts(table, where)}
+    return ContactTable(where, curving_results_contacts(table, where))
 
 
 __all__ = ["DEFAULT_SQUEAL_THRESHOLD_DBA", "CONTACT_NAMES", "SQUEAL", "BOGIE_SQUEAL_SCHEMA", "load_bogie_squeal"]

@@ -89,19 +89,19 @@ def run_curving_case(curving: CurvingScenario, key: str, out_dir: str) -> dict:
 def tabulated_curving(study: dict, curving_path: str, friction: float) -> dict:
     """A curving summary whose contacts are the study's contact table's (contacts_from: table) for the
     radius and speed of the curving scenario at this friction, or {status: failed, reason}."""
-    cur = load_curving(curving_path, {**study["curve_overrides"], "curve.friction": friction})
+    cur = load_curving(curving_path, {**study.curve_overrides, "curve.friction": friction})
     radius, speed = cur.curve.radius_m, cur.curve.speed_m_s
-    table = study["contact_rows"]
-    rows = find_contacts(table["rows"], radius, speed, friction)
+    table = study.contact_rows
+    rows = find_contacts(table.rows, radius, speed, friction)
     if rows is None:
         return {"status": "failed", "reason": f"no contacts for R {radius:g} m, {speed:g} m/s, mu0 {friction:g} "
-                                              f"in {table['source']}"}
-    missing = [c for c in study["contacts"] if c not in rows]
+                                              f"in {table.source}"}
+    missing = [c for c in study.contacts if c not in rows]
     if missing:
-        return {"status": "failed", "reason": f"{table['source']} has no {', '.join(missing)} for R {radius:g} m, "
+        return {"status": "failed", "reason": f"{table.source} has no {', '.join(missing)} for R {radius:g} m, "
                                               f"{speed:g} m/s, mu0 {friction:g}"}
 
-    return {"analysis": "curving", "complete": True, "vehicle": f"contacts from {table['source']}",
+    return {"analysis": "curving", "complete": True, "vehicle": f"contacts from {table.source}",
             "curve": {"radius_m": radius, "speed_m_s": speed, "cant_deg": cur.curve.cant_deg},
             "contacts": rows, "roll_balance": True, "residual_max_N": 0.0, "tabulated": True,
             "material": {"shear_modulus_Pa": STEEL_SHEAR_MODULUS, "poisson_ratio": STEEL_POISSON}}
@@ -115,13 +115,13 @@ def plan(study: dict, curvings: dict, out_dir) -> tuple[list, list]:
     """The squeal cases of a study from its curving summaries {(curve_path, mu): summary}.
 
     Returns (cases for sweep.execute, meta per case)."""
-    sq = study["squeal"]
+    sq = study.squeal
     cases, meta = [], []
     scen_dir = Path(out_dir) / "scenarios"
     scen_dir.mkdir(parents=True, exist_ok=True)
     for (cpath, mu), s in curvings.items():
         cid = f"{Path(cpath).stem}_mu{mu:g}"
-        for contact in study["contacts"]:
+        for contact in study.contacts:
             base = {"curve_id": cid, "curving": Path(cpath).name, "friction": mu, "contact": contact,
                     "side": SIDES[contact]}
             if s.get("status") == "failed" or "contacts" not in s:
@@ -139,8 +139,8 @@ def plan(study: dict, curvings: dict, out_dir) -> tuple[list, list]:
                 row, contact, speed=c["speed_m_s"], friction=mu,
                 title=f"{contact.replace('_', ' ')} wheel, {_curve_label(c)}, mu0 {mu:g} ({s['vehicle']})",
                 source=f"steady-state curving ({Path(cpath).name}, mu0 {mu:g}); squeal model of Section 7.3.1",
-                wheel_definition=sq["wheel_definition"], rail_definition=sq["rail_definition"],
-                falling_ratio=sq["falling_ratio"], saturation_coefficient=sq["saturation_coefficient"],
+                wheel_definition=sq.wheel_definition, rail_definition=sq.rail_definition,
+                falling_ratio=sq.falling_ratio, saturation_coefficient=sq.saturation_coefficient,
                 shear_modulus=s["material"]["shear_modulus_Pa"], poisson=s["material"]["poisson_ratio"])
             path = scen_dir / f"{cid}_{contact}.yaml"
             text = HEADER + yaml.safe_dump(doc, sort_keys=False)
@@ -149,11 +149,11 @@ def plan(study: dict, curvings: dict, out_dir) -> tuple[list, list]:
             base["squeal_creepages"] = doc["contact"]["creepages"]
             base["normal_load_N"] = doc["contact"]["normal_load_N"]
             base["contact_angle_deg"] = doc["contact"]["contact_angle_deg"]
-            variants = [("base", {})] + [(v["name"], v["set"]) for v in study["variants"]
-                                         if v["frictions"] is None or any(abs(mu - f) < 1e-12 for f in v["frictions"])]
+            variants = [("base", {})] + [(v.name, v.set) for v in study.variants
+                                         if v.frictions is None or any(abs(mu - f) < 1e-12 for f in v.frictions)]
             for name, extra in variants:
                 case_id = f"{cid}_{contact}" + ("" if name == "base" else f"_{name}")
-                cases.append({"id": case_id, "base": str(path), "set": {**sq["set"], **extra}})
+                cases.append({"id": case_id, "base": str(path), "set": {**sq.set, **extra}})
                 meta.append({**base, "id": case_id, "variant": name, "scenario": str(path)})
     return cases, meta
 
@@ -163,21 +163,21 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
     t0 = time.perf_counter()
     out = Path(out_dir)
     res = ResultsFolder(out)
-    res.write_text("study.yaml", Path(study["file"]).read_text())
-    jobs = [(str(p), mu) for p in study["curve_paths"] for mu in study["frictions"]]
-    n_cases = len(jobs) * len(study["contacts"]) * (1 + len(study["variants"]))
+    res.write_text("study.yaml", Path(study.file).read_text())
+    jobs = [(str(p), mu) for p in study.curve_paths for mu in study.frictions]
+    n_cases = len(jobs) * len(study.contacts) * (1 + len(study.variants))
     with dask_client(scheduler, workers, n_cases, quiet=quiet) as client:
         if not quiet:
-            print(f"{study['title']}: {len(jobs)} curving solution(s), then up to {n_cases} squeal case(s)",
+            print(f"{study.title}: {len(jobs)} curving solution(s), then up to {n_cases} squeal case(s)",
                   flush=True)
-        if study["contacts_from"] == "table":
+        if study.contacts_from == "table":
             futs = {(p, mu): None for p, mu in jobs}
             if not quiet:
-                print(f"  contacts from {study['contact_rows']['source']} (no curving)", flush=True)
+                print(f"  contacts from {study.contact_rows.source} (no curving)", flush=True)
         else:
             cjobs = {}
             for p, mu in jobs:
-                data, key = curving_job(p, {**study["curve_overrides"], "curve.friction": mu})
+                data, key = curving_job(p, {**study.curve_overrides, "curve.friction": mu})
                 cid = f"{Path(p).stem}_mu{mu:g}"
                 cjobs[(p, mu)] = Job(cid, out / "curving" / cid, key, run_curving_task, (data,))
             crows = run_jobs(client, list(cjobs.values()), label="curving", quiet=quiet)
@@ -198,8 +198,8 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
         t_curving = time.perf_counter() - t0
         cases, meta = plan(study, curvings, out)
         rows = execute(cases, None, out, ["stability", "run"], quiet=quiet, client=client,
-                       outputs=study["squeal"]["case_outputs"])
-    thr = study["squeal"]["squeal_threshold_dBA"]
+                       outputs=study.squeal.case_outputs)
+    thr = study.squeal.squeal_threshold_dBA
     table = []
     for m in meta:
         r = rows.get(m["id"], {"status": m.get("status", "failed"), "reason": m.get("reason", "not run")})
@@ -218,9 +218,9 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
     plot_example(res, study, table, out)
     plot_curving_comparison(res, study, curvings, out)
     failed = [{"id": e["id"], "reason": e.get("reason")} for e in table if e.get("status") != "complete"]
-    summary = {"analysis": "bogie_squeal", "title": study["title"], "squeal_threshold_dBA": thr,
-               "contacts_from": study["contacts_from"] if study["contacts_from"] == "curving"
-               else f"table: {study['contact_rows']['source']}",
+    summary = {"analysis": "bogie_squeal", "title": study.title, "squeal_threshold_dBA": thr,
+               "contacts_from": study.contacts_from if study.contacts_from == "curving"
+               else f"table: {study.contact_rows.source}",
                "n_curving": len(jobs), "n_cases": len(table),
                "n_complete": sum(1 for e in table if e.get("status") == "complete"),
                "n_squeal": sum(1 for e in table if e["squeal"]), "failed": failed,
@@ -282,11 +282,11 @@ def _curve_text(entries: dict) -> str:
 
 
 def tables_markdown(study, table) -> str:
-    contacts = study["contacts"]
-    thr = study["squeal"]["squeal_threshold_dBA"]
+    contacts = study.contacts
+    thr = study.squeal.squeal_threshold_dBA
     head = "| curve | mu0 | " + " | ".join(c.replace("_", " ") for c in contacts) + " |"
     sep = "|---|---|" + "---|" * len(contacts)
-    lines = [f"# {study['title']}", "",
+    lines = [f"# {study.title}", "",
              f"Squeal of each wheel of the leading bogie (Table 7-4 of the thesis): time-domain dominant frequency, "
              f"wheel mode (n,m) and A-weighted SPL at 7.5 m; **bold** = squeal (SPL above {thr:g} dB(A) and not "
              f"decaying); 'stable' = the vibration decays (in brackets the Nyquist count if the frequency domain "
@@ -294,20 +294,20 @@ def tables_markdown(study, table) -> str:
              f"(a rough figure for the bogie: the wheels are not at one point). ‡: Hertz or Kalker's table outside "
              f"its validity at this contact (the contact cases table says why).", "",
              "Contacts: " + ("our steady-state curving of each curve (`cosim curving`)."
-                             if study["contacts_from"] == "curving" else
-                             f"tabulated, from {study['contact_rows']['source']} (no curving run)."),
+                             if study.contacts_from == "curving" else
+                             f"tabulated, from {study.contact_rows.source} (no curving run)."),
              "", "## Base case", "",
              head[:-1] + "| bogie (sum) |", sep + "---|"]
     for (_cid, mu), ent in _rows(study, table, "base").items():
         lines.append(f"| {_curve_text(ent)} | {mu:g} | " + " | ".join(cell(ent.get(c)) for c in contacts)
                      + f" | {bogie_level(ent.values())} |")
     base = _rows(study, table, "base")
-    for v in study["variants"]:
-        vr = _rows(study, table, v["name"])
+    for v in study.variants:
+        vr = _rows(study, table, v.name)
         if not vr:
             continue
-        sets = ", ".join(f"{k} = {val}" for k, val in v["set"].items())
-        lines += ["", f"## Variant {v['name']} ({sets}) against the base case", "",
+        sets = ", ".join(f"{k} = {val}" for k, val in v.set.items())
+        lines += ["", f"## Variant {v.name} ({sets}) against the base case", "",
                   "Each cell: base -> variant.", "", head, sep]
         for key, ent in vr.items():
             b = base.get(key, {})
@@ -344,9 +344,9 @@ def plot_squeal_tables(res, study, table):
     """SPL of every contact, one panel per variant: the squeal map of the study."""
     from cosim.output.plotting import figure
 
-    variants = ["base"] + [v["name"] for v in study["variants"] if _rows(study, table, v["name"])]
-    contacts = study["contacts"]
-    thr = study["squeal"]["squeal_threshold_dBA"]
+    variants = ["base"] + [v.name for v in study.variants if _rows(study, table, v.name)]
+    contacts = study.contacts
+    thr = study.squeal.squeal_threshold_dBA
     fig, axs = figure(1, len(variants), figsize=(4.2 * len(variants) + 1.5, 0.55 * len(_rows(study, table, "base"))
                                                + 2.2), squeeze=False, layout="constrained")
     im = None
@@ -372,7 +372,7 @@ def plot_squeal_tables(res, study, table):
         ax.set_title(v, fontsize=9)
     if im is not None:
         fig.colorbar(im, ax=axs[0].tolist(), label="SPL at 7.5 m [dB(A)]")
-    fig.suptitle(f"{study['title']}\nbold: squeal (> {thr:g} dB(A), not decaying)", fontsize=9)
+    fig.suptitle(f"{study.title}\nbold: squeal (> {thr:g} dB(A), not decaying)", fontsize=9)
     res.save_figure("squeal_table.png", fig)
 
 
@@ -382,9 +382,9 @@ def plot_example(res, study, table, out):
     A-weighted band levels at 7.5 m."""
     from cosim.output.plotting import figure
 
-    ex = study["example"]
-    curve = Path(ex["curve"] or study["curves"][0]).stem
-    mu = ex["friction"] if ex["friction"] is not None else study["frictions"][0]
+    ex = study.example
+    curve = Path(ex.curve or study.curves[0]).stem
+    mu = ex.friction if ex.friction is not None else study.frictions[0]
     ents = [e for e in table if e["variant"] == "base" and e["curve_id"] == f"{curve}_mu{mu:g}"
             and e.get("status") == "complete"]
     if not ents:
@@ -428,10 +428,10 @@ def plot_example(res, study, table, out):
             ax.set_xticks(ticks)
             ax.set_xticklabels([f"{bands['centre_hz'][i]:.0f}" for i in ticks], fontsize=7, rotation=45)
             ax.set_ylim(0, max(110.0, max(bands["spl_dba"]) + 5))
-            ax.axhline(study["squeal"]["squeal_threshold_dBA"], color="k", lw=0.6, ls=":")
+            ax.axhline(study.squeal.squeal_threshold_dBA, color="k", lw=0.6, ls=":")
         ax.set_xlabel("1/3-octave band [Hz]")
         ax.set_ylabel("SPL at 7.5 m [dB(A)]")
-    fig.suptitle(f"{study['title']}: {curve}, mu0 {mu:g} (Figures 7-1/7-2)", fontsize=9)
+    fig.suptitle(f"{study.title}: {curve}, mu0 {mu:g} (Figures 7-1/7-2)", fontsize=9)
     res.save_figure("bogie_example.png", fig)
 
 
@@ -461,7 +461,7 @@ def plot_curving_comparison(res, study, curvings, out):
     axs[1].set_ylabel("yaw angle [mrad] (+ towards the outer rail)")
     axs[1].set_xlabel("time [s] (RK4 from rest)")
     axs[0].legend(fontsize=6, ncol=2)
-    axs[0].set_title(f"Curving of the leading bogie's wheelsets on the study's curves (Figure 3-21)\n{study['title']}",
+    axs[0].set_title(f"Curving of the leading bogie's wheelsets on the study's curves (Figure 3-21)\n{study.title}",
                      fontsize=9)
     res.save_figure("curving_comparison.png", fig)
 

@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import itertools
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from components.errors import InputError
-from components.schema import Field, ListOf, Section, validate
+from components.schema import Field, ListOf, Section, record_class, typed, validate
 from components.yamlio import read_yaml
 from cosim.output.report import table as html_table
 from cosim.output.results import OUTPUTS, ResultsFolder
@@ -50,7 +51,15 @@ def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.=-]+", "_", text)[:120]
 
 
-def load_sweep(path: str | Path) -> dict:
+@dataclass(frozen=True)
+class Sweep(record_class(SWEEP_SCHEMA, "SweepFields", __name__)):
+    """A validated sweep file: the fields of SWEEP_SCHEMA as attributes, the base scenario's path."""
+
+    file: str = ""
+    base_path: str = ""
+
+
+def load_sweep(path: str | Path) -> Sweep:
     doc = read_yaml(path)
     if not isinstance(doc.data, dict):
         raise InputError("a sweep file must be a mapping", file=str(path))
@@ -67,25 +76,23 @@ def load_sweep(path: str | Path) -> dict:
     base = Path(path).parent / d["base"]
     if not base.exists():
         raise doc.error(("base",), f"base scenario not found: {d['base']}")
-    d["base_path"] = str(base.resolve())
-    d["file"] = str(path)
-    return d
+    return typed(SWEEP_SCHEMA, d, Sweep, file=str(path), base_path=str(base.resolve()))
 
 
 def expand(sweep: dict) -> list[dict]:
     """The cases: every grid combination, then the named cases; each {id, set}."""
     out = []
-    keys = list(sweep["grid"])
+    keys = list(sweep.grid)
     if keys:
-        for i, combo in enumerate(itertools.product(*(sweep["grid"][k] for k in keys))):
+        for i, combo in enumerate(itertools.product(*(sweep.grid[k] for k in keys))):
             s = dict(zip(keys, combo, strict=True))
             name = "_".join(f"{k.split('.')[-1]}={v}" for k, v in s.items())
             out.append({"id": _slug(f"{i:03d}_{name}"), "set": s, "name": name})
-    for j, c in enumerate(sweep["cases"]):
-        out.append({"id": _slug(f"c{j:02d}_{c['name']}"), "set": dict(c["set"]), "name": c["name"]})
+    for j, c in enumerate(sweep.cases):
+        out.append({"id": _slug(f"c{j:02d}_{c.name}"), "set": dict(c.set), "name": c.name})
     if not out:
         out.append({"id": "000_base", "set": {}, "name": "base"})
-    common = dict(sweep["set"])
+    common = dict(sweep.set)
     common.setdefault("time_domain.blocks", "native")
     for c in out:
         c["set"] = {**common, **c["set"]}
@@ -97,16 +104,16 @@ def run_sweep(path, out_dir, scheduler: str | None = None, workers: int | None =
     cases = expand(sweep)
     res = ResultsFolder(out_dir)
     res.write_text("sweep.yaml", Path(path).read_text())
-    rows = execute(cases, sweep["base_path"], out_dir, sweep["analyses"], scheduler, workers, quiet,
-                   outputs=sweep["case_outputs"])
+    rows = execute(cases, sweep.base_path, out_dir, sweep.analyses, scheduler, workers, quiet,
+                   outputs=sweep.case_outputs)
     table = []
     for c in cases:
         r = rows.get(c["id"], {"status": "failed", "reason": "not run"})
-        table.append({"id": c["id"], **{k: v for k, v in c["set"].items() if k in sweep["grid"] or k not in
-                                        sweep["set"]}, **r, "squeal": squeals(r, sweep["squeal_threshold_dBA"])})
+        table.append({"id": c["id"], **{k: v for k, v in c["set"].items() if k in sweep.grid or k not in
+                                        sweep.set}, **r, "squeal": squeals(r, sweep.squeal_threshold_dBA)})
     _write_tables(res, table)
     maps = _maps(res, sweep, table)
-    summary = {"analysis": "sweep", "title": sweep["title"], "n_cases": len(cases),
+    summary = {"analysis": "sweep", "title": sweep.title, "n_cases": len(cases),
                "n_complete": sum(1 for r in table if r["status"] == "complete"),
                "n_failed": sum(1 for r in table if r["status"] != "complete"),
                "n_skipped": sum(1 for r in table if r.get("skipped")), "maps": maps,
@@ -123,9 +130,9 @@ def _write_tables(res, table):
 
 
 def _maps(res, sweep, table):
-    keys = list(sweep["grid"])
-    x = sweep["map"]["x"] or (keys[0] if keys else None)
-    y = sweep["map"]["y"] or (keys[1] if len(keys) > 1 else None)
+    keys = list(sweep.grid)
+    x = sweep.map.x or (keys[0] if keys else None)
+    y = sweep.map.y or (keys[1] if len(keys) > 1 else None)
     if x is None or y is None:
         return None
     xs = sorted({r[x] for r in table if x in r}, key=float)
@@ -155,9 +162,9 @@ def _maps(res, sweep, table):
     ax.set_yticklabels([str(v) for v in ys])
     ax.set_xlabel(x)
     ax.set_ylabel(y)
-    ax.set_title(f"{sweep['title']}\nsqueal map")
+    ax.set_title(f"{sweep.title}\nsqueal map")
     res.save_figure("squeal_map.png", fig)
     return {"x": x, "y": y}
 
 
-__all__ = ["SWEEP_SCHEMA", "ANALYSES", "load_sweep", "expand", "run_sweep"]
+__all__ = ["SWEEP_SCHEMA", "ANALYSES", "Sweep", "load_sweep", "expand", "run_sweep"]

@@ -10,6 +10,7 @@ study of what moves the answer. Plots are copied next to the document (``validat
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 from pathlib import Path
@@ -196,8 +197,8 @@ def _curving_section(study: dict, folder: Path) -> list[str]:
              "(the thesis used measured Class 158 profiles); docs/curving.md discusses the differences.", "",
              "| curve | mu0 | contact | " + " | ".join(h for _, h in CURVING_COLUMNS) + " |",
              "|---|---|---|" + "---|" * len(CURVING_COLUMNS)]
-    for path in study["curve_paths"]:
-        for mu in study["frictions"]:
+    for path in study.curve_paths:
+        for mu in study.frictions:
             f = folder / "curving" / f"{Path(path).stem}_mu{mu:g}" / "summary.json"
             s = json.loads(f.read_text()) if f.exists() else None
             if not s or "contacts" not in s:
@@ -262,7 +263,7 @@ def _bogie_section(out_dir, figs: Path, scheduler=None, workers=None, quiet=Fals
               "`validation/bogie_curving_comparison.png` (Figure 3-21).", ""]
     # the same squeal analysis on the thesis' own contacts (Tables 7-1/7-2): which half moves an answer
     tab_study = load_bogie_squeal(SCEN / "bogie_squeal_class158.yaml", contacts_from="table")
-    tab_study["variants"] = []
+    tab_study = dataclasses.replace(tab_study, variants=())
     tab_folder = Path(out_dir) / "bogie_table"
     st = run_bogie_squeal(tab_study, tab_folder, scheduler=scheduler, workers=workers, quiet=quiet)
     tab_counts = _squeal_counts(st["cases"])
@@ -278,14 +279,14 @@ def _bogie_section(out_dir, figs: Path, scheduler=None, workers=None, quiet=Fals
     md_t = tables_markdown(tab_study, st["cases"]).splitlines()
     lines += [ln.replace("## ", "### ") for ln in md_t[2:]]
     lines += ["", "### Side by side (base case): our curving -> the thesis' contacts", "",
-              "| curve | mu0 | " + " | ".join(c.replace("_", " ") for c in study["contacts"]) + " |",
-              "|---|---|" + "---|" * len(study["contacts"])]
+              "| curve | mu0 | " + " | ".join(c.replace("_", " ") for c in study.contacts) + " |",
+              "|---|---|" + "---|" * len(study.contacts)]
     ours = {(e["curve_id"], e["friction"], e["contact"]): e for e in table if e["variant"] == "base"}
     theirs = {(e["curve_id"], e["friction"], e["contact"]): e for e in st["cases"] if e["variant"] == "base"}
     keys = list(dict.fromkeys((k[0], k[1]) for k in ours))
     for cid, mu in keys:
         lines.append(f"| {cid} | {mu:g} | " + " | ".join(
-            f"{cell(ours.get((cid, mu, c)))} -> {cell(theirs.get((cid, mu, c)))}" for c in study["contacts"]) + " |")
+            f"{cell(ours.get((cid, mu, c)))} -> {cell(theirs.get((cid, mu, c)))}" for c in study.contacts) + " |")
     lines.append("")
     if (tab_folder / "squeal_table.png").exists():
         shutil.copy2(tab_folder / "squeal_table.png", figs / "bogie_table_squeal_table.png")

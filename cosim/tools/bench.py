@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from pathlib import Path
 
@@ -126,7 +127,7 @@ def bench_bogie() -> dict:
     from cosim.studies.bogie_squeal import run_bogie_squeal
 
     study = load_bogie_squeal(SCENARIO_DIR / "bogie_squeal_class158.yaml")
-    study["variants"] = []
+    study = dataclasses.replace(study, variants=())
     with tempfile.TemporaryDirectory() as tmp:
         s = run_bogie_squeal(study, tmp, quiet=True)
     return {"bogie_table_s": s["wall_time_s"], "bogie_table_curving_s": s["wall_time_s_curving"],
