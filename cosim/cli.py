@@ -155,6 +155,56 @@ def cmd_stability(args) -> int:
     return 0
 
 
+def cmd_mitigate(args) -> int:
+    from cosim.studies.mitigation import run_mitigation
+
+    path = _scenario_file(args.scenario)
+    kind = (read_yaml(path).data or {}).get("kind") if path.suffix in (".yaml", ".yml") else None
+    if kind in ("bogie_squeal", "curving"):
+        from cosim.input.bogie import load_bogie_squeal
+        from cosim.studies.bogie_mitigation import run_bogie_mitigation
+
+        study = load_bogie_squeal(path, _parse_sets(args.set))
+        out = _default_out(args, f"mitigate-{args.lever}")
+        s = run_bogie_mitigation(study, args.lever, out, value_range=args.range, scheduler=args.scheduler,
+                                 workers=args.workers, quiet=args.quiet)
+        if not args.quiet:
+            print(s["table_text"])
+            print(f"  results: {out}")
+        return 0 if not s["failed"] else 1
+    sc = _load(args)
+    out = _default_out(args, f"mitigate-{args.lever}")
+    try:
+        s = run_mitigation(sc, args.lever, out, value_range=args.range, confirm=not args.no_confirm,
+                           quiet=args.quiet)
+    except ValueError as exc:
+        raise InputError(str(exc), field="--lever") from None
+    if not args.quiet:
+        print(sc.title)
+        if s["never_stable"]:
+            g = s["least_max_gain"]
+            print(f"  never stable for {args.lever} in [{s['range'][0]:g}, {s['range'][1]:g}]: the smallest largest "
+                  f"loop gain is {g['loop_gain']:.3g} ({g['mode']}, {g['frequency_hz']:.0f} Hz) at {g['value']:.4g}")
+        elif s["threshold"] is None:
+            print(f"  stable at the scenario's {s['field']} = {s['current_value']:g}; boundaries: "
+                  + (", ".join(f"{b['value']:.4g}" for b in s["boundaries"]) or "none in the range"))
+        else:
+            lm = s["last_unstable_mode"] or {}
+            print(f"  threshold {s['field']} = {s['threshold']:.4g} (stable {s['stable_side']}); last unstable "
+                  f"mode {lm.get('mode')} at {lm.get('frequency_hz', 0):.0f} Hz, "
+                  f"loop gain {lm.get('loop_gain', 0):.4g}")
+            if len(s["boundaries"]) > 1:
+                print("  all stability boundaries: " + ", ".join(f"{b['value']:.4g} (stable {b['stable_side']})"
+                                                             for b in s["boundaries"]))
+            c = s.get("time_domain_confirmation")
+            if c:
+                print(f"  time domain: {c['unstable_side']['value']:.4g} -> {c['unstable_side']['response']}, "
+                      f"{c['stable_side']['value']:.4g} -> {c['stable_side']['response']}"
+                      + ("" if c["agrees"] else "  (DISAGREES with the frequency domain)"))
+        print(f"  {s['n_evaluations']} frequency-domain evaluations; results: {out}")
+    return 0
+
+
 def cmd_run(args) -> int:
     from cosim.analyses.time_domain import RunFailed, run_time_domain
 
@@ -424,6 +474,18 @@ def _parser_run(sub):
     r.add_argument("--no-plots", action="store_true")
 
 
+def _parser_mitigate(sub):
+    m = _scenario_command(sub, "mitigate", "the least damping or friction change that stops a contact squealing",
+                          cmd_mitigate)
+    m.add_argument("--lever", required=True, metavar="LEVER",
+                   help="damping (factor on the flexible modes' damping ratios, with the scenario's cap), "
+                        "falling_ratio, friction (mu0), or a numeric scenario field path")
+    m.add_argument("--range", nargs=2, type=_number(), metavar=("LO", "HI"),
+                   help="the lever's range (default: damping 1-1000, falling_ratio 0-0.9, friction 0.05-0.6)")
+    m.add_argument("--no-confirm", action="store_true", help="skip the time-domain runs either side of the threshold")
+    _worker_options(m)
+
+
 def _parser_scenarios(sub):
     sc = _command(sub, "scenarios", "list the shipped scenarios (usable by name, e.g. `cosim run case01`)",
                   cmd_scenarios)
@@ -547,9 +609,9 @@ def _parser_bench(sub):
 
 
 #: one small function per sub-command, in the order of `cosim --help`
-SUBCOMMAND_PARSERS = (_parser_curve, _parser_stability, _parser_run, _parser_scenarios, _parser_fmus, _parser_sweep,
-                      _parser_track, _parser_geometry, _parser_curving, _parser_bogie_squeal, _parser_fit,
-                      _parser_report, _parser_bench)
+SUBCOMMAND_PARSERS = (_parser_curve, _parser_stability, _parser_run, _parser_mitigate, _parser_scenarios,
+                      _parser_fmus, _parser_sweep, _parser_track, _parser_geometry, _parser_curving,
+                      _parser_bogie_squeal, _parser_fit, _parser_report, _parser_bench)
 
 
 def build_parser() -> argparse.ArgumentParser:

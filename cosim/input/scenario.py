@@ -352,6 +352,10 @@ class Scenario:
                 raise self._doc.error(("wheel", "definition"), "a wheel must be a modal definition (kind: modal)")
         self.contact_model()
 
+    def with_overrides(self, overrides: dict) -> Scenario:
+        """This scenario with more ``PATH: VALUE`` overrides applied (checked as on loading)."""
+        return Scenario._from_doc(self._doc, self.path, dict(overrides))
+
     def variant(self, name: str) -> Scenario:
         """This scenario with the overrides of one named variant applied."""
         for v in self.variants:

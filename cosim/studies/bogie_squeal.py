@@ -158,7 +158,39 @@ def plan(study: dict, curvings: dict, out_dir) -> tuple[list, list]:
     return cases, meta
 
 
-def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers: int | None = None,
+def study_curvings(study, out: Path, client, quiet: bool = False) -> dict:
+    """The curving summary of every curve x friction of a study {(curve path, mu0): summary}: solved on
+    the cluster (complete ones reused), or read from the study's contact table (contacts_from: table)."""
+    jobs = [(str(p), mu) for p in study.curve_paths for mu in study.frictions]
+    if study.contacts_from == "table":
+        futs = {(p, mu): None for p, mu in jobs}
+        if not quiet:
+            print(f"  contacts from {study.contact_rows.source} (no curving)", flush=True)
+    else:
+        cjobs = {}
+        for p, mu in jobs:
+            data, key = curving_job(p, {**study.curve_overrides, "curve.friction": mu})
+            cid = f"{Path(p).stem}_mu{mu:g}"
+            cjobs[(p, mu)] = Job(cid, out / "curving" / cid, key, run_curving_task, (data,))
+        crows = run_jobs(client, list(cjobs.values()), label="curving", quiet=quiet)
+        futs = {job: curving_result(j.folder, crows[j.case_id]) for job, j in cjobs.items()}
+    curvings = {}
+    for k, (job, done) in enumerate(futs.items(), start=1):
+        curvings[job] = tabulated_curving(study, *job) if done is None else done
+        if not quiet:
+            s = curvings[job]
+            if s.get("status") == "failed":
+                state = "failed: " + s["reason"]
+            elif s.get("tabulated"):
+                state = "contacts from the table"
+            else:
+                state = f"steady state, residual {s['residual_max_N']:.1e} N" + \
+                    ("" if s["roll_balance"] else ", NO ROLL BALANCE")
+            print(f"  curving [{k}/{len(jobs)}] {Path(job[0]).stem} mu0 {job[1]:g}: {state}", flush=True)
+    return curvings
+
+
+def run_bogie_squeal(study, out_dir, scheduler: str | None = None, workers: int | None = None,
                      quiet: bool = False) -> dict:
     t0 = time.perf_counter()
     out = Path(out_dir)
@@ -170,31 +202,7 @@ def run_bogie_squeal(study: dict, out_dir, scheduler: str | None = None, workers
         if not quiet:
             print(f"{study.title}: {len(jobs)} curving solution(s), then up to {n_cases} squeal case(s)",
                   flush=True)
-        if study.contacts_from == "table":
-            futs = {(p, mu): None for p, mu in jobs}
-            if not quiet:
-                print(f"  contacts from {study.contact_rows.source} (no curving)", flush=True)
-        else:
-            cjobs = {}
-            for p, mu in jobs:
-                data, key = curving_job(p, {**study.curve_overrides, "curve.friction": mu})
-                cid = f"{Path(p).stem}_mu{mu:g}"
-                cjobs[(p, mu)] = Job(cid, out / "curving" / cid, key, run_curving_task, (data,))
-            crows = run_jobs(client, list(cjobs.values()), label="curving", quiet=quiet)
-            futs = {job: curving_result(j.folder, crows[j.case_id]) for job, j in cjobs.items()}
-        curvings = {}
-        for k, (job, done) in enumerate(futs.items(), start=1):
-            curvings[job] = tabulated_curving(study, *job) if done is None else done
-            if not quiet:
-                s = curvings[job]
-                if s.get("status") == "failed":
-                    state = "failed: " + s["reason"]
-                elif s.get("tabulated"):
-                    state = "contacts from the table"
-                else:
-                    state = f"steady state, residual {s['residual_max_N']:.1e} N" + \
-                        ("" if s["roll_balance"] else ", NO ROLL BALANCE")
-                print(f"  curving [{k}/{len(jobs)}] {Path(job[0]).stem} mu0 {job[1]:g}: {state}", flush=True)
+        curvings = study_curvings(study, out, client, quiet)
         t_curving = time.perf_counter() - t0
         cases, meta = plan(study, curvings, out)
         rows = execute(cases, None, out, ["stability", "run"], quiet=quiet, client=client,
@@ -467,5 +475,5 @@ def plot_curving_comparison(res, study, curvings, out):
 
 
 __all__ = ["HEADER", "curving_job", "run_curving_task", "curving_result", "run_curving_case", "tabulated_curving",
-           "plan", "run_bogie_squeal", "cell", "tables_markdown", "bogie_level", "plot_squeal_tables",
+           "study_curvings", "plan", "run_bogie_squeal", "cell", "tables_markdown", "bogie_level", "plot_squeal_tables",
            "plot_example", "plot_curving_comparison"]

@@ -75,10 +75,11 @@ class ScenarioTask:
     analyses: tuple
     key: str
     outputs: str = "full"     # what each case folder holds (cosim.output.results.OUTPUTS)
+    options: dict = None      # settings of the analyses, e.g. {"mitigate": {"lever": "damping", "range": None}}
 
 
-def scenario_task(case_id: str, base_path, overrides: dict, analyses, outputs: str = "full"
-                  ) -> tuple[ScenarioTask, dict]:
+def scenario_task(case_id: str, base_path, overrides: dict, analyses, outputs: str = "full",
+                  options: dict | None = None) -> tuple[ScenarioTask, dict]:
     """The task of a case and the contents of its files {sha256: bytes}. The scenario is checked here,
     on the client, so that a bad case names the client's file and field (InputError)."""
     base = Path(base_path)
@@ -102,8 +103,8 @@ def scenario_task(case_id: str, base_path, overrides: dict, analyses, outputs: s
         blobs[digest] = content
         files[f"{body}.{field}"] = (digest, path.name)
         section[field] = f"{digest}/{path.name}"
-    key = content_key(data, sorted(files.items()), list(analyses), outputs)
-    return ScenarioTask(case_id, data, base.name, files, tuple(analyses), key, outputs), blobs
+    key = content_key(data, sorted(files.items()), list(analyses), outputs, options or {})
+    return ScenarioTask(case_id, data, base.name, files, tuple(analyses), key, outputs, dict(options or {})), blobs
 
 
 def _worker_folder(kind: str) -> Path:
@@ -138,7 +139,7 @@ def _folder_as_data(folder: Path) -> dict:
     return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
-def run_analyses(sc: Scenario, out: Path, analyses, outputs: str = "full") -> dict:
+def run_analyses(sc: Scenario, out: Path, analyses, outputs: str = "full", options: dict | None = None) -> dict:
     """The analyses of one case into ``out`` (``outputs``: full or compact, cosim.output.results.OUTPUTS);
     the row of the study table (prefixed by analysis)."""
     from cosim.analyses.friction_curve import run_curve
@@ -160,6 +161,21 @@ def run_analyses(sc: Scenario, out: Path, analyses, outputs: str = "full") -> di
                               "dominant_direction": s.get("dominant_direction"), "response": s.get("response"),
                               "limit_cycle": s.get("limit_cycle", {}).get("reached"),
                               "spl_dba": s.get("spl_dba")}
+        elif a == "mitigate":
+            from cosim.studies.mitigation import run_mitigation
+
+            o = (options or {}).get("mitigate", {})
+            s = run_mitigation(sc, o.get("lever", "damping"), out / "mitigate", value_range=o.get("range"),
+                               confirm=o.get("confirm", True), quiet=True)
+            lm = s.get("last_unstable_mode") or {}
+            least = s.get("least_max_gain") or {}
+            conf = s.get("time_domain_confirmation") or {}
+            results["mitigate"] = {"threshold": s["threshold"], "stable_side": s["stable_side"],
+                                   "current_value": s["current_value"], "current_stable": s["current_stable"],
+                                   "never_stable": s["never_stable"], "n_boundaries": len(s["boundaries"]),
+                                   "last_unstable_mode": lm.get("mode"), "last_unstable_hz": lm.get("frequency_hz"),
+                                   "least_max_gain": least.get("loop_gain"), "least_max_gain_mode": least.get("mode"),
+                                   "time_domain_agrees": conf.get("agrees"), "n_evaluations": s["n_evaluations"]}
         elif a == "curve":
             s = run_curve(sc, out / "curve", outputs=outputs)
             results["curve"] = {"turning_point": s["turning_point"]["creepage"],
@@ -183,7 +199,8 @@ def run_scenario_task(task: ScenarioTask, blobs: dict) -> dict:
             import yaml
 
             sc = Scenario.from_text(yaml.safe_dump(data, sort_keys=False), task.name, base_dir=work)
-            row = {"status": "complete", "reason": None, **run_analyses(sc, work, task.analyses, task.outputs)}
+            row = {"status": "complete", "reason": None,
+                   **run_analyses(sc, work, task.analyses, task.outputs, task.options)}
         except Exception as exc:  # noqa: BLE001 - a failing case is a row with its reason, the study goes on
             row = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
         return {"row": row, "files": _folder_as_data(work)}
@@ -336,7 +353,8 @@ def run_jobs(client, jobs: list[Job], label: str = "case", quiet: bool = False) 
     return rows
 
 
-def scenario_jobs(cases: list, base_path, out_dir, analyses, outputs: str = "full") -> tuple[list[Job], dict]:
+def scenario_jobs(cases: list, base_path, out_dir, analyses, outputs: str = "full",
+                  options: dict | None = None) -> tuple[list[Job], dict]:
     """Jobs of scenario cases {id, set[, base, analyses]}, and the rows of cases that fail already on the
     client (a bad override, a missing file)."""
     jobs, failed = [], {}
@@ -344,7 +362,7 @@ def scenario_jobs(cases: list, base_path, out_dir, analyses, outputs: str = "ful
         folder = Path(out_dir) / "cases" / c["id"]
         try:
             task, blobs = scenario_task(c["id"], c.get("base", base_path), c["set"], c.get("analyses", analyses),
-                                        outputs)
+                                        outputs, options)
         except (InputError, OSError, ValueError) as exc:
             row = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
             failed[c["id"]] = write_case(folder, {"row": row, "files": {}}, content_key(c["id"], str(exc)))
@@ -354,10 +372,10 @@ def scenario_jobs(cases: list, base_path, out_dir, analyses, outputs: str = "ful
 
 
 def execute(cases: list, base_path, out_dir, analyses, scheduler: str | None = None, workers: int | None = None,
-            quiet: bool = False, client=None, outputs: str = "full") -> dict:
+            quiet: bool = False, client=None, outputs: str = "full", options: dict | None = None) -> dict:
     """Run scenario cases {id, set[, base, analyses]} on Dask (``client``, or a local cluster, or
     ``scheduler``); every case's folder is ``out_dir/cases/<id>/`` with its ``done.json``. Returns {id: row}."""
-    jobs, rows = scenario_jobs(cases, base_path, out_dir, analyses, outputs)
+    jobs, rows = scenario_jobs(cases, base_path, out_dir, analyses, outputs, options)
     if all(completed(j.folder, j.key) for j in jobs):
         return {**rows, **run_jobs(None, jobs, quiet=quiet)}
     if client is None:

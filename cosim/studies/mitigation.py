@@ -19,12 +19,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from components.schema import field_at
 from cosim.analyses.stability import blocks_from_scenario
-from cosim.frequency.nyquist import analyse
+from cosim.frequency.nyquist import analyse, count_unstable
 from cosim.input.scenario import CONTACT_SCHEMA
 
 #: named levers: (scenario field, scale of the scan, default range)
@@ -114,7 +115,7 @@ def evaluate(scenario, path: str, value: float) -> Evaluation:
     unstable = sorted(({"mode": c["mode"], "frequency_hz": float(c["frequency_hz"]),
                         "loop_gain": float(c["loop_gain"])} for c in r.unstable),
                       key=lambda c: -c["loop_gain"])
-    return Evaluation(float(value), int(r.nyquist_unstable_count), int(np.sum(r.roots_full.real > 0.0)),
+    return Evaluation(float(value), int(r.nyquist_unstable_count), count_unstable(r.roots_full),
                       float(r.max_gain["loop_gain"]), r.max_gain.get("mode"),
                       float(r.max_gain["frequency_hz"]) if r.max_gain.get("frequency_hz") is not None else None,
                       unstable)
@@ -233,5 +234,86 @@ def confirmation_values(m: Mitigation) -> dict:
     return {"unstable_side": clip(unstable), "stable_side": clip(stable)}
 
 
+def confirm_in_time_domain(scenario, m: Mitigation, out_dir, quiet: bool = True) -> dict:
+    """Time-domain runs on both sides of the threshold (native blocks): the unstable side should keep or
+    grow its vibration, the stable side decay (cosim/analyses/response.py)."""
+    from cosim.analyses.time_domain import run_time_domain
+
+    out = {}
+    for side, value in confirmation_values(m).items():
+        sc = scenario.with_overrides({m.lever.path: float(value)})
+        s = run_time_domain(sc, Path(out_dir) / f"time_domain_{side}", blocks="native", quiet=quiet)
+        out[side] = {"value": float(value), "response": s.get("response"), "stable": s.get("stable"),
+                     "dominant_frequency_hz": s.get("dominant_frequency_hz"), "dominant_mode": s.get("dominant_mode"),
+                     "spl_dba": s.get("spl_dba"), "growth_rate_per_s": s.get("growth_rate_per_s")}
+    out["agrees"] = bool(out["stable_side"]["stable"]) and not out["unstable_side"]["stable"]
+    return out
+
+
+def plot_mitigation(res, scenario, m: Mitigation) -> None:
+    """The largest loop gain and the unstable-root count against the lever, the threshold marked."""
+    from cosim.output.plotting import figure
+
+    ev = sorted(m.evaluations, key=lambda e: e.value)
+    x = np.array([e.value for e in ev])
+    g = np.array([max(e.max_gain, 1e-3) for e in ev])
+    fig, ax = figure()
+    ax.plot(x, g, "-", color="0.6", lw=0.8)
+    st = np.array([e.stable for e in ev])
+    ax.plot(x[~st], g[~st], "o", color="tab:red", ms=4, label="unstable (Nyquist count > 0)")
+    ax.plot(x[st], g[st], "o", color="tab:green", ms=4, label="stable")
+    ax.axhline(1.0, color="k", lw=0.6, ls=":")
+    ax.axvline(m.current_value, color="tab:blue", lw=0.8, ls="--", label=f"scenario: {m.current_value:g}")
+    for b in m.boundaries:
+        ax.axvline(b.value, color="k", lw=1.2 if b is m.threshold else 0.6,
+                   label=(f"threshold {b.value:.4g}" if b is m.threshold else None))
+    if m.lever.scale == "log":
+        ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(f"{m.lever.name} ({m.lever.path})")
+    ax.set_ylabel("largest loop gain at a real-axis crossing")
+    ax2 = ax.twinx()
+    ax2.step(x, [e.nyquist_unstable_count for e in ev], where="mid", color="tab:purple", lw=0.8)
+    ax2.set_ylabel("unstable closed-loop roots (Nyquist)", color="tab:purple")
+    ax.legend(fontsize=7, loc="best")
+    title = "never stable in this range" if m.never_stable() else (
+        f"threshold {m.threshold.value:.4g}" if m.threshold is not None else "stable at the scenario's value")
+    ax.set_title(f"{scenario.title}\n{m.lever.name}: {title}", fontsize=9)
+    res.save_figure("mitigation.png", fig)
+
+
+def run_mitigation(scenario, lever_name: str, out_dir, value_range=None, confirm: bool = True,
+                   quiet: bool = False) -> dict:
+    """`cosim mitigate` on one contact scenario: summary.json, mitigation.png, report.html."""
+    import time
+
+    from cosim.output.results import ResultsFolder
+
+    t0 = time.perf_counter()
+    lv = lever(lever_name, float(_get(scenario.data, LEVERS.get(lever_name, (lever_name,))[0])), value_range)
+    if lv.path == "wheel.damping_factor":
+        kinds = scenario.wheel_structure().kinds
+        if scenario.wheel.damping_applies_to == "flexible" and "flexible" not in kinds:
+            raise ValueError("the damping lever acts on the flexible modes (wheel.damping_applies_to: flexible) "
+                             f"and this wheel has none (its modes: {', '.join(sorted(set(kinds)))}); set "
+                             "wheel.damping_applies_to: all")
+    res = ResultsFolder(out_dir, scenario)
+
+    def progress(e):
+        if not quiet:
+            print(f"  {lv.name} = {e.value:<10.4g} Nyquist {e.nyquist_unstable_count:2d}, roots {e.unstable_roots:2d}, "
+                  f"largest loop gain {e.max_gain:8.3g} ({e.max_gain_mode})", flush=True)
+
+    m = find_thresholds(scenario, lv, progress=progress)
+    summary = {"analysis": "mitigate", "title": scenario.title, **m.summary()}
+    summary["wall_time_s_frequency_domain"] = time.perf_counter() - t0
+    if confirm and m.threshold is not None:
+        summary["time_domain_confirmation"] = confirm_in_time_domain(scenario, m, res.dir, quiet=True)
+    plot_mitigation(res, scenario, m)
+    res.write_summary(summary)
+    return summary
+
+
 __all__ = ["LEVERS", "TOLERANCE", "SCAN_POINTS", "CONFIRM_MARGIN", "Lever", "lever", "Evaluation", "evaluate",
-           "Boundary", "Mitigation", "find_thresholds", "confirmation_values"]
+           "Boundary", "Mitigation", "find_thresholds", "confirmation_values", "confirm_in_time_domain",
+           "plot_mitigation", "run_mitigation"]
