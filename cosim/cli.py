@@ -167,7 +167,7 @@ def cmd_mitigate(args) -> int:
         study = load_bogie_squeal(path, _parse_sets(args.set))
         out = _default_out(args, f"mitigate-{args.lever}")
         s = run_bogie_mitigation(study, args.lever, out, value_range=args.range, scheduler=args.scheduler,
-                                 workers=args.workers, quiet=args.quiet)
+                                 workers=args.workers, quiet=args.quiet, confirm=not args.no_confirm)
         if not args.quiet:
             print(s["table_text"])
             print(f"  results: {out}")
