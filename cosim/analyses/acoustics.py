@@ -29,6 +29,7 @@ from components.radiation import (
     sound_power,
     total_level_db,
 )
+from components.sound import P_REF, a_weighted, leq_db, pass_by, resample, wav_bytes
 
 
 def band_mean_squares(t, v, last_s: float, x_bands) -> np.ndarray:
@@ -59,33 +60,60 @@ def _band_mode(wheel, kind: str, f_lo: float, f_hi: float, fm: float) -> ModeTyp
     return types[i]
 
 
-def wheel_sound(scenario, t, wheel_lateral, wheel_vertical) -> dict:
-    ac = scenario.acoustics
-    wheel = scenario.wheel_structure()
+def _axial_radial(scenario, wheel_lateral, wheel_vertical):
     th = math.radians(scenario.contact.contact_angle_deg)
     axial = math.cos(th) * np.asarray(wheel_lateral) - math.sin(th) * np.asarray(wheel_vertical)
     radial = math.sin(th) * np.asarray(wheel_lateral) + math.cos(th) * np.asarray(wheel_vertical)
+    return axial, radial
+
+
+def _bands(dt: float):
+    x = band_indices(20.0, min(20000.0, 0.5 / dt / 10 ** 0.05))
+    lo, hi = band_edges(x)
+    return x, 1000.0 * 10 ** (x / 10), lo, hi
+
+
+def band_pressure_gains(scenario, dt: float) -> dict:
+    """Per band and kind the mean-square pressure at the receiver per unit mean-square contact velocity
+    [Pa^2 s^2/m^2]: the band's mode (axial or radial), its radiation ratio, area, mean-square ratio,
+    directivity and distance (Appendix G). wheel_sound and the sound signals use these same numbers."""
+    ac = scenario.acoustics
+    wheel = scenario.wheel_structure()
     rad = WheelRadiator(ac.wheel_radius_m, ac.hub_radius_m, ac.tyre_width_m,
                         ac.axial_mean_square_ratio, ac.radial_mean_square_ratio)
+    x, fm, lo, hi = _bands(dt)
+    out = {"centre_hz": fm, "low_hz": lo, "high_hz": hi}
+    for kind in ("axial", "radial"):
+        g = np.empty(len(x))
+        di = directivity_index_db(kind, ac.angle_deg, ac.directivity)
+        for k in range(len(x)):
+            mt = _band_mode(wheel, kind, lo[k], hi[k], fm[k])
+            w = float(sound_power(1.0, fm[k], rad, mt, RADIATION_RATIOS[ac.radiation_ratio]))
+            g[k] = P_REF ** 2 * 10 ** (float(pressure_level_db(float(power_level_db(w)), ac.distance_m, di)) / 10)
+        out[kind] = g
+    return out
+
+
+def wheel_sound(scenario, t, wheel_lateral, wheel_vertical) -> dict:
+    ac = scenario.acoustics
+    axial, radial = _axial_radial(scenario, wheel_lateral, wheel_vertical)
     dt = float(np.median(np.diff(t)))
-    x = band_indices(20.0, min(20000.0, 0.5 / dt / 10 ** 0.05))
-    fm = 1000.0 * 10 ** (x / 10)
-    lo, hi = band_edges(x)
+    x, fm, lo, hi = _bands(dt)
+    gains = band_pressure_gains(scenario, dt)
     last = scenario.time_domain.spectrum.last_s
     ms_a = band_mean_squares(t, axial, last, x)
     ms_r = band_mean_squares(t, radial, last, x)
     lp = np.empty(len(x))
+    p2_axial, p2_radial = gains["axial"] * ms_a, gains["radial"] * ms_r
+    lp = 10 * np.log10(np.maximum(p2_axial + p2_radial, 1e-300) / P_REF ** 2)
     lw_total = []
+    wheel = scenario.wheel_structure()
+    rad = WheelRadiator(ac.wheel_radius_m, ac.hub_radius_m, ac.tyre_width_m,
+                        ac.axial_mean_square_ratio, ac.radial_mean_square_ratio)
     for k in range(len(x)):
-        levels = []
         for ms, kind in ((ms_a[k], "axial"), (ms_r[k], "radial")):
             mt = _band_mode(wheel, kind, lo[k], hi[k], fm[k])
-            w = float(sound_power(ms, fm[k], rad, mt, RADIATION_RATIOS[ac.radiation_ratio]))
-            lw = float(power_level_db(w))
-            lw_total.append(w)
-            di = directivity_index_db(kind, ac.angle_deg, ac.directivity)
-            levels.append(float(pressure_level_db(lw, ac.distance_m, di)))
-        lp[k] = total_level_db(levels)
+            lw_total.append(float(sound_power(ms, fm[k], rad, mt, RADIATION_RATIOS[ac.radiation_ratio])))
     lpa = lp + a_weighting_db(fm)
     return {"distance_m": ac.distance_m, "angle_deg": ac.angle_deg, "directivity": ac.directivity,
             "radiation_ratio": ac.radiation_ratio, "axial_mean_square_ratio": ac.axial_mean_square_ratio,
@@ -119,4 +147,84 @@ def band_plot(res, scenario, sound):
     res.save_figure("sound_bands.png", fig)
 
 
-__all__ = ["band_mean_squares", "wheel_sound", "band_plot"]
+def pressure_signal(scenario, t, wheel_lateral, wheel_vertical) -> tuple[float, np.ndarray]:
+    """(sample rate, sound pressure at the receiver [Pa]) over the whole run: each band of the axial and
+    the radial contact velocity (the bands of wheel_sound, cut sharply in the frequency domain) times its
+    band's pressure gain (band_pressure_gains), summed. Over the analysis window its mean square in each
+    band is that of wheel_sound (Parseval), so the levels agree."""
+    axial, radial = _axial_radial(scenario, wheel_lateral, wheel_vertical)
+    t = np.asarray(t, dtype=float)
+    dt = float(np.median(np.diff(t)))
+    gains = band_pressure_gains(scenario, dt)
+    n = len(t)
+    f = np.fft.rfftfreq(n, dt)
+    band = np.searchsorted(gains["high_hz"], f, side="right")          # the band of each frequency line
+    inside = (band < len(gains["centre_hz"])) & (f >= gains["low_hz"][0])
+    band = np.where(inside, band, 0)
+    p_spec = np.zeros(len(f), dtype=complex)
+    for kind, v in (("axial", axial), ("radial", radial)):
+        amp = np.where(inside, np.sqrt(gains[kind][band]), 0.0)
+        p_spec += amp * np.fft.rfft(np.asarray(v, dtype=float) - np.mean(v))
+    return 1.0 / dt, np.fft.irfft(p_spec, n)
+
+
+def _loop(x: np.ndarray, fs: float, fade_s: float = 0.01) -> np.ndarray:
+    """A stationary segment made seamless for repetition (its end faded into its start)."""
+    m = min(int(fade_s * fs), len(x) // 4)
+    if m < 2:
+        return x
+    w = np.linspace(0.0, 1.0, m)
+    y = x[:-m].copy()
+    y[:m] = x[:m] * w + x[-m:] * (1 - w)
+    return y
+
+
+def sound_files(scenario, t, wheel_lateral, wheel_vertical, res, pass_by_settings=None) -> dict:
+    """Write sound.wav (the pressure at the receiver over the run, 16-bit PCM at 44.1 kHz) and, when asked,
+    sound_passby.wav (the limit cycle passing the receiver at the rolling speed); returns what the summary
+    needs to play them at their true level and the A-weighted levels measured back from the signals."""
+    fs, p = pressure_signal(scenario, t, wheel_lateral, wheel_vertical)
+    p44 = resample(p, fs)
+    data, full_scale = wav_bytes(p44)
+    res.write_bytes("sound.wav", data)
+    last = scenario.time_domain.spectrum.last_s
+    seg = p44[-int(last * 44100):]
+    peak = float(np.max(np.abs(p44))) if p44.size else 0.0
+    out = {"file": "sound.wav", "sample_rate_hz": 44100, "bits": 16, "duration_s": len(p44) / 44100,
+           "full_scale_pa": full_scale,
+           "scale": "a sample s is s / 32767 x full_scale_pa pascal at the receiver",
+           "peak_pa": peak, "peak_level_db": 20 * math.log10(max(peak, 1e-12) / P_REF),
+           "leq_dba_last_s": leq_db(a_weighted(p44, 44100)[-len(seg):]) if len(seg) else None,
+           "leq_db_last_s": leq_db(seg) if len(seg) else None, "receiver_distance_m": scenario.acoustics.distance_m}
+    _spectrogram(res, scenario, p44)
+    if pass_by_settings is not None and pass_by_settings.enabled and len(seg) > 100:
+        v = scenario.contact.rolling_speed_m_s
+        d = scenario.acoustics.distance_m
+        tt, pp = pass_by(_loop(seg, 44100), 44100, v, d, d, pass_by_settings.duration_s)
+        data, fsc = wav_bytes(pp)
+        res.write_bytes("sound_passby.wav", data)
+        pa = a_weighted(pp, 44100)
+        from components.sound import fast_level_db
+
+        out["pass_by"] = {"file": "sound_passby.wav", "speed_m_s": v, "closest_distance_m": d,
+                          "duration_s": pass_by_settings.duration_s, "full_scale_pa": fsc,
+                          "laeq_db": leq_db(pa), "lafmax_db": float(np.max(fast_level_db(pa, 44100))),
+                          "doppler_ratio": (343.0 + v) / (343.0 - v)}
+    return out
+
+
+def _spectrogram(res, scenario, p44) -> None:
+    if res.compact or len(p44) < 2048:
+        return
+    from cosim.output.plotting import figure
+
+    fig, ax = figure(figsize=(8, 3.6))
+    ax.specgram(p44, NFFT=2048, Fs=44100, noverlap=1536, cmap="magma", scale="dB", vmin=-60)
+    ax.set_ylim(0, 8000)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("frequency [Hz]")
+    ax.set_title(f"{scenario.title}\nsound.wav: pressure at {scenario.acoustics.distance_m:g} m", fontsize=9)
+    res.save_figure("sound_spectrogram.png", fig)
+
+
+__all__ = ["band_mean_squares", "band_pressure_gains", "wheel_sound", "band_plot", "pressure_signal", "sound_files"]

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from cosim.analyses.acoustics import band_plot, wheel_sound
+from cosim.analyses.acoustics import band_plot, sound_files, wheel_sound
 from cosim.analyses.response import classify_response
 from cosim.analyses.spectra import amplitude_spectrum
 from cosim.input.scenario import describe_blocks
@@ -217,7 +217,7 @@ def _phase_plane(res, scenario, blocks, quiet):
 
 
 def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks: str | None = None,
-                    quiet: bool = False, plots: bool = True, outputs: str = "full") -> dict:
+                    quiet: bool = False, plots: bool = True, outputs: str = "full", write_sound: bool = True) -> dict:
     td = scenario.time_domain
     blocks = scenario.block_kinds(blocks)              # {role: "fmu" | "native"}
     label = describe_blocks(blocks)
@@ -264,6 +264,10 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
                             _signal(names, y, "wheel.velocity_normal"))
         summary["spl_db"], summary["spl_dba"] = sound["spl_db"], sound["spl_dba"]
         summary["sound"] = sound
+        if write_sound and reason is None:          # sound.wav (and sound_passby.wav), docs/sound.md
+            summary["sound_wav"] = sound_files(scenario, t, _signal(names, y, "wheel.velocity_lateral"),
+                                               _signal(names, y, "wheel.velocity_normal"), res,
+                                               scenario.acoustics.pass_by)
         if plots:
             _plots(res, scenario, names, t, y, spectra, summary)
             band_plot(res, scenario, sound)

@@ -41,6 +41,8 @@ SQUEAL = Section({
     "case_outputs": Field("str", default="full", choices=CASE_OUTPUTS,
                           doc="full: every contact case with its plots, report and arrays; compact: summary.json "
                               "and NPZ arrays only (large studies, docs/cluster.md)"),
+    "case_sounds": Field("bool", default=False, doc="write sound.wav (docs/sound.md) into the run folder of "
+                                                    "every squealing contact case"),
     "set": Section({}, open=True, doc="overrides PATH: VALUE on every contact case (fields of a contact "
                                       "scenario, e.g. time_domain.duration_s)"),
 }, doc="the squeal model of each contact (Section 7.3.1)")

@@ -183,6 +183,12 @@ CONTACT_SCHEMA = Section({
         "radiation_ratio": Field("str", default="approximate", choices=("approximate", "unity", "late_onset"),
                                  doc="radiation-ratio model (components/radiation.py): the approximation; 1 "
                                      "for every mode (upper bound); the approximation an octave later"),
+        "pass_by": Section({
+            "enabled": Field("bool", default=False, doc="write sound_passby.wav: the limit cycle passing the "
+                                                        "receiver at the rolling speed (Doppler, spreading)"),
+            "duration_s": Field("float", default=8.0, minimum=0.5, maximum=120.0, unit="s",
+                                doc="length of the pass-by, the closest approach in the middle"),
+        }, doc="a pass-by heard at the receiver distance (docs/sound.md)"),
     }, doc="wheel sound radiation (Appendix G)"),
     "curve": Section({
         "direction": Field("str", default="lateral", choices=("longitudinal", "lateral", "spin")),

@@ -47,6 +47,9 @@ KEY_FIELDS = {
                 "wall_time_s_solution"],
     "bogie_squeal": ["complete", "n_curving", "n_cases", "n_complete", "n_squeal", "squeal_threshold_dBA",
                      "wall_time_s"],
+    "mitigate": ["complete", "lever", "field", "range", "current_value", "current_stable", "threshold",
+                 "stable_side", "last_unstable_mode", "never_stable", "least_max_gain", "n_evaluations"],
+    "bogie_mitigation": ["complete", "lever", "field", "range", "n_cases", "failed", "wall_time_s"],
 }
 
 
@@ -82,8 +85,33 @@ def render(folder: Path) -> str:
                 rows.append([name, "thesis"] + [th[name].get(c, "") for c in cols])
         parts += ["<h2>Contacts of the leading bogie (Tables 7-1/7-2, vehicle-dynamics sign)</h2>",
                   table(rows, ["contact", "source"] + cols)]
-    if kind in ("sweep", "bogie_squeal") and (folder / "table.html").exists():
+    if kind in ("sweep", "bogie_squeal", "bogie_mitigation") and (folder / "table.html").exists():
         parts += ["<h2>Cases</h2>", (folder / "table.html").read_text()]
+    if kind == "mitigate":
+        if s.get("boundaries"):
+            parts += ["<h2>Stability boundaries</h2>",
+                      table([(b["value"], b["stable_side"], (b.get("last_unstable_mode") or {}).get("mode", ""))
+                             for b in s["boundaries"]], ["lever value", "stable", "last unstable mode"])]
+        c = s.get("time_domain_confirmation")
+        if c:
+            parts += ["<h2>Time-domain check either side of the threshold</h2>",
+                      table([(side, c[side]["value"], c[side]["response"], c[side]["spl_dba"])
+                             for side in ("unstable_side", "stable_side")],
+                            ["side", "lever value", "response", "SPL [dB(A)]"])]
+    snd = s.get("sound_wav")
+    if snd:
+        # the players reference the files beside this report (the folder is one unit)
+        rows = [("sound.wav", snd["duration_s"], snd["full_scale_pa"], snd.get("leq_dba_last_s"))]
+        players = ["<h2>Listen</h2>", "<p>The sound pressure at the receiver, 16-bit PCM at 44.1 kHz; played so that "
+                   "full scale is the pressure given (the level is then the true one).</p>",
+                   f"<p>sound.wav<br><audio controls preload='metadata' src='{html.escape(snd['file'])}'></audio></p>"]
+        pb = snd.get("pass_by")
+        if pb:
+            rows.append(("sound_passby.wav", pb["duration_s"], pb["full_scale_pa"], pb["laeq_db"]))
+            players.append(f"<p>pass-by at {pb['speed_m_s']:g} m/s, {pb['closest_distance_m']:g} m from the track "
+                           f"(L<sub>AFmax</sub> {pb['lafmax_db']:.1f} dB(A))<br><audio controls preload='metadata' "
+                           f"src='{html.escape(pb['file'])}'></audio></p>")
+        parts += players + [table(rows, ["file", "duration [s]", "full scale [Pa]", "LAeq [dB(A)]"])]
     for png in sorted(folder.glob("*.png")):
         if png.name == "report.png":          # a screenshot of this report, not a result
             continue

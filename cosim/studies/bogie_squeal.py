@@ -206,7 +206,9 @@ def run_bogie_squeal(study, out_dir, scheduler: str | None = None, workers: int 
         t_curving = time.perf_counter() - t0
         cases, meta = plan(study, curvings, out)
         rows = execute(cases, None, out, ["stability", "run"], quiet=quiet, client=client,
-                       outputs=study.squeal.case_outputs)
+                       outputs=study.squeal.case_outputs,
+                       options={"run": {"sounds": study.squeal.case_sounds,
+                                        "squeal_threshold_dBA": study.squeal.squeal_threshold_dBA}})
     thr = study.squeal.squeal_threshold_dBA
     table = []
     for m in meta:

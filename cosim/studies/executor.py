@@ -155,7 +155,8 @@ def run_analyses(sc: Scenario, out: Path, analyses, outputs: str = "full", optio
                                     "max_gain_hz": s["max_gain"]["frequency_hz"],
                                     "max_gain": s["max_gain"]["loop_gain"], "max_gain_mode": s["max_gain"]["mode"]}
         elif a == "run":
-            s = run_time_domain(sc, out / "run", quiet=True, outputs=outputs)
+            o = (options or {}).get("run", {})
+            s = run_time_domain(sc, out / "run", quiet=True, outputs=outputs, write_sound=bool(o.get("sounds")))
             results["run"] = {"dominant_frequency_hz": s.get("dominant_frequency_hz"),
                               "dominant_mode": s.get("dominant_mode"), "stable": s.get("stable"),
                               "dominant_direction": s.get("dominant_direction"), "response": s.get("response"),
@@ -182,7 +183,14 @@ def run_analyses(sc: Scenario, out: Path, analyses, outputs: str = "full", optio
                                 "abs_mu_max": s["turning_point"]["abs_mu"]}
         else:
             raise ValueError(f"unknown analysis {a!r}")
-    return {f"{a}.{k}": v for a, r in results.items() for k, v in r.items()}
+    row = {f"{a}.{k}": v for a, r in results.items() for k, v in r.items()}
+    if "run" in results and (options or {}).get("run", {}).get("sounds"):
+        from cosim.studies.criteria import squeals
+
+        if not squeals({"status": "complete", **row}, options["run"].get("squeal_threshold_dBA")):   # squealing only
+            for p in (out / "run").glob("sound*.wav"):
+                p.unlink()
+    return row
 
 
 def run_scenario_task(task: ScenarioTask, blobs: dict) -> dict:

@@ -40,6 +40,8 @@ SWEEP_SCHEMA = Section({
                           doc="full: every case folder with its plots, report and arrays (NPZ, CSV, MAT); compact: "
                               "summary.json and NPZ arrays only (large studies: about 1 MB and a few seconds less "
                               "per case, docs/cluster.md)"),
+    "case_sounds": Field("bool", default=False, doc="write sound.wav (docs/sound.md) into the run folder of every "
+                                                    "squealing case"),
     "squeal_threshold_dBA": Field("float", default=DEFAULT_SQUEAL_THRESHOLD_DBA, unit="dB(A)",
                                   doc="a case with a run squeals above this SPL if it does not decay "
                                       "(cosim/studies/criteria.py)"),
@@ -105,7 +107,8 @@ def run_sweep(path, out_dir, scheduler: str | None = None, workers: int | None =
     res = ResultsFolder(out_dir)
     res.write_text("sweep.yaml", Path(path).read_text())
     rows = execute(cases, sweep.base_path, out_dir, sweep.analyses, scheduler, workers, quiet,
-                   outputs=sweep.case_outputs)
+                   outputs=sweep.case_outputs, options={"run": {"sounds": sweep.case_sounds,
+                                                                "squeal_threshold_dBA": sweep.squeal_threshold_dBA}})
     table = []
     for c in cases:
         r = rows.get(c["id"], {"status": "failed", "reason": "not run"})
