@@ -185,6 +185,9 @@ def cmd_mitigate(args) -> int:
             g = s["least_max_gain"]
             print(f"  never stable for {args.lever} in [{s['range'][0]:g}, {s['range'][1]:g}]: the smallest largest "
                   f"loop gain is {g['loop_gain']:.3g} ({g['mode']}, {g['frequency_hz']:.0f} Hz) at {g['value']:.4g}")
+            if s["flexible_threshold"] is not None:
+                print(f"  the flexible (squeal) modes are stable from {s['field']} = {s['flexible_threshold']:.4g}; "
+                      "what stays unstable is a rigid-body or axle mode")
         elif s["threshold"] is None:
             print(f"  stable at the scenario's {s['field']} = {s['current_value']:g}; boundaries: "
                   + (", ".join(f"{b['value']:.4g}" for b in s["boundaries"]) or "none in the range"))

@@ -94,7 +94,7 @@ def _table(path: Path) -> dict:
         return {r["id"]: {k: v for k, v in r.items() if k != "skipped"} for r in csv.DictReader(f)}
 
 
-def _user_sweep(folder: Path, name: str, grid: str, duration: float) -> Path:
+def _user_sweep(folder: Path, name: str, grid: str, duration: float, extra: str = "") -> Path:
     """A sweep over a scenario whose wheel is a user's definition file beside it (not shipped)."""
     shutil.copy(REPO / "components" / "data" / "single_mode_wheel.yaml", folder / "my_wheel.yaml")
     base = (SCENARIOS / "single_mode_wheel_unstable.yaml").read_text()
@@ -103,7 +103,7 @@ def _user_sweep(folder: Path, name: str, grid: str, duration: float) -> Path:
                                                       "definition: my_wheel.yaml"))
     sweep = folder / f"{name}.yaml"
     sweep.write_text(f"title: {name}\nbase: my_case.yaml\nanalyses: [stability, run]\ngrid:\n{grid}"
-                     f"set: {{time_domain.duration_s: {duration}, wheel.damping_applies_to: all}}\n")
+                     f"set: {{time_domain.duration_s: {duration}, wheel.damping_applies_to: all}}\n{extra}")
     return sweep
 
 
@@ -119,7 +119,8 @@ def test_workers_cannot_see_the_clients_files(cluster):
 def test_sweep_on_the_cluster_equals_the_local_run(cluster):
     folder = cluster["client_dir"]
     sweep = _user_sweep(folder, "sweep_equal", "  contact.creepages.lateral: [0.0015, 0.005]\n"
-                                               "  wheel.damping_factor: [1.0, 15.0]\n", 0.1)
+                                               "  wheel.damping_factor: [1.0, 15.0]\n", 0.1,
+                        "case_sounds: true\nsqueal_threshold_dBA: 0.0\n")
     r = _cosim("sweep", str(sweep), "--out", str(folder / "out_cluster"), "--scheduler", cluster["address"])
     assert r.returncode == 0, r.stdout + r.stderr
     assert "dashboard" in r.stdout and "remaining" in r.stdout          # the progress line
@@ -135,6 +136,12 @@ def test_sweep_on_the_cluster_equals_the_local_run(cluster):
     case = folder / "out_cluster" / "cases" / "002_lateral=0.005_damping_factor=1.0"
     assert (case / "run" / "summary.json").exists() and list((case / "stability").glob("*.png"))
     assert list((case / "run").glob("*.npz"))
+    # case_sounds: the squealing case's sound.wav came back from its worker, the decaying one has none
+    assert on_cluster["002_lateral=0.005_damping_factor=1.0"]["squeal"] == "True"
+    assert (case / "run" / "sound.wav").stat().st_size > 1000
+    quiet = folder / "out_cluster" / "cases" / "003_lateral=0.005_damping_factor=15.0"
+    assert on_cluster["003_lateral=0.005_damping_factor=15.0"]["squeal"] == "False"
+    assert not (quiet / "run" / "sound.wav").exists()
 
 
 def test_bogie_study_on_the_cluster_equals_the_local_run(cluster):

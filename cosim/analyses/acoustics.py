@@ -219,7 +219,10 @@ def _spectrogram(res, scenario, p44) -> None:
     from cosim.output.plotting import figure
 
     fig, ax = figure(figsize=(8, 3.6))
-    ax.specgram(p44, NFFT=2048, Fs=44100, noverlap=1536, cmap="magma", scale="dB", vmin=-60)
+    pxx, _, _, im = ax.specgram(p44, NFFT=2048, Fs=44100, noverlap=1536, cmap="magma", scale="dB")
+    top = 10 * math.log10(max(float(np.max(pxx)), 1e-30))
+    im.set_clim(top - 80.0, top)                 # 80 dB below the loudest line (a decaying run is quiet)
+    fig.colorbar(im, ax=ax, label="dB re 1 Pa^2/Hz")
     ax.set_ylim(0, 8000)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("frequency [Hz]")

@@ -48,7 +48,8 @@ KEY_FIELDS = {
     "bogie_squeal": ["complete", "n_curving", "n_cases", "n_complete", "n_squeal", "squeal_threshold_dBA",
                      "wall_time_s"],
     "mitigate": ["complete", "lever", "field", "range", "current_value", "current_stable", "threshold",
-                 "stable_side", "last_unstable_mode", "never_stable", "least_max_gain", "n_evaluations"],
+                 "stable_side", "last_unstable_mode", "flexible_threshold", "never_stable", "least_max_gain",
+                 "n_evaluations"],
     "bogie_mitigation": ["complete", "lever", "field", "range", "n_cases", "failed", "wall_time_s"],
 }
 

@@ -33,7 +33,9 @@ def threshold_cell(e: dict | None, unit: str = "") -> str:
         return "stable already"
     if e.get("mitigate.never_stable"):
         g, mode = e.get("mitigate.least_max_gain"), e.get("mitigate.least_max_gain_mode")
-        return f"not in range ({mode} gain {g:.2g})" if g is not None else "not in range"
+        flex = e.get("mitigate.flexible_threshold")
+        txt = f"not in range ({mode} gain {g:.2g})" if g is not None else "not in range"
+        return txt + (f"; flexible modes stable from {flex:.3g}" if flex is not None else "")
     t = e.get("mitigate.threshold")
     if t is None:
         return "-"
@@ -75,6 +77,7 @@ def run_bogie_mitigation(study, lever_name: str, out_dir, value_range=None, sche
                                                 "mitigate.current_stable", "mitigate.never_stable",
                                                 "mitigate.last_unstable_mode", "mitigate.last_unstable_hz",
                                                 "mitigate.least_max_gain", "mitigate.least_max_gain_mode",
+                                                "mitigate.flexible_threshold",
                                                 "mitigate.time_domain_agrees",
                                                 "mitigate.n_evaluations")} for e in table],
                "wall_time_s_curving": t_curving, "wall_time_s": time.perf_counter() - t0}

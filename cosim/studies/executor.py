@@ -176,7 +176,8 @@ def run_analyses(sc: Scenario, out: Path, analyses, outputs: str = "full", optio
                                    "never_stable": s["never_stable"], "n_boundaries": len(s["boundaries"]),
                                    "last_unstable_mode": lm.get("mode"), "last_unstable_hz": lm.get("frequency_hz"),
                                    "least_max_gain": least.get("loop_gain"), "least_max_gain_mode": least.get("mode"),
-                                   "time_domain_agrees": conf.get("agrees"), "n_evaluations": s["n_evaluations"]}
+                                   "time_domain_agrees": conf.get("agrees"), "n_evaluations": s["n_evaluations"],
+                                   "flexible_threshold": s["flexible_threshold"]}
         elif a == "curve":
             s = run_curve(sc, out / "curve", outputs=outputs)
             results["curve"] = {"turning_point": s["turning_point"]["creepage"],

@@ -99,10 +99,16 @@ class Evaluation:
     max_gain_mode: str | None
     max_gain_hz: float | None
     unstable_modes: list = field(default_factory=list)
+    unstable_flexible: int = 0          # unstable crossings at the wheel's flexible modes (the squeal modes)
 
     @property
     def stable(self) -> bool:
         return self.nyquist_unstable_count == 0
+
+    @property
+    def flexible_stable(self) -> bool:
+        """No flexible (squeal) mode unstable; rigid-body or axle modes may be."""
+        return self.unstable_flexible == 0
 
     @property
     def roots_agree(self) -> bool:
@@ -111,14 +117,17 @@ class Evaluation:
 
 def evaluate(scenario, path: str, value: float) -> Evaluation:
     sc = scenario.with_overrides({path: float(value)})
-    r = analyse(blocks_from_scenario(sc), sc.frequency.range_hz)
+    blocks = blocks_from_scenario(sc)
+    r = analyse(blocks, sc.frequency.range_hz)
+    wheel = blocks.wheel
     unstable = sorted(({"mode": c["mode"], "frequency_hz": float(c["frequency_hz"]),
-                        "loop_gain": float(c["loop_gain"])} for c in r.unstable),
+                        "loop_gain": float(c["loop_gain"]),
+                        "kind": wheel.kinds[wheel.nearest_mode(c["frequency_hz"])]} for c in r.unstable),
                       key=lambda c: -c["loop_gain"])
     return Evaluation(float(value), int(r.nyquist_unstable_count), count_unstable(r.roots_full),
                       float(r.max_gain["loop_gain"]), r.max_gain.get("mode"),
                       float(r.max_gain["frequency_hz"]) if r.max_gain.get("frequency_hz") is not None else None,
-                      unstable)
+                      unstable, sum(1 for c in unstable if c["kind"] == "flexible"))
 
 
 @dataclass
@@ -129,15 +138,15 @@ class Boundary:
     last_unstable: Evaluation           # the evaluation at the bracket's unstable end
 
 
-def _bisect(scenario, lv: Lever, a: Evaluation, b: Evaluation, evals: list) -> Boundary:
+def _bisect(scenario, lv: Lever, a: Evaluation, b: Evaluation, evals: list, ok=lambda e: e.stable) -> Boundary:
     while not lv.resolved(a.value, b.value):
         m = evaluate(scenario, lv.path, lv.midpoint(a.value, b.value))
         evals.append(m)
-        if m.stable == a.stable:
+        if ok(m) == ok(a):
             a = m
         else:
             b = m
-    unstable, stable = (b, a) if a.stable else (a, b)
+    unstable, stable = (b, a) if ok(a) else (a, b)
     return Boundary(lv.midpoint(a.value, b.value), (unstable.value, stable.value),
                     "above" if stable.value > unstable.value else "below", unstable)
 
@@ -150,6 +159,8 @@ class Mitigation:
     evaluations: list
     boundaries: list
     threshold: Boundary | None
+    flexible_boundaries: list = field(default_factory=list)   # where the flexible (squeal) modes turn stable
+    flexible_threshold: Boundary | None = None
 
     def never_stable(self) -> bool:
         return not any(e.stable for e in self.evaluations)
@@ -167,6 +178,10 @@ class Mitigation:
                "boundaries": [{"value": b.value, "bracket": list(b.bracket), "stable_side": b.stable_side,
                                "last_unstable_mode": _mode(b.last_unstable)} for b in self.boundaries],
                "last_unstable_mode": None if self.threshold is None else _mode(self.threshold.last_unstable),
+               "flexible_threshold": None if self.flexible_threshold is None else self.flexible_threshold.value,
+               "flexible_boundaries": [{"value": b.value, "stable_side": b.stable_side,
+                                        "last_unstable_mode": _mode(b.last_unstable)}
+                                       for b in self.flexible_boundaries],
                "never_stable": self.never_stable(),
                "roots_disagree_at": [e.value for e in evals if not e.roots_agree],
                "n_evaluations": len(evals),
@@ -199,15 +214,18 @@ def find_thresholds(scenario, lv: Lever, n_scan: int = SCAN_POINTS, progress=Non
         scan.append(e)
         if progress:
             progress(e)
-    boundaries = [_bisect(scenario, lv, a, b, evals) for a, b in zip(scan, scan[1:], strict=False)
-                  if a.stable != b.stable]
+    pairs = list(zip(scan, scan[1:], strict=False))
+    boundaries = [_bisect(scenario, lv, a, b, evals) for a, b in pairs if a.stable != b.stable]
+    flexible = [_bisect(scenario, lv, a, b, evals, lambda e: e.flexible_stable) for a, b in pairs
+                if a.flexible_stable != b.flexible_stable]
     current = evaluate(scenario, lv.path, current_value)
-    threshold = None
-    if boundaries and not current.stable:
-        threshold = min(boundaries, key=lambda b: abs(_coordinate(lv, b.value) - _coordinate(lv, current_value)))
-    elif boundaries:
-        threshold = None                           # stable where it is: nothing to mitigate
-    return Mitigation(lv, current_value, current, evals, boundaries, threshold)
+
+    def nearest(bs):
+        return min(bs, key=lambda b: abs(_coordinate(lv, b.value) - _coordinate(lv, current_value))) if bs else None
+
+    threshold = None if current.stable else nearest(boundaries)      # stable where it is: nothing to do
+    flexible_threshold = None if current.flexible_stable else nearest(flexible)
+    return Mitigation(lv, current_value, current, evals, boundaries, threshold, flexible, flexible_threshold)
 
 
 def _coordinate(lv: Lever, v: float) -> float:
@@ -242,7 +260,8 @@ def confirm_in_time_domain(scenario, m: Mitigation, out_dir, quiet: bool = True)
     out = {}
     for side, value in confirmation_values(m).items():
         sc = scenario.with_overrides({m.lever.path: float(value)})
-        s = run_time_domain(sc, Path(out_dir) / f"time_domain_{side}", blocks="native", quiet=quiet)
+        s = run_time_domain(sc, Path(out_dir) / f"time_domain_{side}", blocks="native", quiet=quiet,
+                            write_sound=False)
         out[side] = {"value": float(value), "response": s.get("response"), "stable": s.get("stable"),
                      "dominant_frequency_hz": s.get("dominant_frequency_hz"), "dominant_mode": s.get("dominant_mode"),
                      "spl_dba": s.get("spl_dba"), "growth_rate_per_s": s.get("growth_rate_per_s")}
