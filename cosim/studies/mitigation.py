@@ -265,8 +265,22 @@ def confirm_in_time_domain(scenario, m: Mitigation, out_dir, quiet: bool = True)
         out[side] = {"value": float(value), "response": s.get("response"), "stable": s.get("stable"),
                      "dominant_frequency_hz": s.get("dominant_frequency_hz"), "dominant_mode": s.get("dominant_mode"),
                      "spl_dba": s.get("spl_dba"), "growth_rate_per_s": s.get("growth_rate_per_s")}
-    out["agrees"] = bool(out["stable_side"]["stable"]) and not out["unstable_side"]["stable"]
+    out["agrees"] = _falls(out["stable_side"]) and _rises(out["unstable_side"])
     return out
+
+
+def _falls(run: dict) -> bool:
+    """The run decays: classified so, or its envelope's growth rate is negative (a slow decay that beats
+    with the rigid-body modes is 'intermittent' to the classifier but still dies away)."""
+    g = run.get("growth_rate_per_s")
+    return bool(run.get("stable")) or (g is not None and g < 0)
+
+
+def _rises(run: dict) -> bool:
+    """The run keeps or grows its vibration: a limit cycle, growing or sustained, or a positive growth rate."""
+    g = run.get("growth_rate_per_s")
+    return not run.get("stable") and (run.get("response") in ("limit cycle", "growing", "sustained")
+                                      or (g is not None and g > 0))
 
 
 def plot_mitigation(res, scenario, m: Mitigation) -> None:
