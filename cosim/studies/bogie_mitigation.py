@@ -44,6 +44,23 @@ def threshold_cell(e: dict | None, unit: str = "") -> str:
     return f"**{t:.3g}**{unit} {mode or ''}{check}".strip()
 
 
+def _map_cell(e: dict, lv) -> tuple[float | None, str]:
+    """(value for the colour, short text) of one contact on the threshold map: the threshold; for a contact
+    that only rigid or axle modes keep unstable, the flexible (squeal) modes' threshold."""
+    if e.get("status") != "complete":
+        return None, "failed"
+    if e.get("mitigate.current_stable"):
+        return lv.low, "stable"
+    t, mode = e.get("mitigate.threshold"), e.get("mitigate.last_unstable_mode")
+    if t is not None:
+        return t, f"{t:.3g}\n{mode or ''}"
+    flex = e.get("mitigate.flexible_threshold")
+    stays = e.get("mitigate.least_max_gain_mode") or "a mode"
+    if flex is not None:
+        return flex, f"{flex:.3g} (flexible)\n{stays} stays unstable"
+    return lv.high, f"not in range\n{stays}"
+
+
 def run_bogie_mitigation(study, lever_name: str, out_dir, value_range=None, scheduler: str | None = None,
                          workers: int | None = None, quiet: bool = False, confirm: bool = True) -> dict:
     t0 = time.perf_counter()
@@ -116,15 +133,9 @@ def plot_threshold_map(res, study, table, lv) -> None:
             e = rows[k].get(c)
             if e is None:
                 continue
-            t = e.get("mitigate.threshold")
-            if e.get("mitigate.current_stable"):
-                grid[i, j] = lv.low
-            elif e.get("mitigate.never_stable"):
-                grid[i, j] = lv.high
-            elif t is not None:
-                grid[i, j] = t
-            ax.text(j, i, threshold_cell(e).replace("**", "").replace(" (", "\n("), ha="center", va="center",
-                    fontsize=6)
+            value, text = _map_cell(e, lv)
+            grid[i, j] = np.nan if value is None else value
+            ax.text(j, i, text, ha="center", va="center", fontsize=6.5)
     vals = np.log10(grid) if lv.scale == "log" else grid
     lo, hi = (math.log10(lv.low), math.log10(lv.high)) if lv.scale == "log" else (lv.low, lv.high)
     im = ax.imshow(vals, cmap="RdYlGn_r", vmin=lo, vmax=hi, aspect="auto")
@@ -133,8 +144,9 @@ def plot_threshold_map(res, study, table, lv) -> None:
     ax.set_yticks(range(len(keys)))
     ax.set_yticklabels([f"{_curve_text(rows[k])}\nmu0 {k[1]:g}" for k in keys], fontsize=6)
     fig.colorbar(im, ax=ax, label=(f"log10 {lv.name}" if lv.scale == "log" else lv.name) + " threshold")
-    ax.set_title(f"{study.title}\n{lv.name} each wheel needs (green: little, red: a lot or not in range)",
-                 fontsize=9)
+    ax.grid(False)
+    ax.set_title(f"{study.title}\n{lv.name} each wheel needs to stop squealing (green: little, red: a lot); "
+                 "'(flexible)': all squeal modes stable, a rigid or axle mode not", fontsize=8)
     res.save_figure("threshold_map.png", fig)
 
 
