@@ -44,7 +44,7 @@ def test_resampling_keeps_a_tone_and_adds_no_images():
     spec = np.abs(np.fft.rfft(y[2000:-2000] * np.hanning(len(y) - 4000))) ** 2
     f = np.fft.rfftfreq(len(y) - 4000, 1 / 44100)
     assert f[np.argmax(spec)] == pytest.approx(3000.0, abs=2.0)
-    assert spec[f > 10000.0].sum() < 1e-6 * spec.sum()       # the image at 17 kHz is 60 dB down (linear interpolation: -29 dB)
+    assert spec[f > 10000.0].sum() < 1e-6 * spec.sum()   # the 17 kHz image 60 dB down (linear interp.: -29 dB)
     assert leq_db(y[2000:-2000]) == pytest.approx(leq_db(x), abs=0.05)
 
 
