@@ -16,20 +16,9 @@ from cosim.output.plotting import figure
 from cosim.output.results import ResultsFolder
 
 
-def run_geometry(out_dir, rail_inclination: float = 1 / 20, rail_variant: str = "uic60",
-                 max_shift: float = 0.010, step: float = 0.0005, normal_load: float = 42500.0,
-                 nominal_rolling_radius: float = 0.42, wheel_profile=None, rail_profile=None,
-                 profile_smoothing_mm: float = DEFAULT_SMOOTHING_MM) -> dict:
-    """wheel_profile / rail_profile: measured profiles (a CSV path, checked points or a smoothed
-    profile, components.measured_profiles) instead of S1002 / the UIC 60 rail_variant."""
-    wheel, rail = as_wheel(wheel_profile, profile_smoothing_mm), as_rail(rail_profile, profile_smoothing_mm)
-    res = ResultsFolder(out_dir)
-    geo = TrackGeometry(rail_inclination=rail_inclination, rail_variant=rail_variant,
-                        nominal_rolling_radius=nominal_rolling_radius)
-    cg = ContactGeometry(geo, rail_profile=rail) if wheel is None else ContactGeometry(geo, wheel, rail)
-    wheel_name = "S1002" if wheel is None else f"measured wheel ({Path(wheel.source).name})"
-    rail_name = rail_variant if rail is None else f"measured rail ({Path(rail.source).name})"
-    shifts = np.arange(-max_shift, max_shift + step / 2, step)
+def geometry_table(cg: ContactGeometry, shifts, normal_load: float) -> dict:
+    """The contact geometry against the lateral shifts, with the Hertz semi-axes of each contact at
+    ``normal_load`` (NaN where the contact is conformal and Hertz does not apply)."""
     tab = cg.table(shifts)
     for side in ("left", "right"):
         a, b = [], []
@@ -42,18 +31,26 @@ def run_geometry(out_dir, rail_inclination: float = 1 / 20, rail_variant: str = 
                 a.append(np.nan)
                 b.append(np.nan)
         tab[f"{side}_semi_axis_a"], tab[f"{side}_semi_axis_b"] = np.array(a), np.array(b)
-    keys = list(tab)
-    res.write_csv("contact_geometry.csv", keys, np.column_stack([tab[k] for k in keys]))
+    return tab
+
+
+def conicities(cg: ContactGeometry, max_shift: float) -> dict:
+    """Equivalent conicity at amplitudes of 1 to 5 mm, from a fine table of the rolling radius difference."""
     fine = np.arange(-0.006, 0.00601, 0.0001)
     fine = fine[np.abs(fine) <= max_shift]
     dr_fine = cg.table(fine)["rolling_radius_difference"]
-    conicity = {}
+    out = {}
     for amp in (1e-3, 2e-3, 3e-3, 4e-3, 5e-3):
         if amp <= fine.max():
             try:
-                conicity[f"{amp * 1e3:.0f}mm"] = equivalent_conicity(fine, dr_fine, amp)
+                out[f"{amp * 1e3:.0f}mm"] = equivalent_conicity(fine, dr_fine, amp)
             except ValueError:
                 pass
+    return out
+
+
+def plot_geometry(res, shifts, tab: dict, normal_load: float) -> None:
+    """contact_geometry.png: Figures 3-2 to 3-6 and the rolling radius difference."""
     mm = shifts * 1e3
     fig, axs = figure(3, 2, figsize=(11, 11), layout="constrained")
     ax = axs[0, 0]
@@ -94,6 +91,27 @@ def run_geometry(out_dir, rail_inclination: float = 1 / 20, rail_variant: str = 
     for a in axs[1:].flat:
         a.set_xlabel("lateral shift of the wheelset [mm] (+ left)")
     res.save_figure("contact_geometry.png", fig)
+
+
+def run_geometry(out_dir, rail_inclination: float = 1 / 20, rail_variant: str = "uic60",
+                 max_shift: float = 0.010, step: float = 0.0005, normal_load: float = 42500.0,
+                 nominal_rolling_radius: float = 0.42, wheel_profile=None, rail_profile=None,
+                 profile_smoothing_mm: float = DEFAULT_SMOOTHING_MM) -> dict:
+    """`cosim geometry`: the table, the plots and the summary. wheel_profile / rail_profile: measured
+    profiles (a CSV path, checked points or a smoothed profile, components.measured_profiles) instead of
+    S1002 / the UIC 60 rail_variant."""
+    wheel, rail = as_wheel(wheel_profile, profile_smoothing_mm), as_rail(rail_profile, profile_smoothing_mm)
+    res = ResultsFolder(out_dir)
+    geo = TrackGeometry(rail_inclination=rail_inclination, rail_variant=rail_variant,
+                        nominal_rolling_radius=nominal_rolling_radius)
+    cg = ContactGeometry(geo, rail_profile=rail) if wheel is None else ContactGeometry(geo, wheel, rail)
+    wheel_name = "S1002" if wheel is None else f"measured wheel ({Path(wheel.source).name})"
+    rail_name = rail_variant if rail is None else f"measured rail ({Path(rail.source).name})"
+    shifts = np.arange(-max_shift, max_shift + step / 2, step)
+    tab = geometry_table(cg, shifts, normal_load)
+    keys = list(tab)
+    res.write_csv("contact_geometry.csv", keys, np.column_stack([tab[k] for k in keys]))
+    plot_geometry(res, shifts, tab, normal_load)
     if wheel is not None or rail is not None:
         plot_measured(res, [p for p in (wheel, rail) if p is not None])
     flange = tab["left_contact_angle"] > np.radians(45)
@@ -103,7 +121,7 @@ def run_geometry(out_dir, rail_inclination: float = 1 / 20, rail_variant: str = 
                "rail": rail_variant if rail is None else describe(rail), "rail_inclination": rail_inclination,
                "gauge_m": geo.gauge, "taping_line_half_distance_m": geo.taping_line_half_distance,
                "nominal_rolling_radius_m": nominal_rolling_radius,
-               "equivalent_conicity": conicity,
+               "equivalent_conicity": conicities(cg, max_shift),
                "flange_contact_from_shift_m": float(shifts[np.argmax(flange)]) if flange.any() else None,
                "max_contact_angle_deg": float(np.degrees(np.nanmax(tab["left_contact_angle"]))),
                "table": "contact_geometry.csv"}
@@ -135,4 +153,4 @@ def plot_measured(res, profiles) -> None:
     res.save_figure("measured_profiles.png", fig)
 
 
-__all__ = ["run_geometry", "plot_measured"]
+__all__ = ["geometry_table", "conicities", "plot_geometry", "run_geometry", "plot_measured"]
