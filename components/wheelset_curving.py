@@ -176,6 +176,96 @@ def contact_creepages(contact: dict, side: str, y: float, psi: float, y_dot: flo
     return float(xi1), float(xi2), float(xi6)
 
 
+class _NormalLoads:
+    """The normal loads of a wheelset's two contacts from Eqs F.1 (normal to the cant plane) and F.2 (roll
+    about the axle centre), with the creep forces they carry (FASTSIM at the Hertz ellipse of each load):
+    the fixed-point iteration of Appendix F, Newton where it does not converge, and the one-wheel state
+    where no roll equilibrium with both wheels loaded exists."""
+
+    def __init__(self, ws, table, c, creep, y, vertical_load, roll_moment):
+        self.ws, self.table, self.c, self.creep = ws, table, c, creep
+        self.vertical_load, self.roll_moment = vertical_load, roll_moment
+        self.rl, self.rr = c["left_rolling_radius"], c["right_rolling_radius"]
+        self.dl, self.dr = c["left_contact_angle"], c["right_contact_angle"]
+        self.arm_l = c["left_track_lateral_position"] - y          # lateral lever arms from the axle centre
+        self.arm_r = c["right_track_lateral_position"] - y
+        self.m = np.array([[np.cos(self.dl), np.cos(self.dr)],
+                           [self.arm_l * np.cos(self.dl) - self.rl * np.sin(self.dl),
+                            self.arm_r * np.cos(self.dr) + self.rr * np.sin(self.dr)]])
+
+    def creep_forces(self, n_left, n_right):
+        """{side: (F1, F2, Mz)} in the vehicle-dynamics sign, and {side: (a, b)} at these loads."""
+        ws, c = self.ws, self.c
+        out, axes = {}, {}
+        for side, n in (("left", n_left), ("right", n_right)):
+            n = max(n, 1.0)
+            a, b = semi_axes_at_load(c[f"{side}_semi_axis_a"], c[f"{side}_semi_axis_b"], self.table.reference_load, n)
+            axes[side] = (a, b)
+            g1, g2, g6 = self.creep[side]
+            f1, f2, mz = fastsim(-g1, g2, g6, a=a, b=b, normal_load=n, mu=ws.friction,
+                                 shear_modulus=ws.shear_modulus, poisson=ws.poisson,
+                                 nx=ws.fastsim_grid[0], ny=ws.fastsim_grid[1])
+            out[side] = (-f1, f2, mz)
+        return out, axes
+
+    def balance(self, forces):
+        """Eq F.1 (normal to the cant plane) and Eq F.2 (roll about the axle centre) solved for N."""
+        dl, dr, rl, rr = self.dl, self.dr, self.rl, self.rr
+        t2l, t2r = forces["left"][1], forces["right"][1]
+        rhs = np.array([self.vertical_load - t2l * np.sin(dl) + t2r * np.sin(dr),
+                        -self.roll_moment - (self.arm_l * t2l * np.sin(dl) + rl * t2l * np.cos(dl)
+                                             - self.arm_r * t2r * np.sin(dr) + rr * t2r * np.cos(dr))])
+        return np.linalg.solve(self.m, rhs)
+
+    def fixed_point(self, tol, max_iter):
+        """The fixed-point iteration of Appendix F from equal loads: (N_left, N_right, iterations, converged)."""
+        nl = nr = 0.5 * self.vertical_load
+        iterations, converged = 0, False
+        for _ in range(min(max_iter, 6)):
+            iterations += 1
+            new_l, new_r = self.balance(self.creep_forces(nl, nr)[0])
+            converged = abs(new_l - nl) < tol and abs(new_r - nr) < tol
+            nl, nr = float(new_l), float(new_r)
+            if converged:
+                break
+        return nl, nr, iterations, converged
+
+    def newton(self, nl, nr, tol):
+        """At a steep flange the lateral creep force, ~ mu N, feeds back through tan(delta): the same
+        equations by Newton iteration. (N_left, N_right, evaluations, converged)."""
+        from scipy.optimize import fsolve
+
+        vl = self.vertical_load
+
+        def residual(n):
+            return (self.balance(self.creep_forces(*n)[0]) - n) / vl
+
+        sol, info, ier, _msg = fsolve(residual, np.array([nl, nr]), full_output=True, xtol=1e-12)
+        converged = ier == 1 and np.max(np.abs(residual(sol))) * vl <= max(tol, 1e-6 * vl)
+        return float(sol[0]), float(sol[1]), int(info["nfev"]), converged
+
+    def one_wheel(self, nl, nr, tol):
+        """No roll equilibrium with both wheels loaded: beyond tan(delta) ~ lever / radius (about 58 deg)
+        a rigid wheelset held at its centre would lift the other wheel. The 17-DOF model has no wheelset
+        roll, so the flange wheel carries the load alone (vertical balance only); the caller flags the
+        state, and a steady state without roll balance is not accepted. (N_left, N_right)."""
+        vl = self.vertical_load
+        lifted = "right" if (nr <= nl) else "left"
+        keep_angle = self.dl if lifted == "right" else self.dr
+        n_keep = vl / max(np.cos(keep_angle), 1e-3)
+        for _ in range(20):
+            forces = self.creep_forces(n_keep if lifted == "right" else 1.0, 1.0 if lifted == "right" else n_keep)[0]
+            side = "left" if lifted == "right" else "right"
+            t2 = forces[side][1]
+            sgn = 1.0 if side == "left" else -1.0
+            new = (vl - sgn * t2 * np.sin(keep_angle)) / max(np.cos(keep_angle), 1e-3)
+            if abs(new - n_keep) < tol:
+                n_keep = new
+                break
+            n_keep = 0.5 * (n_keep + new)
+        return (n_keep, 0.0) if lifted == "right" else (0.0, n_keep)
+
+
 def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y: float, psi: float,
                    y_dot: float = 0.0, psi_dot: float = 0.0, vertical_load: float | None = None,
                    roll_moment: float = 0.0, tol: float = 1.0, max_iter: int = 20,
@@ -192,82 +282,22 @@ def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y:
     axle centre (suspension; Eq F.2's M_wb)."""
     c = table.at(y)
     v0, r0c = curve.speed, curve.radius
-    rl, rr = c["left_rolling_radius"], c["right_rolling_radius"]
     dl, dr = c["left_contact_angle"], c["right_contact_angle"]
     creep = {side: contact_creepages(c, side, y, psi, y_dot, psi_dot, v0, r0c, roll_coupling)
              for side in ("left", "right")}
     if vertical_load is None:
         vertical_load = ws.axle_load * (np.cos(curve.cant) + curve.speed ** 2 / (r0c * GRAVITY) * np.sin(curve.cant))
-    arm_l = c["left_track_lateral_position"] - y          # lateral lever arms from the axle centre
-    arm_r = c["right_track_lateral_position"] - y
-    m = np.array([[np.cos(dl), np.cos(dr)],
-                  [arm_l * np.cos(dl) - rl * np.sin(dl), arm_r * np.cos(dr) + rr * np.sin(dr)]])
-
-    def creep_forces(n_left, n_right):
-        out, axes = {}, {}
-        for side, n in (("left", n_left), ("right", n_right)):
-            n = max(n, 1.0)
-            a, b = semi_axes_at_load(c[f"{side}_semi_axis_a"], c[f"{side}_semi_axis_b"], table.reference_load, n)
-            axes[side] = (a, b)
-            g1, g2, g6 = creep[side]
-            f1, f2, mz = fastsim(-g1, g2, g6, a=a, b=b, normal_load=n, mu=ws.friction,
-                                 shear_modulus=ws.shear_modulus, poisson=ws.poisson,
-                                 nx=ws.fastsim_grid[0], ny=ws.fastsim_grid[1])
-            out[side] = (-f1, f2, mz)
-        return out, axes
-
-    def balance(forces):
-        """Eq F.1 (normal to the cant plane) and Eq F.2 (roll about the axle centre) solved for N."""
-        t2l, t2r = forces["left"][1], forces["right"][1]
-        rhs = np.array([vertical_load - t2l * np.sin(dl) + t2r * np.sin(dr),
-                        -roll_moment - (arm_l * t2l * np.sin(dl) + rl * t2l * np.cos(dl)
-                                       - arm_r * t2r * np.sin(dr) + rr * t2r * np.cos(dr))])
-        return np.linalg.solve(m, rhs)
-
-    nl = nr = 0.5 * vertical_load
-    iterations = 0
-    converged = False
-    for _ in range(min(max_iter, 6)):          # the fixed-point iteration of Appendix F
-        iterations += 1
-        f, ab = creep_forces(nl, nr)
-        new_l, new_r = balance(f)
-        converged = abs(new_l - nl) < tol and abs(new_r - nr) < tol
-        nl, nr = float(new_l), float(new_r)
-        if converged:
-            break
+    bal = _NormalLoads(ws, table, c, creep, y, vertical_load, roll_moment)
+    arm_l, arm_r = bal.arm_l, bal.arm_r
+    creep_forces = bal.creep_forces
+    nl, nr, iterations, converged = bal.fixed_point(tol, max_iter)
     roll_balance = True
     if not converged:
-        # at a steep flange the lateral creep force, ~ mu N, feeds back through tan(delta): the
-        # fixed point is then solved by Newton iteration (same equations)
-        from scipy.optimize import fsolve
-
-        def residual(n):
-            return (balance(creep_forces(*n)[0]) - n) / vertical_load
-
-        sol, _info, ier, _msg = fsolve(residual, np.array([nl, nr]), full_output=True, xtol=1e-12)
-        converged = ier == 1 and np.max(np.abs(residual(sol))) * vertical_load <= max(tol, 1e-6 * vertical_load)
-        nl, nr = float(sol[0]), float(sol[1])
-        iterations += int(_info["nfev"])
+        nl, nr, evaluations, converged = bal.newton(nl, nr, tol)
+        iterations += evaluations
     if not converged or nl <= 0 or nr <= 0:
-        # no roll equilibrium with both wheels loaded: beyond tan(delta) ~ lever / radius (about 58 deg)
-        # a rigid wheelset held at its centre would lift the other wheel. The 17-DOF model has no
-        # wheelset roll, so the flange wheel carries the load alone (vertical balance only) and the
-        # state is flagged; a steady state with roll_balance False is not accepted by the callers.
         roll_balance = False
-        lifted = "right" if (nr <= nl) else "left"
-        keep_angle = dl if lifted == "right" else dr
-        n_keep = vertical_load / max(np.cos(keep_angle), 1e-3)
-        for _ in range(20):
-            forces = creep_forces(n_keep if lifted == "right" else 1.0, 1.0 if lifted == "right" else n_keep)[0]
-            side = "left" if lifted == "right" else "right"
-            t2 = forces[side][1]
-            sgn = 1.0 if side == "left" else -1.0
-            new = (vertical_load - sgn * t2 * np.sin(keep_angle)) / max(np.cos(keep_angle), 1e-3)
-            if abs(new - n_keep) < tol:
-                n_keep = new
-                break
-            n_keep = 0.5 * (n_keep + new)
-        nl, nr = (n_keep, 0.0) if lifted == "right" else (0.0, n_keep)
+        nl, nr = bal.one_wheel(nl, nr, tol)
     f, ab = creep_forces(nl, nr)
     for side, n in (("left", nl), ("right", nr)):
         if n <= 0.0:
