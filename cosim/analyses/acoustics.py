@@ -75,8 +75,10 @@ def _bands(dt: float):
 
 def band_pressure_gains(scenario, dt: float) -> dict:
     """Per band and kind the mean-square pressure at the receiver per unit mean-square contact velocity
-    [Pa^2 s^2/m^2]: the band's mode (axial or radial), its radiation ratio, area, mean-square ratio,
-    directivity and distance (Appendix G). wheel_sound and the sound signals use these same numbers."""
+    [Pa^2 s^2/m^2] (``axial``, ``radial``) and the sound power per unit mean-square contact velocity
+    [W s^2/m^2] (``axial_power``, ``radial_power``): the band's mode (axial or radial), its radiation
+    ratio, area, mean-square ratio, directivity and distance (Appendix G). wheel_sound and the sound
+    signals use these same numbers."""
     ac = scenario.acoustics
     wheel = scenario.wheel_structure()
     rad = WheelRadiator(ac.wheel_radius_m, ac.hub_radius_m, ac.tyre_width_m,
@@ -84,13 +86,14 @@ def band_pressure_gains(scenario, dt: float) -> dict:
     x, fm, lo, hi = _bands(dt)
     out = {"centre_hz": fm, "low_hz": lo, "high_hz": hi}
     for kind in ("axial", "radial"):
-        g = np.empty(len(x))
+        g, power = np.empty(len(x)), np.empty(len(x))
         di = directivity_index_db(kind, ac.angle_deg, ac.directivity)
         for k in range(len(x)):
             mt = _band_mode(wheel, kind, lo[k], hi[k], fm[k])
-            w = float(sound_power(1.0, fm[k], rad, mt, RADIATION_RATIOS[ac.radiation_ratio]))
-            g[k] = P_REF ** 2 * 10 ** (float(pressure_level_db(float(power_level_db(w)), ac.distance_m, di)) / 10)
-        out[kind] = g
+            power[k] = float(sound_power(1.0, fm[k], rad, mt, RADIATION_RATIOS[ac.radiation_ratio]))
+            g[k] = P_REF ** 2 * 10 ** (float(pressure_level_db(float(power_level_db(power[k])), ac.distance_m, di))
+                                       / 10)
+        out[kind], out[f"{kind}_power"] = g, power
     return out
 
 
@@ -103,22 +106,14 @@ def wheel_sound(scenario, t, wheel_lateral, wheel_vertical) -> dict:
     last = scenario.time_domain.spectrum.last_s
     ms_a = band_mean_squares(t, axial, last, x)
     ms_r = band_mean_squares(t, radial, last, x)
-    lp = np.empty(len(x))
-    p2_axial, p2_radial = gains["axial"] * ms_a, gains["radial"] * ms_r
-    lp = 10 * np.log10(np.maximum(p2_axial + p2_radial, 1e-300) / P_REF ** 2)
-    lw_total = []
-    wheel = scenario.wheel_structure()
-    rad = WheelRadiator(ac.wheel_radius_m, ac.hub_radius_m, ac.tyre_width_m,
-                        ac.axial_mean_square_ratio, ac.radial_mean_square_ratio)
-    for k in range(len(x)):
-        for ms, kind in ((ms_a[k], "axial"), (ms_r[k], "radial")):
-            mt = _band_mode(wheel, kind, lo[k], hi[k], fm[k])
-            lw_total.append(float(sound_power(ms, fm[k], rad, mt, RADIATION_RATIOS[ac.radiation_ratio])))
+    p2 = gains["axial"] * ms_a + gains["radial"] * ms_r
+    lp = 10 * np.log10(np.maximum(p2, 1e-300) / P_REF ** 2)
+    power = float(np.sum(gains["axial_power"] * ms_a + gains["radial_power"] * ms_r))     # W
     lpa = lp + a_weighting_db(fm)
     return {"distance_m": ac.distance_m, "angle_deg": ac.angle_deg, "directivity": ac.directivity,
             "radiation_ratio": ac.radiation_ratio, "axial_mean_square_ratio": ac.axial_mean_square_ratio,
             "spl_db": total_level_db(lp), "spl_dba": total_level_db(lpa),
-            "sound_power_level_db": float(power_level_db(sum(lw_total))),
+            "sound_power_level_db": float(power_level_db(power)),
             "bands": {"centre_hz": fm.tolist(), "spl_db": lp.tolist(), "spl_dba": lpa.tolist(),
                       "axial_mean_square_m2_s2": ms_a.tolist(), "radial_mean_square_m2_s2": ms_r.tolist()},
             "method": f"Appendix G, radiation ratios {ac.radiation_ratio} (components/radiation.py), "

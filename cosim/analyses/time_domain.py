@@ -260,14 +260,12 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
         res.write_csv("spectra.csv", ["frequency_hz"] + [k for k in spectra],
                       np.column_stack([fr] + [spectra[k][1] for k in spectra]))
 
-        sound = wheel_sound(scenario, t, _signal(names, y, "wheel.velocity_lateral"),
-                            _signal(names, y, "wheel.velocity_normal"))
+        lateral, vertical = _signal(names, y, "wheel.velocity_lateral"), _signal(names, y, "wheel.velocity_normal")
+        sound = wheel_sound(scenario, t, lateral, vertical)
         summary["spl_db"], summary["spl_dba"] = sound["spl_db"], sound["spl_dba"]
         summary["sound"] = sound
         if write_sound and reason is None:          # sound.wav (and sound_passby.wav), docs/sound.md
-            summary["sound_wav"] = sound_files(scenario, t, _signal(names, y, "wheel.velocity_lateral"),
-                                               _signal(names, y, "wheel.velocity_normal"), res,
-                                               scenario.acoustics.pass_by)
+            summary["sound_wav"] = sound_files(scenario, t, lateral, vertical, res, scenario.acoustics.pass_by)
         if plots:
             _plots(res, scenario, names, t, y, spectra, summary)
             band_plot(res, scenario, sound)
