@@ -332,6 +332,11 @@ class Scenario:
         return sc
 
     @property
+    def document(self) -> dict:
+        """The YAML data as the file has it, with the overrides applied (before defaults are filled in)."""
+        return self._doc.data
+
+    @property
     def base_dir(self) -> Path:
         return self.path.parent if self.path is not None else Path(".")
 

@@ -18,8 +18,6 @@ Re-running resumes: complete curving and squeal cases are reused.
 from __future__ import annotations
 
 import json
-import shutil
-import tempfile
 import time
 from pathlib import Path
 
@@ -34,7 +32,17 @@ from cosim.output.report import table as html_table
 from cosim.output.results import ResultsFolder
 from cosim.studies.bogie_cases import SIDES, contact_scenario
 from cosim.studies.criteria import squeals
-from cosim.studies.executor import Job, completed, content_key, dask_client, execute, run_jobs, write_case
+from cosim.studies.executor import (
+    Job,
+    case_workspace,
+    completed,
+    content_key,
+    dask_client,
+    execute,
+    folder_as_data,
+    run_jobs,
+    write_case,
+)
 
 HEADER = "# Written by `cosim bogie-squeal` from the steady-state curving result (cosim/studies/bogie_cases.py).\n"
 
@@ -53,8 +61,7 @@ def curving_job(curving_path: str, overrides: dict) -> tuple[CurvingScenario, st
 def run_curving_task(curving: CurvingScenario) -> dict:
     """One steady-state curving solution (in a Dask worker): {"row", "files"} with its results folder as
     data; complete when it gives the contacts; never raises."""
-    work = Path(tempfile.mkdtemp(prefix="curving-"))
-    try:
+    with case_workspace("curving") as work:
         try:
             s = run_curving(work, **curving_arguments(curving))
             if (work / "summary.json").exists():
@@ -63,9 +70,7 @@ def run_curving_task(curving: CurvingScenario) -> dict:
             row = {"status": "complete" if ok else "failed", "reason": None if ok else s.get("reason")}
         except Exception as exc:  # noqa: BLE001 - recorded, the study goes on
             row = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
-        return {"row": row, "files": {str(p.relative_to(work)): p.read_bytes() for p in work.rglob("*") if p.is_file()}}
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
+        return {"row": row, "files": folder_as_data(work)}
 
 
 def curving_result(folder: Path, row: dict) -> dict:

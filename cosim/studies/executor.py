@@ -40,8 +40,7 @@ from pathlib import Path
 from components import DATA_DIR
 from components.definitions import resolve_definition_path
 from components.errors import InputError
-from components.yamlio import read_yaml
-from cosim.input.scenario import Scenario, apply_overrides
+from cosim.input.scenario import Scenario
 
 #: the fields of a contact scenario that name files (relative to the scenario, or shipped)
 FILE_FIELDS = (("wheel", "definition"), ("wheel", "fmu"), ("rail", "definition"), ("rail", "fmu"))
@@ -83,9 +82,8 @@ def scenario_task(case_id: str, base_path, overrides: dict, analyses, outputs: s
     """The task of a case and the contents of its files {sha256: bytes}. The scenario is checked here,
     on the client, so that a bad case names the client's file and field (InputError)."""
     base = Path(base_path)
-    doc = apply_overrides(read_yaml(base), copy.deepcopy(overrides))
-    Scenario.load(base, overrides=copy.deepcopy(overrides))           # every check, with the client's files
-    data = copy.deepcopy(doc.data)
+    sc = Scenario.load(base, overrides=copy.deepcopy(overrides))      # every check, with the client's files
+    data = copy.deepcopy(sc.document)
     files, blobs = {}, {}
     for body, field in FILE_FIELDS:
         section = data.get(body) or {}
@@ -135,8 +133,19 @@ def _use_worker_fmu_folder() -> None:
     os.environ.setdefault("COSIM_FMU_BUILD_DIR", str(_worker_folder("fmus")))
 
 
-def _folder_as_data(folder: Path) -> dict:
+def folder_as_data(folder: Path) -> dict:
+    """A results folder as {relative path: bytes}: what a worker returns for the client to write."""
     return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@contextmanager
+def case_workspace(name: str):
+    """A private temporary folder for one case in this worker's own folder, removed afterwards."""
+    work = Path(tempfile.mkdtemp(prefix=f"{name[:40]}-", dir=_worker_folder("cases")))
+    try:
+        yield work
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 def run_analyses(sc: Scenario, out: Path, analyses, outputs: str = "full", options: dict | None = None) -> dict:
@@ -197,8 +206,7 @@ def run_analyses(sc: Scenario, out: Path, analyses, outputs: str = "full", optio
 def run_scenario_task(task: ScenarioTask, blobs: dict) -> dict:
     """One scenario case (in a worker): {"row", "files"}; never raises."""
     _use_worker_fmu_folder()
-    work = Path(tempfile.mkdtemp(prefix=f"{task.case_id[:40]}-", dir=_worker_folder("cases")))
-    try:
+    with case_workspace(task.case_id) as work:
         try:
             local = _materialise(task.files, blobs)
             data = copy.deepcopy(task.document)
@@ -212,9 +220,7 @@ def run_scenario_task(task: ScenarioTask, blobs: dict) -> dict:
                    **run_analyses(sc, work, task.analyses, task.outputs, task.options)}
         except Exception as exc:  # noqa: BLE001 - a failing case is a row with its reason, the study goes on
             row = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}"}
-        return {"row": row, "files": _folder_as_data(work)}
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
+        return {"row": row, "files": folder_as_data(work)}
 
 
 # ---- the client's side: results folders ---------------------------------------------------------
@@ -325,11 +331,8 @@ def _duration(s: float) -> str:
     return f"{s // 3600}h{s % 3600 // 60:02d}m" if s >= 3600 else f"{s // 60}m{s % 60:02d}s"
 
 
-def run_jobs(client, jobs: list[Job], label: str = "case", quiet: bool = False) -> dict:
-    """Run jobs on the cluster, skipping those complete with the same key; write each folder as its
-    result arrives. Returns {case_id: row} (rows of skipped cases carry ``skipped: True``)."""
-    from dask.distributed import as_completed
-
+def split_completed(jobs: list[Job]) -> tuple[dict, list[Job]]:
+    """({case_id: row} of the jobs already complete with their key, marked ``skipped``; the others)."""
     rows, todo = {}, []
     for j in jobs:
         prev = completed(j.folder, j.key)
@@ -337,8 +340,20 @@ def run_jobs(client, jobs: list[Job], label: str = "case", quiet: bool = False) 
             rows[j.case_id] = {**prev, "skipped": True}
         else:
             todo.append(j)
-    if not todo:
-        return rows
+    return rows, todo
+
+
+def run_jobs(client, jobs: list[Job], label: str = "case", quiet: bool = False) -> dict:
+    """Run jobs on the cluster, skipping those complete with the same key; write each folder as its
+    result arrives. Returns {case_id: row} (rows of skipped cases carry ``skipped: True``)."""
+    rows, todo = split_completed(jobs)
+    return {**rows, **_run_pending(client, todo, label, quiet)} if todo else rows
+
+
+def _run_pending(client, todo: list[Job], label: str, quiet: bool) -> dict:
+    from dask.distributed import as_completed
+
+    rows = {}
     blobs = {}
     for j in todo:
         blobs.update(j.blobs or {})
@@ -385,14 +400,16 @@ def execute(cases: list, base_path, out_dir, analyses, scheduler: str | None = N
     """Run scenario cases {id, set[, base, analyses]} on Dask (``client``, or a local cluster, or
     ``scheduler``); every case's folder is ``out_dir/cases/<id>/`` with its ``done.json``. Returns {id: row}."""
     jobs, rows = scenario_jobs(cases, base_path, out_dir, analyses, outputs, options)
-    if all(completed(j.folder, j.key) for j in jobs):
-        return {**rows, **run_jobs(None, jobs, quiet=quiet)}
+    done, todo = split_completed(jobs)
+    rows.update(done)
+    if not todo:
+        return rows
     if client is None:
-        with dask_client(scheduler, workers, len(jobs), quiet=quiet) as own:
-            return {**rows, **run_jobs(own, jobs, quiet=quiet)}
-    return {**rows, **run_jobs(client, jobs, quiet=quiet)}
+        with dask_client(scheduler, workers, len(todo), quiet=quiet) as own:
+            return {**rows, **_run_pending(own, todo, "case", quiet)}
+    return {**rows, **_run_pending(client, todo, "case", quiet)}
 
 
 __all__ = ["FILE_FIELDS", "DONE", "content_key", "sha256", "ScenarioTask", "scenario_task", "run_analyses",
-           "run_scenario_task", "completed", "write_case", "Job", "dask_client", "StudyProgress", "run_jobs",
-           "scenario_jobs", "execute"]
+           "run_scenario_task", "folder_as_data", "case_workspace", "completed", "write_case", "Job", "dask_client",
+           "StudyProgress", "split_completed", "run_jobs", "scenario_jobs", "execute"]
