@@ -174,11 +174,7 @@ def cmd_mitigate(args) -> int:
         return 0 if not s["failed"] else 1
     sc = _load(args)
     out = _default_out(args, f"mitigate-{args.lever}")
-    try:
-        s = run_mitigation(sc, args.lever, out, value_range=args.range, confirm=not args.no_confirm,
-                           quiet=args.quiet)
-    except ValueError as exc:
-        raise InputError(str(exc), field="--lever") from None
+    s = run_mitigation(sc, args.lever, out, value_range=args.range, confirm=not args.no_confirm, quiet=args.quiet)
     if not args.quiet:
         print(sc.title)
         if s["never_stable"]:

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from components.errors import InputError
 from components.schema import field_at
 from cosim.analyses.stability import blocks_from_scenario
 from cosim.frequency.nyquist import analyse, count_unstable
@@ -58,33 +59,36 @@ class Lever:
         return math.sqrt(a * b) if self.scale == "log" else 0.5 * (a + b)
 
     def resolved(self, a: float, b: float) -> bool:
-        ref = max(abs(a), abs(b)) if self.scale == "log" or max(abs(a), abs(b)) > 0 else 1.0
-        return abs(b - a) <= TOLERANCE * max(ref, TOLERANCE * (self.high - self.low))
+        """The bracket [a, b] is narrower than TOLERANCE of its values (of the range width near 0)."""
+        return abs(b - a) <= TOLERANCE * max(abs(a), abs(b), TOLERANCE * (self.high - self.low))
 
 
-def lever(name: str, current: float | None = None, value_range=None) -> Lever:
+def lever(name: str, current: float | None = None, value_range=None, scenario=None) -> Lever:
     """The lever ``name`` (one of LEVERS or a numeric field path of a contact scenario), over
-    ``value_range`` (default: the lever's, or 0.5 to 2 times the current value of a field)."""
+    ``value_range`` (default: the lever's, or 0.5 to 2 times the current value of a field: ``current``,
+    or the field's value in ``scenario``)."""
     if name in LEVERS:
         path, scale, rng = LEVERS[name]
     else:
         try:
             spec = field_at(CONTACT_SCHEMA, name)
         except KeyError:
-            raise ValueError(f"--lever: {name!r} is neither {', '.join(LEVERS)} nor a field of a contact "
-                             "scenario (docs/scenarios.md)") from None
+            raise InputError(f"{name!r} is neither {', '.join(LEVERS)} nor a field of a contact scenario "
+                             "(docs/scenarios.md)", field="--lever") from None
         if spec.kind not in ("float", "int"):
-            raise ValueError(f"--lever: {name} is not a numeric field")
+            raise InputError(f"{name} is not a numeric field", field="--lever")
         path, scale = name, "linear"
+        if current is None and scenario is not None:
+            current = _get(scenario.data, path)
         if value_range is None:
             if not current:
-                raise ValueError(f"--lever {name}: its value is {current!r}; give --range LO HI")
+                raise InputError(f"{name}: its value is {current!r}; give --range LO HI", field="--lever")
             rng = tuple(sorted((0.5 * current, 2.0 * current)))
     lo, hi = (float(v) for v in (value_range if value_range is not None else rng))
     if not hi > lo:
-        raise ValueError(f"--range: must be increasing (got {lo:g} {hi:g})")
+        raise InputError(f"must be increasing (got {lo:g} {hi:g})", field="--range")
     if scale == "log" and lo <= 0:
-        raise ValueError(f"--range: the {name} lever is a factor, its range must be positive (got {lo:g})")
+        raise InputError(f"the {name} lever is a factor, its range must be positive (got {lo:g})", field="--range")
     return Lever(name, path, scale, lo, hi)
 
 
@@ -218,7 +222,7 @@ def find_thresholds(scenario, lv: Lever, n_scan: int = SCAN_POINTS, progress=Non
     boundaries = [_bisect(scenario, lv, a, b, evals) for a, b in pairs if a.stable != b.stable]
     flexible = [_bisect(scenario, lv, a, b, evals, lambda e: e.flexible_stable) for a, b in pairs
                 if a.flexible_stable != b.flexible_stable]
-    current = evaluate(scenario, lv.path, current_value)
+    current = next((e for e in scan if e.value == current_value), None) or evaluate(scenario, lv.path, current_value)
 
     def nearest(bs):
         return min(bs, key=lambda b: abs(_coordinate(lv, b.value) - _coordinate(lv, current_value))) if bs else None
@@ -323,13 +327,13 @@ def run_mitigation(scenario, lever_name: str, out_dir, value_range=None, confirm
     from cosim.output.results import ResultsFolder
 
     t0 = time.perf_counter()
-    lv = lever(lever_name, float(_get(scenario.data, LEVERS.get(lever_name, (lever_name,))[0])), value_range)
+    lv = lever(lever_name, value_range=value_range, scenario=scenario)
     if lv.path == "wheel.damping_factor":
         kinds = scenario.wheel_structure().kinds
         if scenario.wheel.damping_applies_to == "flexible" and "flexible" not in kinds:
-            raise ValueError("the damping lever acts on the flexible modes (wheel.damping_applies_to: flexible) "
+            raise InputError("the damping lever acts on the flexible modes (wheel.damping_applies_to: flexible) "
                              f"and this wheel has none (its modes: {', '.join(sorted(set(kinds)))}); set "
-                             "wheel.damping_applies_to: all")
+                             "wheel.damping_applies_to: all", field="--lever")
     res = ResultsFolder(out_dir, scenario)
 
     def progress(e):
