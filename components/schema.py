@@ -266,7 +266,7 @@ def record_class(schema: Section, name: str, module: str):
     dicts. The classes live in ``module`` (the one that declares the schema), so that records pickle
     (Dask). Derive from it (``@dataclass(frozen=True) class Study(record_class(SCHEMA, "StudyFields",
     __name__)): extra: int = 0``) to add what the loader derives from the file."""
-    key = (id(schema), name, module)
+    key = (id(schema), name)             # names are unique: nested ones carry their parent's
     if key not in _RECORD_CLASSES:
         attrs = [(k, _annotation(s, name + _camel(k), module)) for k, s in schema.fields.items()]
         cls = make_dataclass(name, attrs, frozen=True,
@@ -284,14 +284,14 @@ def _record(spec, value, name):
         return tuple(_record(spec.item, v, name) for v in value)
     if value is None or spec.open:
         return None if value is None else dict(value)
-    cls = next(c for (sid, n, _m), (_s, c) in _RECORD_CLASSES.items() if sid == id(spec) and n == name)
+    cls = _RECORD_CLASSES[(id(spec), name)][1]
     return cls(**{k: _record(s, value[k], name + _camel(k)) for k, s in spec.fields.items()})
 
 
 def typed(schema: Section, data: dict, cls, **extra):
     """Validated ``data`` as records of ``schema``: the top level is ``cls`` (``record_class(schema,
     NAME, module)`` or a subclass of it, with ``extra`` fields)."""
-    name = next(n for (sid, n, _m), (_s, c) in _RECORD_CLASSES.items() if sid == id(schema) and issubclass(cls, c))
+    name = next(c.__name__ for c in cls.__mro__ if (id(schema), c.__name__) in _RECORD_CLASSES)
     return cls(**{k: _record(s, data[k], name + _camel(k)) for k, s in schema.fields.items()}, **extra)
 
 

@@ -251,6 +251,11 @@ def apply_overrides(doc: YamlDocument, overrides: dict | None) -> YamlDocument:
 ContactSettings = record_class(CONTACT_SCHEMA, "ContactSettings", __name__)
 
 
+def _section(name: str, doc: str | None = None) -> property:
+    """A Scenario attribute that is the typed ``name`` section of its settings."""
+    return property(lambda self: getattr(self.settings, name), doc=doc or f"the scenario's ``{name}`` section")
+
+
 @dataclass
 class Scenario:
     """A validated contact scenario. Its fields are typed records of CONTACT_SCHEMA:
@@ -264,39 +269,15 @@ class Scenario:
     def __post_init__(self):
         self.settings: ContactSettings = typed(CONTACT_SCHEMA, self.data, ContactSettings)
 
-    # ---- the fields, typed ---------------------------------------------------------------
-    @property
-    def wheel(self):
-        return self.settings.wheel
-
-    @property
-    def rail(self):
-        return self.settings.rail
-
-    @property
-    def contact(self):
-        return self.settings.contact
-
-    @property
-    def frequency(self):
-        return self.settings.frequency
-
-    @property
-    def time_domain(self):
-        return self.settings.time_domain
-
-    @property
-    def acoustics(self):
-        return self.settings.acoustics
-
-    @property
-    def friction_curve(self):
-        """The settings of `cosim curve` (the scenario's ``curve`` section)."""
-        return self.settings.curve
-
-    @property
-    def variants(self):
-        return self.settings.variants
+    # ---- the fields, typed (the sections of ``settings``) ----------------------------------
+    wheel = _section("wheel")
+    rail = _section("rail")
+    contact = _section("contact")
+    frequency = _section("frequency")
+    time_domain = _section("time_domain")
+    acoustics = _section("acoustics")
+    friction_curve = _section("curve", "the settings of `cosim curve` (the scenario's ``curve`` section)")
+    variants = _section("variants")
 
     # ---- loading -----------------------------------------------------------------------
     @classmethod

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from cosim.output.results import ResultsFolder
-from cosim.studies.bogie_squeal import _curve_text, _rows, plan, study_curvings
+from cosim.studies.bogie_squeal import curve_text, plan, rows_by_curve, study_curvings
 from cosim.studies.executor import dask_client, execute
 from cosim.studies.mitigation import lever as make_lever
 
@@ -105,7 +105,7 @@ def run_bogie_mitigation(study, lever_name: str, out_dir, value_range=None, sche
 
 def threshold_table(study, table, lv) -> str:
     contacts = study.contacts
-    rows = _rows(study, table, "base")
+    rows = rows_by_curve(study, table, "base")
     lines = [f"# {study.title}: {lv.name} threshold per wheel", "",
              f"The least `{lv.path}` at which each contact of the leading bogie is stable (generalised Nyquist "
              f"count 0, the full closed-loop roots agreeing), searched over [{lv.low:g}, {lv.high:g}]; the mode "
@@ -115,7 +115,7 @@ def threshold_table(study, table, lv) -> str:
              "| curve | mu0 | " + " | ".join(c.replace("_", " ") for c in contacts) + " |",
              "|---|---|" + "---|" * len(contacts)]
     for (_curve_id, mu), entries in rows.items():
-        lines.append(f"| {_curve_text(entries)} | {mu:g} | "
+        lines.append(f"| {curve_text(entries)} | {mu:g} | "
                      + " | ".join(threshold_cell(entries.get(c)) for c in contacts) + " |")
     return "\n".join(lines)
 
@@ -124,7 +124,7 @@ def plot_threshold_map(res, study, table, lv) -> None:
     from cosim.output.plotting import figure
 
     contacts = study.contacts
-    rows = _rows(study, table, "base")
+    rows = rows_by_curve(study, table, "base")
     keys = list(rows)
     grid = np.full((len(keys), len(contacts)), np.nan)
     fig, ax = figure(figsize=(1.8 * len(contacts) + 3, 0.55 * len(keys) + 2.2))
@@ -142,7 +142,7 @@ def plot_threshold_map(res, study, table, lv) -> None:
     ax.set_xticks(range(len(contacts)))
     ax.set_xticklabels([c.replace("_", "\n") for c in contacts], fontsize=7)
     ax.set_yticks(range(len(keys)))
-    ax.set_yticklabels([f"{_curve_text(rows[k])}\nmu0 {k[1]:g}" for k in keys], fontsize=6)
+    ax.set_yticklabels([f"{curve_text(rows[k])}\nmu0 {k[1]:g}" for k in keys], fontsize=6)
     fig.colorbar(im, ax=ax, label=(f"log10 {lv.name}" if lv.scale == "log" else lv.name) + " threshold")
     ax.grid(False)
     ax.set_title(f"{study.title}\n{lv.name} each wheel needs to stop squealing (green: little, red: a lot); "

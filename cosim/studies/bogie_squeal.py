@@ -280,7 +280,7 @@ def _cell(e: dict) -> str:
     return f"**{txt}**" if e.get("squeal") else txt
 
 
-def _rows(study, table, variant):
+def rows_by_curve(study, table, variant):
     """{(curve_id, mu): {contact: entry}} in study order."""
     out = {}
     for e in table:
@@ -289,7 +289,7 @@ def _rows(study, table, variant):
     return out
 
 
-def _curve_text(entries: dict) -> str:
+def curve_text(entries: dict) -> str:
     e = next(iter(entries.values()))
     if "radius_m" not in e:
         return e["curve_id"]
@@ -313,12 +313,12 @@ def tables_markdown(study, table) -> str:
                              f"tabulated, from {study.contact_rows.source} (no curving run)."),
              "", "## Base case", "",
              head[:-1] + "| bogie (sum) |", sep + "---|"]
-    for (_cid, mu), ent in _rows(study, table, "base").items():
-        lines.append(f"| {_curve_text(ent)} | {mu:g} | " + " | ".join(cell(ent.get(c)) for c in contacts)
+    for (_cid, mu), ent in rows_by_curve(study, table, "base").items():
+        lines.append(f"| {curve_text(ent)} | {mu:g} | " + " | ".join(cell(ent.get(c)) for c in contacts)
                      + f" | {bogie_level(ent.values())} |")
-    base = _rows(study, table, "base")
+    base = rows_by_curve(study, table, "base")
     for v in study.variants:
-        vr = _rows(study, table, v.name)
+        vr = rows_by_curve(study, table, v.name)
         if not vr:
             continue
         sets = ", ".join(f"{k} = {val}" for k, val in v.set.items())
@@ -326,7 +326,7 @@ def tables_markdown(study, table) -> str:
                   "Each cell: base -> variant.", "", head, sep]
         for key, ent in vr.items():
             b = base.get(key, {})
-            lines.append(f"| {_curve_text(ent)} | {key[1]:g} | "
+            lines.append(f"| {curve_text(ent)} | {key[1]:g} | "
                          + " | ".join(f"{cell(b.get(c))} -> {cell(ent.get(c))}" for c in contacts) + " |")
     lines += ["", "## The contact cases (squeal-model convention: rail minus wheel, docs/bogie-squeal.md)", "",
               "| curve | mu0 | contact | wheel | gamma1 | gamma2 | gamma6 [1/m] | N [kN] | delta [deg] | Hertz |",
@@ -337,7 +337,7 @@ def tables_markdown(study, table) -> str:
             g = (e or {}).get("squeal_creepages")
             if not g:
                 continue
-            lines.append(f"| {_curve_text(ent)} | {mu:g} | {c.replace('_', ' ')} | {e['side']} | "
+            lines.append(f"| {curve_text(ent)} | {mu:g} | {c.replace('_', ' ')} | {e['side']} | "
                          f"{g['longitudinal']:.4f} | {g['lateral']:.4f} | {g['spin_per_m']:.3f} | "
                          f"{e['normal_load_N'] / 1e3:.1f} | {e['contact_angle_deg']:.1f} | "
                          f"{e.get('hertz') or 'not checked (tabulated)'} |")
@@ -359,14 +359,15 @@ def plot_squeal_tables(res, study, table):
     """SPL of every contact, one panel per variant: the squeal map of the study."""
     from cosim.output.plotting import figure
 
-    variants = ["base"] + [v.name for v in study.variants if _rows(study, table, v.name)]
+    variants = ["base"] + [v.name for v in study.variants if rows_by_curve(study, table, v.name)]
     contacts = study.contacts
     thr = study.squeal.squeal_threshold_dBA
-    fig, axs = figure(1, len(variants), figsize=(4.2 * len(variants) + 1.5, 0.55 * len(_rows(study, table, "base"))
-                                               + 2.2), squeeze=False, layout="constrained")
+    n_rows = len(rows_by_curve(study, table, "base"))
+    fig, axs = figure(1, len(variants), figsize=(4.2 * len(variants) + 1.5, 0.55 * n_rows + 2.2), squeeze=False,
+                      layout="constrained")
     im = None
     for ax, v in zip(axs[0], variants, strict=True):
-        rows = _rows(study, table, v)
+        rows = rows_by_curve(study, table, v)
         keys = list(rows)
         grid = np.full((len(keys), len(contacts)), np.nan)
         for i, k in enumerate(keys):
@@ -383,7 +384,7 @@ def plot_squeal_tables(res, study, table):
         ax.set_xticks(range(len(contacts)))
         ax.set_xticklabels([c.replace("_", "\n") for c in contacts], fontsize=7)
         ax.set_yticks(range(len(keys)))
-        ax.set_yticklabels([f"{_curve_text(rows[k])}\nmu0 {k[1]:g}" for k in keys], fontsize=6)
+        ax.set_yticklabels([f"{curve_text(rows[k])}\nmu0 {k[1]:g}" for k in keys], fontsize=6)
         ax.set_title(v, fontsize=9)
     if im is not None:
         fig.colorbar(im, ax=axs[0].tolist(), label="SPL at 7.5 m [dB(A)]")
@@ -482,5 +483,5 @@ def plot_curving_comparison(res, study, curvings, out):
 
 
 __all__ = ["HEADER", "curving_job", "run_curving_task", "curving_result", "run_curving_case", "tabulated_curving",
-           "study_curvings", "plan", "run_bogie_squeal", "cell", "tables_markdown", "bogie_level", "plot_squeal_tables",
-           "plot_example", "plot_curving_comparison"]
+           "study_curvings", "plan", "run_bogie_squeal", "cell", "rows_by_curve", "curve_text", "tables_markdown",
+           "bogie_level", "plot_squeal_tables", "plot_example", "plot_curving_comparison"]
