@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from . import DATA_DIR
-from .errors import DefinitionError
+from .errors import DefinitionError, short_repr
 from .modal import ModalStructure
 from .rail import DIRECTION_KEYS, RationalRail, rational_rail_from_coefficients
 from .schema import Field, ListOf, Section, validate
@@ -40,12 +40,15 @@ MODE = Section({
     "label": Field("str", nullable=True, doc="e.g. (0, 2, a) or rigid; default: mode N"),
     "kind": Field("str", nullable=True, choices=MODE_KINDS,
                   doc="rigid, axle or flexible; default from the label (rigid, axle) else flexible"),
-    "frequency_hz": Field("float", required=True, minimum=0.0, exclusive_minimum=True, unit="Hz"),
-    "modal_mass_kg": Field("float", required=True, minimum=0.0, exclusive_minimum=True, unit="kg"),
+    "frequency_hz": Field("float", required=True, minimum=0.0, exclusive_minimum=True, maximum=1e5, unit="Hz",
+                          doc="at most 100 kHz, five times the audible range"),
+    "modal_mass_kg": Field("float", required=True, minimum=1e-6, maximum=1e8, unit="kg",
+                           doc="1 mg to 100 000 t: the shipped modes have 0.4 kg to 1250 kg"),
     "damping_ratio": Field("float", required=True, minimum=0.0, maximum=1.0, exclusive_minimum=True,
                            exclusive_maximum=True),
-    "modeshape": Field("floats", required=True, length=6,
-                       doc="translations along 1, 2, 3 and rotations about 1, 2, 3 at the contact"),
+    "modeshape": Field("floats", required=True, length=6, minimum=-1e3, maximum=1e3,
+                       doc="translations along 1, 2, 3 and rotations about 1, 2, 3 at the contact (within "
+                           "1000: mass-normalised at the contact they are about 1)"),
 }, allow_extra=True, doc="one mode")
 
 MODAL_SCHEMA = Section({
@@ -54,12 +57,13 @@ MODAL_SCHEMA = Section({
     "title": Field("str", default=""),
     "source": Field("str", default=""),
     "side": Field("str", default="right", choices=("right", "left")),
-    "modes": ListOf(MODE, required=True, doc="the modes (Eqs 5.3-5.6)"),
+    "modes": ListOf(MODE, required=True, max_items=1000, doc="the modes (Eqs 5.3-5.6; the full FE wheel has 44)"),
 }, allow_extra=True, doc="a modal wheel or rail (kind: modal)")
 
 RATIONAL_DIRECTION = Section({
-    "denominator": Field("floats", required=True, doc="a1 ... am of s^m + a1 s^(m-1) + ... + am"),
-    "numerator": Field("floats", required=True, doc="b1 ... bm"),
+    "denominator": Field("floats", required=True, max_items=64,
+                         doc="a1 ... am of s^m + a1 s^(m-1) + ... + am (order at most 64; the UIC 60 fit has 11)"),
+    "numerator": Field("floats", required=True, max_items=64, doc="b1 ... bm"),
 }, allow_extra=True)
 
 RATIONAL_SCHEMA = Section({
@@ -126,7 +130,7 @@ def load_structure(path: str | Path) -> ModalStructure | RationalRail:
         return _rational(doc)
     if kind is None:
         raise _fail(doc, ("kind",), "missing field")
-    raise _fail(doc, ("kind",), f"must be one of {', '.join(KINDS)} (got {kind!r})")
+    raise _fail(doc, ("kind",), f"must be one of {', '.join(KINDS)} (got {short_repr(kind)})")
 
 
 def load_shipped(name: str):

@@ -2,6 +2,47 @@
 
 from __future__ import annotations
 
+import reprlib
+
+#: an error's reason is cut to this many characters (every echoed value is cut far shorter, by short_repr)
+MAX_REASON_CHARS = 1000
+#: characters of a value echoed in a message (short_repr's default)
+ECHO_CHARS = 80
+
+
+class _ShortRepr(reprlib.Repr):
+    """reprlib's bounded repr (a few items per level, a few levels: shared or recursive structures are
+    never expanded) with integers too long for ``repr`` (Python refuses over 4300 digits) described."""
+
+    def __init__(self):
+        super().__init__()
+        self.maxlevel, self.maxlist, self.maxtuple, self.maxdict, self.maxset = 3, 6, 6, 4, 6
+        self.maxstring, self.maxother, self.maxlong = 60, 60, 40
+
+    def repr_int(self, x, level):
+        if x.bit_length() > 200:                    # about 60 digits: say how many, do not print them
+            return f"<an integer of about {int(x.bit_length() * 0.30103) + 1} digits>"
+        return super().repr_int(x, level)
+
+
+_SHORT = _ShortRepr()
+
+
+def short_repr(value, limit: int = ECHO_CHARS) -> str:
+    """``repr(value)`` cut to at most ``limit`` characters (``...`` marks the cut), in bounded time and
+    memory for any value: the one way a message echoes what the user gave."""
+    try:
+        text = _SHORT.repr(value)
+    except Exception:  # noqa: BLE001 - a value whose repr fails is still described
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: max(limit - 3, 1)] + "..."
+
+
+def short_text(text, limit: int = ECHO_CHARS) -> str:
+    """``str(text)`` cut to at most ``limit`` characters (a key or a name in a message)."""
+    text = text if isinstance(text, str) else short_repr(text, limit)
+    return text if len(text) <= limit else text[: max(limit - 3, 1)] + "..."
+
 
 class InputError(ValueError):
     """Bad input from a user file or argument.
@@ -14,17 +55,19 @@ class InputError(ValueError):
         self.file = file
         self.field = field
         self.line = line
+        if len(message) > MAX_REASON_CHARS:
+            message = message[: MAX_REASON_CHARS - 3] + "..."
         self.reason = message
         super().__init__(self._format())
 
     def _format(self) -> str:
         where = ""
         if self.file:
-            where = str(self.file)
+            where = short_text(str(self.file), 300)
             if self.line is not None:
                 where += f":{self.line}"
             where += ": "
-        field = f"{self.field}: " if self.field else ""
+        field = f"{short_text(self.field, 300)}: " if self.field else ""
         return f"{where}{field}{self.reason}"
 
 
@@ -32,4 +75,4 @@ class DefinitionError(InputError):
     """A component definition (wheel, rail, contact data) is invalid."""
 
 
-__all__ = ["InputError", "DefinitionError"]
+__all__ = ["MAX_REASON_CHARS", "ECHO_CHARS", "short_repr", "short_text", "InputError", "DefinitionError"]

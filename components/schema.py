@@ -15,7 +15,7 @@ import sys
 from dataclasses import dataclass, field, fields, is_dataclass, make_dataclass
 from typing import Any
 
-from components.errors import InputError
+from components.errors import InputError, short_repr
 from components.yamlio import YamlDocument, format_path
 
 _MISSING = object()
@@ -32,7 +32,8 @@ class Field:
     exclusive_maximum: bool = False
     choices: tuple | None = None
     nullable: bool = False
-    length: int | None = None       # for "floats"
+    length: int | None = None       # for "floats": exactly this many
+    max_items: int | None = None    # for "floats": at most this many
     unit: str = ""
     doc: str = ""
 
@@ -53,44 +54,52 @@ class ListOf:
     required: bool = False
     default: list = field(default_factory=list)
     doc: str = ""
+    max_items: int | None = None    # at most this many items
 
 
 def _fail(doc: YamlDocument, path, msg):
     return doc.error(tuple(path), msg)
 
 
+def _range_text(spec: Field) -> str:
+    """'must lie in (0, 2]', 'must be positive', 'must be at most 10' for a field's bounds."""
+    if spec.minimum is not None and spec.maximum is not None:
+        lo, hi = "(" if spec.exclusive_minimum else "[", ")" if spec.exclusive_maximum else "]"
+        return f"must lie in {lo}{spec.minimum:g}, {spec.maximum:g}{hi}"
+    if spec.minimum is not None:
+        if spec.minimum == 0:
+            return f"must be {'positive' if spec.exclusive_minimum else 'non-negative'}"
+        return f"must be {'greater than' if spec.exclusive_minimum else 'at least'} {spec.minimum:g}"
+    if spec.maximum is not None:
+        return f"must be {'less than' if spec.exclusive_maximum else 'at most'} {spec.maximum:g}"
+    return "must be a finite number"
+
+
 def _check_number(doc, path, spec: Field, value):
     if isinstance(value, bool) or not isinstance(value, int | float):
         hint = ""
-        if isinstance(value, str):
+        if isinstance(value, str) and len(value) <= 100:
             try:
                 float(value)
                 hint = f"; write it as {float(value):.1e} with a dot in the mantissa (YAML reads {value} as text)"
             except ValueError:
                 pass
-        raise _fail(doc, path, f"must be a number (got {value!r}){hint}")
-    v = float(value)
+        raise _fail(doc, path, f"must be a number (got {short_repr(value)}){hint}")
+    try:
+        v = float(value)
+    except OverflowError:                    # an integer beyond 1.8e308
+        raise _fail(doc, path, f"{_range_text(spec)} (got {short_repr(value)})") from None
     if not math.isfinite(v):
-        raise _fail(doc, path, f"must be finite (got {value!r})")
+        raise _fail(doc, path, f"must be finite (got {short_repr(value)})")
     if spec.kind == "int":
         if isinstance(value, float) and not value.is_integer():
-            raise _fail(doc, path, f"must be a whole number (got {value!r})")
+            raise _fail(doc, path, f"must be a whole number (got {short_repr(value)})")
         v = int(value)
     lo_ok = spec.minimum is None or (v > spec.minimum if spec.exclusive_minimum else v >= spec.minimum)
     hi_ok = spec.maximum is None or (v < spec.maximum if spec.exclusive_maximum else v <= spec.maximum)
     if lo_ok and hi_ok:
         return v
-    if spec.minimum is not None and spec.maximum is not None:
-        lo, hi = "(" if spec.exclusive_minimum else "[", ")" if spec.exclusive_maximum else "]"
-        raise _fail(doc, path, f"must lie in {lo}{spec.minimum:g}, {spec.maximum:g}{hi} (got {v!r})")
-    if not lo_ok:
-        if spec.minimum == 0:
-            raise _fail(doc, path, f"must be {'positive' if spec.exclusive_minimum else 'non-negative'} (got {v!r})")
-        raise _fail(doc, path, f"must be {'greater than' if spec.exclusive_minimum else 'at least'} "
-                               f"{spec.minimum:g} (got {v!r})")
-    raise _fail(doc, path, f"must be {'less than' if spec.exclusive_maximum else 'at most'} {spec.maximum:g} "
-                           f"(got {v!r})")
-    return v
+    raise _fail(doc, path, f"{_range_text(spec)} (got {short_repr(v)})")
 
 
 def _validate_field(doc, path, spec: Field, value):
@@ -103,17 +112,19 @@ def _validate_field(doc, path, spec: Field, value):
         v = _check_number(doc, path, spec, value)
     elif k == "str":
         if not isinstance(value, str):
-            raise _fail(doc, path, f"must be text (got {value!r})")
+            raise _fail(doc, path, f"must be text (got {short_repr(value)})")
         v = value
     elif k == "bool":
         if not isinstance(value, bool):
-            raise _fail(doc, path, f"must be true or false (got {value!r})")
+            raise _fail(doc, path, f"must be true or false (got {short_repr(value)})")
         v = value
     elif k == "floats":
         if not isinstance(value, list):
-            raise _fail(doc, path, f"must be a list of numbers (got {value!r})")
+            raise _fail(doc, path, f"must be a list of numbers (got {short_repr(value)})")
         if spec.length is not None and len(value) != spec.length:
             raise _fail(doc, path, f"must have {spec.length} entries (got {len(value)})")
+        if spec.max_items is not None and len(value) > spec.max_items:
+            raise _fail(doc, path, f"must have at most {spec.max_items} entries (got {len(value)})")
         item = Field("float", minimum=spec.minimum, maximum=spec.maximum,
                      exclusive_minimum=spec.exclusive_minimum, exclusive_maximum=spec.exclusive_maximum)
         v = [_check_number(doc, tuple(path) + (i,), item, x) for i, x in enumerate(value)]
@@ -122,7 +133,7 @@ def _validate_field(doc, path, spec: Field, value):
     else:  # pragma: no cover - schema bug
         raise AssertionError(k)
     if spec.choices is not None and v not in spec.choices:
-        raise _fail(doc, path, f"must be one of {', '.join(map(str, spec.choices))} (got {v!r})")
+        raise _fail(doc, path, f"must be one of {', '.join(map(str, spec.choices))} (got {short_repr(v)})")
     return v
 
 
@@ -131,13 +142,15 @@ def _validate(doc, path, spec, value):
         return _validate_field(doc, path, spec, value)
     if isinstance(spec, ListOf):
         if not isinstance(value, list):
-            raise _fail(doc, path, "must be a list")
+            raise _fail(doc, path, f"must be a list (got {short_repr(value)})")
+        if spec.max_items is not None and len(value) > spec.max_items:
+            raise _fail(doc, path, f"must have at most {spec.max_items} entries (got {len(value)})")
         return [_validate(doc, tuple(path) + (i,), spec.item, x) for i, x in enumerate(value)]
     if isinstance(spec, Section):
         if value is None and spec.nullable:
             return None
         if not isinstance(value, dict):
-            raise _fail(doc, path, f"must be a mapping of fields (got {value!r})")
+            raise _fail(doc, path, f"must be a mapping of fields (got {short_repr(value)})")
         if spec.open:
             return dict(value)
         out = {k: v for k, v in value.items() if k not in spec.fields} if spec.allow_extra else {}
@@ -325,7 +338,8 @@ def describe(schema: Section, prefix: str = "") -> list[str]:
             if not spec.open:
                 lines.extend(describe(spec, p + "."))
         elif isinstance(spec, ListOf):
-            lines.append(f"- `{p}`: list. {spec.doc}")
+            most = f" (at most {spec.max_items})" if spec.max_items is not None else ""
+            lines.append(f"- `{p}`: list{most}. {spec.doc}")
             if isinstance(spec.item, Section):
                 lines.extend(describe(spec.item, p + "[]."))
         else:
@@ -338,6 +352,8 @@ def describe(schema: Section, prefix: str = "") -> list[str]:
                 lo_v = f"{spec.minimum:g}" if spec.minimum is not None else "-inf"
                 hi_v = f"{spec.maximum:g}" if spec.maximum is not None else "inf"
                 bits.append(f"range {lo}{lo_v}, {hi_v}{hi}")
+            if spec.max_items is not None:
+                bits.append(f"at most {spec.max_items} entries")
             if spec.nullable:
                 bits.append("may be null")
             if spec.choices:

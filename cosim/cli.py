@@ -10,11 +10,9 @@ import json
 import sys
 from pathlib import Path
 
-import yaml
-
-from components.errors import InputError
+from components.errors import InputError, short_repr
 from components.schema import Field, check_value, field_at
-from components.yamlio import read_yaml
+from components.yamlio import read_yaml, read_yaml_value
 from cosim.tools.bench import BENCHES
 
 
@@ -32,7 +30,7 @@ def _number(kind: str = "float", option_field: Field | None = None, **bounds):
             value = float(text) if spec.kind == "float" else int(text)
         except ValueError:
             word = "a number" if spec.kind == "float" else "a whole number"
-            raise argparse.ArgumentTypeError(f"must be {word} (got {text!r})") from None
+            raise argparse.ArgumentTypeError(f"must be {word} (got {short_repr(text)})") from None
         try:
             return check_value(spec, value, "")
         except InputError as exc:
@@ -93,12 +91,9 @@ def _parse_sets(items) -> dict:
     out = {}
     for item in items or []:
         if "=" not in item:
-            raise InputError(f"--set needs PATH=VALUE (got {item!r})", field="--set")
+            raise InputError(f"--set needs PATH=VALUE (got {short_repr(item)})", field="--set")
         k, v = item.split("=", 1)
-        try:
-            val = yaml.safe_load(v)
-        except yaml.YAMLError:
-            raise InputError(f"--set value is not valid YAML: {v!r}", field=k) from None
+        val = read_yaml_value(v, k.strip())      # bounded: size, aliases, nesting; errors name the path
         if isinstance(val, str):          # PyYAML reads 1e-5 as text: a number is meant
             try:
                 val = float(val)
@@ -256,7 +251,7 @@ def cmd_fmus(args) -> int:
         names = {}
         for m in args.map or []:
             if "=" not in m:
-                raise InputError(f"--map needs ROLE=NAME (got {m!r})", field="--map")
+                raise InputError(f"--map needs ROLE=NAME (got {short_repr(m)})", field="--map")
             k, v = m.split("=", 1)
             names[k.strip()] = v.strip()
         info, problems = check_fmu(args.fmu, args.role, names, dynamic=not args.no_dynamic)

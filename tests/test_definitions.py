@@ -35,7 +35,7 @@ def write(tmp_path, body):
     ("{label: x, frequency_hz: 418.0, damping_ratio: 1.0e-4, modeshape: [0, 1, 0, 0, 0, 0]}",
      "modes[1].modal_mass_kg", 5, "missing"),
     ("{label: x, frequency_hz: 418.0, modal_mass_kg: -0.5, damping_ratio: 1.0e-4, modeshape: [0, 1, 0, 0, 0, 0]}",
-     "modes[1].modal_mass_kg", 5, "positive"),
+     "modes[1].modal_mass_kg", 5, "must lie in [1e-06, 1e+08]"),
     ("{label: x, frequency_hz: 418.0, modal_mass_kg: 0.5, damping_ratio: 1.5, modeshape: [0, 1, 0, 0, 0, 0]}",
      "modes[1].damping_ratio", 5, "(0, 1)"),
     ("{label: x, frequency_hz: .nan, modal_mass_kg: 0.5, damping_ratio: 0.1, modeshape: [0, 1, 0, 0, 0, 0]}",

@@ -35,7 +35,8 @@ SQUEAL = Section({
                            doc="lambda of Eq 2.29 (Section 7.3.1: 0.3)"),
     "saturation_coefficient": Field("float", default=0.005, minimum=0.0, exclusive_minimum=True,
                                     doc="kappa of Eq 2.28 (Section 7.3.1: 0.005)"),
-    "squeal_threshold_dBA": Field("float", default=DEFAULT_SQUEAL_THRESHOLD_DBA, unit="dB(A)",
+    "squeal_threshold_dBA": Field("float", default=DEFAULT_SQUEAL_THRESHOLD_DBA, minimum=-50.0, maximum=200.0,
+                                  unit="dB(A)",
                                   doc="a contact squeals when its time-domain SPL at 7.5 m exceeds this "
                                       "and the vibration does not decay (Table 7-4)"),
     "case_outputs": Field("str", default="full", choices=CASE_OUTPUTS,
@@ -52,9 +53,9 @@ BOGIE_SQUEAL_SCHEMA = Section({
     "source": Field("str", required=True, doc="where its parameters come from"),
     "description": Field("str", default="", doc="free text"),
     "kind": Field("str", required=True, choices=("bogie_squeal",), doc="scenario kind: bogie_squeal"),
-    "curves": ListOf(Field("str"), required=True,
+    "curves": ListOf(Field("str"), required=True, max_items=1000,
                      doc="curving scenarios (kind: curving), relative to this file"),
-    "frictions": Field("floats", default=[0.3, 0.4], minimum=0.0, exclusive_minimum=True, maximum=1.0,
+    "frictions": Field("floats", default=[0.3, 0.4], minimum=0.0, exclusive_minimum=True, maximum=1.0, max_items=100,
                        doc="Coulomb friction coefficients mu0 at which every curve is run (curving and squeal)"),
     "contacts": ListOf(Field("str", choices=CONTACT_NAMES), default=list(CONTACT_NAMES),
                        doc="the contacts of the leading bogie to analyse"),
@@ -70,14 +71,15 @@ BOGIE_SQUEAL_SCHEMA = Section({
     "squeal": SQUEAL,
     "variants": ListOf(Section({
         "name": Field("str", required=True),
-        "frictions": Field("floats", nullable=True, minimum=0.0, exclusive_minimum=True,
+        "frictions": Field("floats", nullable=True, minimum=0.0, exclusive_minimum=True, maximum=1.0, max_items=100,
                            doc="friction levels it applies to (null: all)"),
         "set": Section({}, open=True, doc="overrides PATH: VALUE on the contact cases"),
-    }), doc="e.g. wheel damping x10 / x50 (Table 7-5), falling ratio 0.1 (Table 7-6)"),
+    }), max_items=1000, doc="e.g. wheel damping x10 / x50 (Table 7-5), falling ratio 0.1 (Table 7-6)"),
     "example": Section({
         "curve": Field("str", nullable=True, doc="curving scenario of the bogie example figure "
                                                  "(Figures 7-1/7-2); null: the first curve"),
-        "friction": Field("float", nullable=True, doc="its friction level; null: the first"),
+        "friction": Field("float", nullable=True, minimum=0.0, exclusive_minimum=True, maximum=1.0,
+                          doc="its friction level; null: the first"),
     }, doc="the case drawn contact by contact"),
 })
 

@@ -26,9 +26,10 @@ CURVING_SCHEMA = Section({
         "overrides": Section({}, open=True, doc="parameter -> value (SI), e.g. the blanks of the Wickens column"),
     }, doc="the 17-DOF vehicle"),
     "curve": Section({
-        "radius_m": Field("float", required=True, minimum=10.0, unit="m", doc="curve radius (right-hand curve)"),
-        "speed_m_s": Field("float", required=True, minimum=0.0, exclusive_minimum=True, unit="m/s",
-                           doc="vehicle speed"),
+        "radius_m": Field("float", required=True, minimum=10.0, maximum=1e5, unit="m",
+                          doc="curve radius (right-hand curve; at most 100 km, practically straight)"),
+        "speed_m_s": Field("float", required=True, minimum=0.0, exclusive_minimum=True, maximum=100.0, unit="m/s",
+                           doc="vehicle speed (at most 100 m/s)"),
         "cant_deg": Field("float", default=0.0, minimum=-10.0, maximum=10.0, unit="deg", doc="track cant"),
         "friction": Field("float", default=0.3, minimum=0.0, exclusive_minimum=True, maximum=1.0,
                           doc="Coulomb friction coefficient mu0 (FASTSIM, no falling law)"),

@@ -19,11 +19,11 @@ from components.contact.hertz import (
     hertz_stiffness_from_ellipse,
 )
 from components.definitions import load_structure, resolve_definition_path
-from components.errors import DefinitionError, InputError
+from components.errors import DefinitionError, InputError, short_repr, short_text
 from components.modal import ModalStructure
 from components.schema import Field, ListOf, Section, record_class, set_path, typed, validate
 from components.wheel import prepare_wheel
-from components.yamlio import YamlDocument, read_yaml, read_yaml_text
+from components.yamlio import YamlDocument, check_regular_file, read_yaml, read_yaml_text
 
 POSITION = Section({
     "lateral": Field("float", default=0.0, minimum=-0.2, maximum=0.2, unit="m",
@@ -44,8 +44,9 @@ CONTACT_SCHEMA = Section({
         "side": Field("str", default="right", choices=("right", "left"),
                       doc="left mirrors the right-hand definition"),
         "contact_position_m": POSITION,
-        "damping_factor": Field("float", default=1.0, minimum=0.0, exclusive_minimum=True,
-                                doc="damping treatment: factor on the flexible modes' damping ratios"),
+        "damping_factor": Field("float", default=1.0, minimum=1e-3, maximum=1e4,
+                                doc="damping treatment: factor on the flexible modes' damping ratios (1e-3 to "
+                                    "1e4: beyond, every ratio is ~0 or over-critical)"),
         "damping_cap": Field("float", nullable=True, minimum=0.0, maximum=1.0, exclusive_minimum=True,
                              exclusive_maximum=True, doc="treated ratios are not raised above this"),
         "damping_applies_to": Field("str", default="flexible", choices=("flexible", "all"),
@@ -70,18 +71,20 @@ CONTACT_SCHEMA = Section({
         "fmu_variables": Section({}, open=True, doc="role -> the FMU's variable name"),
     }, doc="the rail"),
     "contact": Section({
-        "normal_load_N": Field("float", required=True, minimum=0, exclusive_minimum=True, unit="N",
-                               doc="steady normal load N0"),
-        "rolling_speed_m_s": Field("float", required=True, minimum=0, exclusive_minimum=True, unit="m/s",
-                                   doc="rolling speed V0"),
+        "normal_load_N": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=1e6, unit="N",
+                               doc="steady normal load N0 (at most 1 MN: a wheel carries about 100 kN)"),
+        "rolling_speed_m_s": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=150.0,
+                                   unit="m/s", doc="rolling speed V0 (at most 150 m/s: the rail speed record is "
+                                                   "160 m/s)"),
         "semi_axes_m": Section({
-            "a": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=0.1, unit="m",
-                       doc="along the rolling direction"),
-            "b": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=0.1, unit="m",
-                       doc="lateral"),
+            "a": Field("float", required=True, minimum=1e-5, maximum=0.1, unit="m",
+                       doc="along the rolling direction (10 um to 0.1 m)"),
+            "b": Field("float", required=True, minimum=1e-5, maximum=0.1, unit="m",
+                       doc="lateral (10 um to 0.1 m)"),
         }, required=True, doc="contact ellipse at N0"),
-        "hertz_stiffness_N_m": Field("float", nullable=True, minimum=0, exclusive_minimum=True, unit="N/m",
-                                     doc="linearised contact stiffness k_H; null = from the ellipse (Hertz)"),
+        "hertz_stiffness_N_m": Field("float", nullable=True, minimum=1e3, maximum=1e12, unit="N/m",
+                                     doc="linearised contact stiffness k_H (1e3 to 1e12 N/m; steel wheels "
+                                         "about 1e9); null = from the ellipse (Hertz)"),
         "contact_angle_deg": Field("float", default=0.0, minimum=-90, maximum=90, exclusive_minimum=True,
                                    exclusive_maximum=True, unit="deg",
                                    doc="rotation of the contact plane about the rolling direction"),
@@ -95,30 +98,32 @@ CONTACT_SCHEMA = Section({
                          doc="Coulomb coefficient"),
             "falling_ratio": Field("float", default=0.0, minimum=0, maximum=1, exclusive_maximum=True,
                                    doc="lambda of Eq 2.29"),
-            "saturation_coefficient": Field("float", default=0.005, minimum=0, exclusive_minimum=True,
-                                            doc="kappa of Eq 2.28"),
+            "saturation_coefficient": Field("float", default=0.005, minimum=0, exclusive_minimum=True, maximum=1.0,
+                                            doc="kappa of Eq 2.28 (a creepage: at most 1)"),
             "variant": Field("str", default="weighting", choices=("weighting", "local", "none"),
                              doc="how the falling law enters (docs/friction.md)"),
             "spin_in_resultant": Field("bool", default=False,
                                        doc="include sqrt(ab) gamma6 in |gamma| of the weighting"),
         }, required=True, doc="falling friction law (Eqs 2.28-2.29)"),
         "material": Section({
-            "shear_modulus_Pa": Field("float", default=7.9e10, minimum=0, exclusive_minimum=True, unit="Pa"),
+            "shear_modulus_Pa": Field("float", default=7.9e10, minimum=1e6, maximum=1e12, unit="Pa",
+                                      doc="1 MPa (rubber) to 1 TPa (beyond diamond)"),
             "poisson_ratio": Field("float", default=0.27, minimum=0, maximum=0.5),
-            "youngs_modulus_Pa": Field("float", nullable=True, minimum=0, exclusive_minimum=True, unit="Pa",
+            "youngs_modulus_Pa": Field("float", nullable=True, minimum=1e6, maximum=3e12, unit="Pa",
                                        doc="for the Hertz stiffness; null = 2 G (1 + nu)"),
         }, doc="steel (defaults of Table C-1: G = 79 GPa, nu = 0.27)"),
         "fastsim": Section({
-            "nx": Field("int", default=30, minimum=2, maximum=1000),
-            "ny": Field("int", default=20, minimum=2, maximum=1000),
+            "nx": Field("int", default=30, minimum=2, maximum=1000, doc="cells along the rolling direction"),
+            "ny": Field("int", default=20, minimum=2, maximum=1000, doc="strips across"),
             "bound": Field("str", default="parabolic", choices=("parabolic", "elliptic")),
         }, doc="FASTSIM grid and traction bound"),
         "creep_model": Field("str", default="fastsim", choices=("fastsim", "shen_hedrick_elkins")),
         "creep_coefficients": Section({
-            "C11": Field("float", required=True, minimum=0, exclusive_minimum=True),
-            "C22": Field("float", required=True, minimum=0, exclusive_minimum=True),
-            "C23": Field("float", required=True, minimum=0, exclusive_minimum=True),
-            "C33": Field("float", nullable=True, minimum=0, exclusive_minimum=True),
+            "C11": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=100.0,
+                         doc="Kalker's table: 2.5 to 20"),
+            "C22": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=100.0),
+            "C23": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=100.0),
+            "C33": Field("float", nullable=True, minimum=0, exclusive_minimum=True, maximum=100.0),
         }, nullable=True, doc="Kalker's coefficients to use instead of the table (e.g. those of Table C-1); "
                               "null = Kalker's table for the ellipse and Poisson's ratio"),
         "slip_rule": Field("str", default="bound_scaling", choices=("bound_scaling", "directional"),
@@ -127,7 +132,8 @@ CONTACT_SCHEMA = Section({
                                  doc="semi-axes follow the load as N^(1/3), or stay fixed"),
     }, required=True, doc="the contact"),
     "frequency": Section({
-        "range_hz": Field("floats", default=[0.0, 5000.0], length=2, minimum=0, unit="Hz"),
+        "range_hz": Field("floats", default=[0.0, 5000.0], length=2, minimum=0, maximum=1e5, unit="Hz",
+                          doc="at most 100 kHz: five times the audible range"),
     }, doc="frequency-domain settings"),
     "time_domain": Section({
         "duration_s": Field("float", default=1.0, minimum=0, exclusive_minimum=True, maximum=100.0, unit="s"),
@@ -144,38 +150,48 @@ CONTACT_SCHEMA = Section({
                             "with our fast rail and contact)"),
         "disturbance": Section({
             "target": Field("str", default="wheel.force_lateral", doc="input that receives the force pulse"),
-            "value": Field("float", default=100.0, unit="N", doc="pulse height"),
-            "start_s": Field("float", default=0.0, minimum=0.0, unit="s"),
-            "duration_s": Field("float", default=1.0e-4, minimum=0.0, exclusive_minimum=True, unit="s"),
+            "value": Field("float", default=100.0, minimum=-1e6, maximum=1e6, unit="N",
+                           doc="pulse height (at most 1 MN either way, as the normal load)"),
+            "start_s": Field("float", default=0.0, minimum=0.0, maximum=100.0, unit="s",
+                             doc="at most the longest run (100 s)"),
+            "duration_s": Field("float", default=1.0e-4, minimum=0.0, exclusive_minimum=True, maximum=100.0,
+                                unit="s"),
         }, doc="a short force pulse that starts the self-excited vibration from the steady state"),
         "initial_conditions": ListOf(Section({
-            "lateral_displacement_m": Field("float", default=0.0, unit="m"),
-            "lateral_creepage": Field("float", required=True, doc="total lateral creepage at t = 0"),
-        }), doc="phase-plane runs from given initial states (single-mode wheel, Figures 4-5 to 4-8)"),
+            "lateral_displacement_m": Field("float", default=0.0, minimum=-0.1, maximum=0.1, unit="m",
+                                            doc="within 0.1 m, the flangeway"),
+            "lateral_creepage": Field("float", required=True, minimum=-1.0, maximum=1.0,
+                                      doc="total lateral creepage at t = 0"),
+        }), max_items=100, doc="phase-plane runs from given initial states (single-mode wheel, Figures 4-5 to 4-8)"),
         "limit_cycle": Section({
-            "window_s": Field("float", default=0.02, minimum=0, exclusive_minimum=True, unit="s"),
+            "window_s": Field("float", default=0.02, minimum=1e-4, maximum=100.0, unit="s",
+                              doc="0.1 ms (two samples) to the longest run"),
             "windows": Field("int", default=5, minimum=2, maximum=1000),
             "tolerance": Field("float", default=0.02, minimum=0, exclusive_minimum=True, maximum=1.0),
         }, doc="steady amplitude: RMS of consecutive windows within the tolerance"),
-        "max_velocity_m_s": Field("float", default=50.0, minimum=0, exclusive_minimum=True, unit="m/s",
-                                  doc="divergence guard: a structure velocity beyond this stops the run"),
+        "max_velocity_m_s": Field("float", default=50.0, minimum=0, exclusive_minimum=True, maximum=1e3, unit="m/s",
+                                  doc="divergence guard: a structure velocity beyond this stops the run (at "
+                                      "most 1 km/s, well past any vibration)"),
         "spectrum": Section({
-            "last_s": Field("float", default=0.5, minimum=0, exclusive_minimum=True, unit="s"),
-            "window_s": Field("float", default=0.25, minimum=0, exclusive_minimum=True, unit="s"),
+            "last_s": Field("float", default=0.5, minimum=1e-4, maximum=100.0, unit="s",
+                            doc="0.1 ms to the longest run"),
+            "window_s": Field("float", default=0.25, minimum=1e-4, maximum=100.0, unit="s",
+                              doc="0.1 ms to the longest run"),
         }, doc="spectra of the last part of the run, rectangular windows (Section 5.7.2.1)"),
     }, doc="time-domain settings of `cosim run`"),
     "acoustics": Section({
-        "distance_m": Field("float", default=7.5, minimum=0, exclusive_minimum=True, unit="m",
-                            doc="receiver distance (7.5 m; 1 m for the twin-disc rig)"),
+        "distance_m": Field("float", default=7.5, minimum=0.01, maximum=1e4, unit="m",
+                            doc="receiver distance (7.5 m; 1 m for the twin-disc rig; 1 cm to 10 km)"),
         "angle_deg": Field("float", default=0.0, minimum=-90, maximum=90, unit="deg",
                            doc="receiver direction from the axle axis (dipole directivity of axial modes)"),
         "directivity": Field("bool", default=True,
                              doc="true: dipole directivity 10 lg(3 cos^2 angle) for axial modes (Eq G.20); false: "
                                  "point source without directivity (the thesis' parametric and bogie studies, "
                                  "Section 5.7.2.3)"),
-        "wheel_radius_m": Field("float", default=0.42, minimum=0, exclusive_minimum=True, unit="m"),
-        "hub_radius_m": Field("float", default=0.10, minimum=0, unit="m"),
-        "tyre_width_m": Field("float", default=0.135, minimum=0, exclusive_minimum=True, unit="m"),
+        "wheel_radius_m": Field("float", default=0.42, minimum=0.01, maximum=5.0, unit="m",
+                                doc="1 cm (a model) to 5 m"),
+        "hub_radius_m": Field("float", default=0.10, minimum=0, maximum=5.0, unit="m"),
+        "tyre_width_m": Field("float", default=0.135, minimum=1e-3, maximum=1.0, unit="m"),
         "axial_mean_square_ratio": Field("float", default=0.5, minimum=0, exclusive_minimum=True, maximum=10,
                                          doc="web/tyre mean-square axial velocity over the contact's (Eq G.6)"),
         "radial_mean_square_ratio": Field("float", default=1.0, minimum=0, exclusive_minimum=True, maximum=10,
@@ -192,14 +208,15 @@ CONTACT_SCHEMA = Section({
     }, doc="wheel sound radiation (Appendix G)"),
     "curve": Section({
         "direction": Field("str", default="lateral", choices=("longitudinal", "lateral", "spin")),
-        "max_creepage": Field("float", nullable=True, minimum=0, exclusive_minimum=True,
-                              doc="upper end of the creepage axis (default 0.03, 3/m for spin)"),
+        "max_creepage": Field("float", nullable=True, minimum=0, exclusive_minimum=True, maximum=100.0,
+                              doc="upper end of the creepage axis (default 0.03, 3/m for spin; at most 100, the "
+                                  "largest spin creepage in 1/m)"),
         "points": Field("int", default=601, minimum=11, maximum=100000),
     }, doc="settings of `cosim curve`"),
     "variants": ListOf(Section({
         "name": Field("str", required=True),
         "set": Section({}, open=True, doc="overrides PATH: VALUE"),
-    }), doc="named variants (e.g. damping factors of Case 12), each a set of overrides"),
+    }), max_items=1000, doc="named variants (e.g. damping factors of Case 12), each a set of overrides"),
 })
 
 
@@ -215,13 +232,14 @@ def block_kinds(choice) -> dict:
     if isinstance(choice, dict):
         unknown = set(choice) - set(BLOCK_ROLES)
         if unknown:
-            raise ValueError(f"unknown block {sorted(unknown)[0]!r}; blocks are {', '.join(BLOCK_ROLES)}")
+            first = sorted(map(str, unknown))[0]
+            raise ValueError(f"unknown block {short_repr(first)}; blocks are {', '.join(BLOCK_ROLES)}")
         bad = {k: v for k, v in choice.items() if v not in BLOCK_KINDS}
         if bad:
             k, v = next(iter(bad.items()))
-            raise ValueError(f"{k}: must be fmu or native (got {v!r})")
+            raise ValueError(f"{k}: must be fmu or native (got {short_repr(v)})")
         return {r: choice.get(r, "native") for r in BLOCK_ROLES}
-    raise ValueError(f"must be fmu, native or a mapping of {', '.join(BLOCK_ROLES)} to them (got {choice!r})")
+    raise ValueError(f"must be fmu, native or a mapping of {', '.join(BLOCK_ROLES)} to them (got {short_repr(choice)})")
 
 
 def describe_blocks(kinds: dict) -> str:
@@ -338,7 +356,11 @@ class Scenario:
                 continue
             p = resolve_definition_path(name, self.base_dir)
             if not p.exists():
-                raise self._doc.error((body, "definition"), f"definition file not found: {name}")
+                raise self._doc.error((body, "definition"), f"definition file not found: {short_text(name)}")
+            try:
+                check_regular_file(p)            # before reading: a FIFO or /dev/zero would never end
+            except InputError as exc:
+                raise self._doc.error((body, "definition"), f"{short_text(str(p), 200)}: {exc.reason}") from None
             s = load_structure(p)
             if body == "wheel" and not isinstance(s, ModalStructure):
                 raise self._doc.error(("wheel", "definition"), "a wheel must be a modal definition (kind: modal)")
@@ -354,7 +376,7 @@ class Scenario:
             if v.name == name:
                 return Scenario._from_doc(self._doc, self.path, dict(v.set))
         names = [v.name for v in self.variants]
-        raise InputError(f"no variant {name!r} (known: {', '.join(names) or 'none'})",
+        raise InputError(f"no variant {short_repr(name)} (known: {', '.join(names) or 'none'})",
                          file=str(self.path), field="variants")
 
     # ---- building blocks ---------------------------------------------------------------
@@ -417,7 +439,11 @@ class Scenario:
             return None
         path = Path(p) if Path(p).is_absolute() else self.base_dir / p
         if not path.exists():
-            raise self._doc.error((body, "fmu"), f"FMU file not found: {p}")
+            raise self._doc.error((body, "fmu"), f"FMU file not found: {short_text(p)}")
+        try:
+            check_regular_file(path, max_bytes=None)
+        except InputError as exc:
+            raise self._doc.error((body, "fmu"), f"{short_text(str(path), 200)}: {exc.reason}") from None
         return path
 
     def hertz_stiffness(self) -> float:

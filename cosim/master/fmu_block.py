@@ -4,20 +4,25 @@ Each call's status is checked (after FMPy's discipline): Discard, Error and Fata
 with an :class:`FmuError` naming the block, the FMU file and the call; outputs or derivatives that
 are not finite do the same. The hot calls (states, inputs, outputs, derivatives) go straight to
 the FMU's C functions with preallocated buffers. An FMU is extracted into a temporary folder that
-is removed on ``terminate`` (archives whose paths escape their folder are refused).
+is removed on ``terminate`` or on any failure (archives whose paths escape their folder, with too many
+entries, too large or too highly compressed entries are refused before anything is read: check_archive).
 """
 
 from __future__ import annotations
 
 import ctypes
 import math
+import os
 import shutil
+import stat
 import tempfile
 import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
 
+from components.errors import short_repr, short_text
 from cosim.master.blocks import Block
 
 STATUS = {0: "OK", 1: "Warning", 2: "Discard", 3: "Error", 4: "Fatal", 5: "Pending"}
@@ -31,14 +36,108 @@ class FmuError(RuntimeError):
     """An FMU call failed (exit status 1)."""
 
 
+#: the most an FMU may unpack to, in bytes (its entries' sizes summed); the environment variable
+#: COSIM_FMU_MAX_UNPACKED_BYTES overrides it (for FMUs with large resources)
+FMU_MAX_UNPACKED_BYTES = 2**30
+FMU_MAX_UNPACKED_ENV = "COSIM_FMU_MAX_UNPACKED_BYTES"
+#: entries of an FMU archive (binaries, sources, resources: a generated FMU has tens)
+FMU_MAX_ENTRIES = 10_000
+#: the largest compression ratio of an entry that unpacks to more than FMU_RATIO_MIN_BYTES (zeros
+#: compress about 1000:1 with deflate, binaries and tables 2-20:1)
+FMU_MAX_RATIO = 200
+FMU_RATIO_MIN_BYTES = 2**20
+
+
+def fmu_unpack_limit() -> int:
+    """FMU_MAX_UNPACKED_BYTES, or the value of $COSIM_FMU_MAX_UNPACKED_BYTES (a positive number of bytes)."""
+    text = os.environ.get(FMU_MAX_UNPACKED_ENV, "").strip()
+    if not text:
+        return FMU_MAX_UNPACKED_BYTES
+    try:
+        value = int(float(text)) if len(text) <= 30 else -1
+    except (ValueError, OverflowError):
+        value = -1
+    if value <= 0:
+        raise FmuError(f"{FMU_MAX_UNPACKED_ENV} must be a positive number of bytes (got {short_repr(text)})")
+    return value
+
+
+def _mib(n: int) -> str:
+    return f"{n / 2**20:.1f} MiB"
+
+
+def check_archive(path: str | Path) -> list:
+    """The entries of an FMU archive, checked before anything is read or unpacked: a regular file, a
+    zip archive, at most FMU_MAX_ENTRIES entries, none escaping its folder, none compressed more than
+    FMU_MAX_RATIO:1 (beyond FMU_RATIO_MIN_BYTES), at most fmu_unpack_limit() bytes in all. Raises
+    FmuError naming the FMU and the entry."""
+    path = Path(path)
+    try:
+        st = path.stat()
+    except OSError as exc:
+        raise FmuError(f"FMU {path}: cannot read ({exc.strerror or exc})") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise FmuError(f"FMU {path}: not a regular file; refused")
+    limit = fmu_unpack_limit()
+    try:
+        with zipfile.ZipFile(path) as z:
+            infos = z.infolist()
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError):
+        raise FmuError(f"FMU {path}: not a valid FMU archive") from None
+    if len(infos) > FMU_MAX_ENTRIES:
+        raise FmuError(f"FMU {path}: {len(infos)} archive entries, more than {FMU_MAX_ENTRIES}; refused")
+    root = Path("/__fmu__")
+    total = 0
+    for info in infos:
+        name = short_repr(info.filename)
+        target = Path(os.path.normpath(root / info.filename))
+        if info.filename.startswith(("/", "\\")) or (target != root and root not in target.parents):
+            raise FmuError(f"FMU {path}: archive entry {name} escapes its folder; refused")
+        if info.file_size > FMU_RATIO_MIN_BYTES and info.file_size > FMU_MAX_RATIO * max(info.compress_size, 1):
+            raise FmuError(f"FMU {path}: archive entry {name} unpacks to {_mib(info.file_size)} from "
+                           f"{info.compress_size} bytes, compressed more than {FMU_MAX_RATIO}:1 (a zip bomb?); "
+                           "refused")
+        total += info.file_size
+        if total > limit:
+            raise FmuError(f"FMU {path}: unpacks to more than {_mib(limit)} (at archive entry {name}); refused "
+                           f"(${FMU_MAX_UNPACKED_ENV} raises the limit)")
+    return infos
+
+
 def safe_extract(path: Path, dest: Path) -> None:
-    with zipfile.ZipFile(path) as z:
-        root = dest.resolve()
-        for info in z.infolist():
-            target = (dest / info.filename).resolve()
-            if root != target and root not in target.parents:
-                raise FmuError(f"FMU {path}: archive entry {info.filename!r} escapes its folder; refused")
-        z.extractall(dest)
+    """Unpack a checked FMU (check_archive) into ``dest``, counting the bytes written: an entry that
+    unpacks to more than its header says stops the extraction (the caller removes ``dest``)."""
+    infos = check_archive(path)
+    limit = fmu_unpack_limit()
+    root = dest.resolve()
+    for info in infos:
+        target = (dest / info.filename).resolve()
+        if root != target and root not in target.parents:
+            raise FmuError(f"FMU {path}: archive entry {short_repr(info.filename)} escapes its folder; refused")
+    written = 0
+    try:
+        with zipfile.ZipFile(path) as z:
+            for info in infos:
+                target = (dest / info.filename).resolve()
+                if info.is_dir():
+                    target.mkdir(parents=True, exist_ok=True)
+                    continue
+                target.parent.mkdir(parents=True, exist_ok=True)
+                with z.open(info) as src, open(target, "wb") as out:
+                    entry = 0
+                    while chunk := src.read(2**20):
+                        entry += len(chunk)
+                        written += len(chunk)
+                        if entry > info.file_size or written > limit:
+                            raise FmuError(f"FMU {path}: archive entry {short_repr(info.filename)} unpacks to "
+                                           "more than its header says or than the limit; refused")
+                        out.write(chunk)
+    except (zipfile.BadZipFile, EOFError, zlib.error, NotImplementedError, RuntimeError) as exc:
+        if isinstance(exc, FmuError):
+            raise
+        raise FmuError(f"FMU {path}: not a valid FMU archive ({short_text(str(exc), 200)})") from None
+    except OSError as exc:
+        raise FmuError(f"FMU {path}: cannot unpack ({exc.strerror or exc})") from None
 
 
 class FmuBlock(Block):
@@ -52,6 +151,7 @@ class FmuBlock(Block):
         self.name = name
         self.path = Path(path)
         self._tmp = None
+        check_archive(self.path)            # before its model description is read: sizes, ratios, paths
         try:
             self.md = read_model_description(str(self.path), validate=False)
         except Exception as exc:  # noqa: BLE001 - any failure to read is the FMU's
@@ -139,10 +239,7 @@ class FmuBlock(Block):
         self._tmp = Path(tempfile.mkdtemp(prefix=f"cosim_{self.name}_"))
         try:
             safe_extract(self.path, self._tmp)
-        except zipfile.BadZipFile:
-            self._cleanup()
-            raise FmuError(f"FMU {self.path}: not a valid FMU archive") from None
-        except FmuError:
+        except BaseException:                # any failure (a refusal, a full disk, Ctrl-C): no folder left
             self._cleanup()
             raise
         me = self.md.modelExchange
@@ -200,7 +297,7 @@ class FmuBlock(Block):
                 import difflib
 
                 close = difflib.get_close_matches(name, list(self.vars), n=3)
-                raise FmuError(f"FMU {self.path} ({self.name}) has no variable {name!r}"
+                raise FmuError(f"FMU {self.path} ({self.name}) has no variable {short_repr(name)}"
                                + (f"; close matches: {', '.join(close)}" if close else ""))
             vr = [v.valueReference]
             t = v.type
@@ -354,4 +451,5 @@ class FmuBlock(Block):
         return f"{self.name} (FMI {self.fmi_version} ME, {self.path.name})"
 
 
-__all__ = ["STATUS", "LOADED", "FmuError", "safe_extract", "FmuBlock"]
+__all__ = ["STATUS", "LOADED", "FMU_MAX_UNPACKED_BYTES", "FMU_MAX_UNPACKED_ENV", "FMU_MAX_ENTRIES", "FMU_MAX_RATIO",
+           "FMU_RATIO_MIN_BYTES", "FmuError", "fmu_unpack_limit", "check_archive", "safe_extract", "FmuBlock"]

@@ -20,7 +20,7 @@ from cosim.master.blocks import (
     STRUCTURE_OUTPUTS,
     STRUCTURE_UNITS,
 )
-from cosim.master.fmu_block import FmuBlock, FmuError
+from cosim.master.fmu_block import FmuBlock, FmuError, check_archive
 
 SI_DIMS = {"N": {"kg": 1, "m": 1, "s": -2}, "N.m": {"kg": 1, "m": 2, "s": -2}, "m/s": {"m": 1, "s": -1},
            "rad/s": {"rad": 1, "s": -1}, "m": {"m": 1}, "1": {}, "1/m": {"m": -1}}
@@ -38,6 +38,10 @@ def check_fmu(path, role: str, names: dict | None = None, dynamic: bool = True) 
     from fmpy import read_model_description
 
     info, problems = [], []
+    try:
+        check_archive(path)                 # sizes, compression ratios, paths: before anything is read
+    except FmuError as exc:
+        return info, [str(exc)]
     try:
         md = read_model_description(str(path), validate=False)
     except Exception as exc:  # noqa: BLE001
