@@ -202,6 +202,12 @@ def check_value(spec: Field, value, name: str):
     return _validate_field(_OptionDoc(name), (), spec, value)
 
 
+def validate_at(doc: YamlDocument, path, spec, value):
+    """``value`` checked against ``spec`` (a Field, Section or ListOf) as the document's field at
+    ``path``: errors name the file, the line and that field."""
+    return _validate(doc, tuple(path), spec, value)
+
+
 def field_at(schema: Section, dotted: str) -> Field:
     """The field of ``schema`` at ``a.b.c``."""
     spec = schema
@@ -366,5 +372,5 @@ def describe(schema: Section, prefix: str = "") -> list[str]:
     return lines
 
 
-__all__ = ["Field", "Section", "ListOf", "validate", "record_class", "typed", "check_value", "field_at", "set_path",
-           "describe", "format_path", "InputError"]
+__all__ = ["Field", "Section", "ListOf", "validate", "validate_at", "record_class", "typed", "check_value", "field_at",
+           "set_path", "describe", "format_path", "InputError"]

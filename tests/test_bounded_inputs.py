@@ -380,3 +380,20 @@ def test_fmu_extraction_limit_is_configurable_and_cleans_up(bombs, tmp_path, mon
     finally:
         b.terminate()
     assert list(tmp.iterdir()) == []
+
+
+@pytest.mark.parametrize("override,words", [
+    ("{body_mass: 1.0e+300}", "must lie in"),
+    ("{primary_lateral_stiffness: -5.0}", "must lie in"),
+    ("{bogie_mas: 2000.0}", "did you mean bogie_mass"),
+    ("{body_mass: heavy}", "must be a number"),
+])
+def test_vehicle_overrides_of_a_curving_scenario_are_checked(tmp_path, override, words):
+    text = (SCENARIOS / "curving_R150_V6.yaml").read_text()
+    assert "\nvehicle: {parameters: class158}\n" in text
+    p = tmp_path / "cur.yaml"
+    p.write_text(text.replace("\nvehicle: {parameters: class158}\n",
+                              f"\nvehicle: {{parameters: class158, overrides: {override}}}\n"))
+    with pytest.raises(InputError) as e:
+        load_curving(p)
+    assert e.value.field.startswith("vehicle.overrides.") and words in str(e.value) and "cur.yaml:" in str(e.value)

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from components.measured_profiles import DEFAULT_SMOOTHING_MM, as_rail, as_wheel, read_profile_csv
-from components.schema import Field, Section, record_class, typed, validate
+from components.schema import Field, Section, record_class, typed, validate, validate_at
 from components.yamlio import read_yaml
 from cosim.input.scenario import apply_overrides
 
@@ -62,11 +62,39 @@ class CurvingScenario(record_class(CURVING_SCHEMA, "CurvingFields", __name__)):
     rail_profile_points: object = None
 
 
+#: physical ranges of the vehicle parameters of Table D-1 by the ending of their names (the rest are lengths)
+VEHICLE_PARAMETER_RANGES = (
+    ("_mass", Field("float", minimum=0.0, exclusive_minimum=True, maximum=1e6, unit="kg")),
+    ("_inertia", Field("float", minimum=0.0, exclusive_minimum=True, maximum=1e8, unit="kg m^2")),
+    ("_stiffness", Field("float", minimum=0.0, maximum=1e10, unit="N/m or N m/rad")),
+    ("_damping", Field("float", minimum=0.0, maximum=1e9, unit="N s/m or N m s/rad")),
+    ("", Field("float", minimum=-50.0, maximum=50.0, unit="m")),
+)
+
+
+def _check_vehicle_overrides(doc, vehicle: str, overrides: dict) -> None:
+    """vehicle.overrides: known parameters of Table D-1, each a number in its physical range."""
+    import difflib
+
+    from components.definitions import read_shipped
+
+    known = read_shipped("vehicle_parameters.yaml")["vehicles"][vehicle]
+    for name, value in overrides.items():
+        path = ("vehicle", "overrides", name)
+        if name not in known:
+            close = difflib.get_close_matches(str(name), list(known), n=3)
+            raise doc.error(path, "not a parameter of Table D-1" + (f"; did you mean {', '.join(close)}?" if close
+                                                                   else f" (known: {', '.join(known)})"))
+        spec = next(f for end, f in VEHICLE_PARAMETER_RANGES if str(name).endswith(end))
+        validate_at(doc, path, spec, value)
+
+
 def load_curving(path, overrides: dict | None = None) -> CurvingScenario:
     """A validated curving scenario; measured profiles read, checked and kept as points."""
 
     doc = apply_overrides(read_yaml(path), overrides)
     data = validate(doc, CURVING_SCHEMA)
+    _check_vehicle_overrides(doc, data["vehicle"]["parameters"], data["vehicle"]["overrides"])
     track = data["track"]
     points = {}
     for kind, build in (("wheel", as_wheel), ("rail", as_rail)):
@@ -96,4 +124,5 @@ def profile_arguments(cur: CurvingScenario) -> dict:
             "rail_profile": cur.rail_profile_points}
 
 
-__all__ = ["CURVING_SCHEMA", "CurvingScenario", "load_curving", "curving_arguments", "profile_arguments"]
+__all__ = ["CURVING_SCHEMA", "VEHICLE_PARAMETER_RANGES", "CurvingScenario", "load_curving", "curving_arguments",
+           "profile_arguments"]

@@ -9,6 +9,8 @@ dynamic check: the point mobilities from a short impulse response must be passiv
 from __future__ import annotations
 
 import math
+import zipfile
+from pathlib import Path
 
 import numpy as np
 
@@ -38,10 +40,14 @@ def check_fmu(path, role: str, names: dict | None = None, dynamic: bool = True) 
     from fmpy import read_model_description
 
     info, problems = [], []
-    try:
-        check_archive(path)                 # sizes, compression ratios, paths: before anything is read
-    except FmuError as exc:
-        return info, [str(exc)]
+    p = Path(path)
+    if p.exists() and not p.is_file():
+        return info, [f"cannot read the model description: {p} is not a regular file"]
+    if p.is_file() and zipfile.is_zipfile(p):
+        try:
+            check_archive(p)                # sizes, compression ratios, paths: before anything is read
+        except FmuError as exc:
+            return info, [str(exc)]
     try:
         md = read_model_description(str(path), validate=False)
     except Exception as exc:  # noqa: BLE001
