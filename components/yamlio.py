@@ -31,8 +31,9 @@ MAX_FILE_BYTES = 2 * 2**20
 MAX_TEXT_CHARS = MAX_FILE_BYTES
 #: the longest value of one `--set PATH=VALUE`
 MAX_SET_VALUE_CHARS = 10_000
-#: nodes (scalars, lists, mappings) of a document after its aliases are expanded
-MAX_NODES = 200_000
+#: nodes (scalars, lists, mappings) of a document, also after its aliases are expanded: PyYAML composes
+#: some 10 000 a second on a busy machine, so a load stays within seconds; a wheel of 1000 modes has 12 000
+MAX_NODES = 50_000
 #: nodes reached through aliases (each alias counts the nodes it stands for): a few shared settings use
 #: hundreds, a "billion laughs" of 9 nested aliases a billion
 MAX_ALIAS_NODES = 10_000
@@ -58,15 +59,21 @@ def _line(mark):
 
 
 class _BoundedLoader(yaml.SafeLoader):
-    """SafeLoader that refuses deep nesting while it composes (the composer recurses per level)."""
+    """SafeLoader that refuses deep nesting (the composer recurses per level) and too many values
+    while it composes, before the document is built."""
 
     def __init__(self, stream):
         super().__init__(stream)
         self._depth = 0
+        self._nodes = 0
 
     def compose_node(self, parent, index):
         self._depth += 1
+        self._nodes += 1
         try:
+            if self._nodes > MAX_NODES:
+                raise _Refused(f"more than {MAX_NODES} values (the limit of a YAML document)",
+                               self.peek_event().start_mark)
             if self._depth > MAX_DEPTH:
                 raise _Refused(f"lists and mappings nested deeper than {MAX_DEPTH} levels (the limit of a YAML "
                                "document)", self.peek_event().start_mark)

@@ -121,6 +121,11 @@ def test_a_large_document_is_refused_before_it_is_parsed(tmp_path, capsys):
     assert_clean_refusal(*cli(capsys, "curve", p, "--out", tmp_path / "o"), "big.yaml", "MiB")
 
 
+def test_a_document_of_too_many_values_is_refused(tmp_path, capsys):
+    p = case01_with(tmp_path, "\nx_many: [" + "0, " * 60_000 + "0]\n", name="many.yaml")
+    assert_clean_refusal(*cli(capsys, "curve", p, "--out", tmp_path / "o"), "many.yaml", "more than 50000 values")
+
+
 def test_a_long_set_value_is_refused(tmp_path, capsys):
     rc, err = cli(capsys, "curve", SCENARIOS / "case01.yaml", "--out", tmp_path / "o",
                   "--set", "description=" + "x" * 100_000)
