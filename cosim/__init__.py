@@ -20,14 +20,31 @@ Python API (the same as the command line)::
     cosim.friction_curve(sc, "results/case01-curve")
 """
 
-from cosim.input.scenario import Scenario
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
 from cosim.version import __version__
+
+if TYPE_CHECKING:
+    from cosim.input.scenario import Scenario
 
 __all__ = ["Scenario", "__version__", "friction_curve", "run", "shipped", "stability"]
 
 
+def __getattr__(name: str):
+    # cosim.Scenario on first use: importing the package (and so `cosim`'s command line) loads no
+    # analysis, so that a Ctrl-C while they load lands in the command's own handler
+    if name == "Scenario":
+        from cosim.input.scenario import Scenario
+
+        return Scenario
+    raise AttributeError(f"module 'cosim' has no attribute {name!r}")
+
+
 def shipped(name: str) -> Scenario:
     """A scenario shipped with the package, by name (``cosim scenarios`` lists them)."""
+    from cosim.input.scenario import Scenario
     from scenarios import shipped_scenario
 
     return Scenario.load(shipped_scenario(name))

@@ -70,10 +70,32 @@ def _scenario_file(arg: str) -> Path:
                      file=arg)
 
 
+#: the commands whose --out is a results folder (replaced as a whole by each run, cosim/output/results.py)
+RESULTS_COMMANDS = ("curve", "stability", "run", "mitigate", "sweep", "track", "geometry", "curving",
+                    "bogie-squeal", "fit")
+
+
+def _results(out, analysis: str, replace: bool = True):
+    """The folder a command writes into for its results folder ``out`` (cosim.output.results.results_run):
+    a fresh one that replaces ``out`` at the end (``replace``), or ``out`` itself for a study that resumes
+    its cases; locked for the run either way."""
+    from cosim.output.results import results_run
+
+    return results_run(out, analysis, option="--out", replace=replace)
+
+
 def _check_out(args) -> None:
-    """--out must name a folder that exists or can be made (checked before the analysis starts)."""
+    """--out must name a folder that exists or can be made (checked before the analysis starts); a
+    results folder must also be one that a run may replace (cosim.output.results.check_target)."""
     out = getattr(args, "out", None)
-    if not out:
+    if out is None:
+        return
+    if out == "":
+        raise InputError("an empty folder name: give the results folder", field="--out")
+    if args.command in RESULTS_COMMANDS:
+        from cosim.output.results import check_target
+
+        check_target(out, "--out")
         return
     target = Path(out).parent if args.command == "bench" else Path(out)
     try:
@@ -125,7 +147,8 @@ def cmd_curve(args) -> int:
     out = _default_out(args, "curve")
     from cosim.analyses.friction_curve import run_curve
 
-    summary = run_curve(sc, out, points=args.points)
+    with _results(out, "curve") as work:
+        summary = run_curve(sc, work, points=args.points)
     if not args.quiet:
         tp = summary["turning_point"]
         sl = summary["steepest_falling_slope"]
@@ -141,7 +164,8 @@ def cmd_stability(args) -> int:
 
     sc = _load(args)
     out = _default_out(args, "stability")
-    s = run_stability(sc, out, plots=not args.no_plots, density=args.density)
+    with _results(out, "stability") as work:
+        s = run_stability(sc, work, plots=not args.no_plots, density=args.density)
     if not args.quiet:
         print(sc.title)
         if s["unstable"]:
@@ -166,15 +190,17 @@ def cmd_mitigate(args) -> int:
 
         study = load_bogie_squeal(path, _parse_sets(args.set))
         out = _default_out(args, f"mitigate-{args.lever}")
-        s = run_bogie_mitigation(study, args.lever, out, value_range=args.range, scheduler=args.scheduler,
-                                 workers=args.workers, quiet=args.quiet, confirm=not args.no_confirm)
+        with _results(out, "bogie_mitigation", replace=False) as work:
+            s = run_bogie_mitigation(study, args.lever, work, value_range=args.range, scheduler=args.scheduler,
+                                     workers=args.workers, quiet=args.quiet, confirm=not args.no_confirm)
         if not args.quiet:
             print(s["table_text"])
             print(f"  results: {out}")
         return 0 if not s["failed"] else 1
     sc = _load(args)
     out = _default_out(args, f"mitigate-{args.lever}")
-    s = run_mitigation(sc, args.lever, out, value_range=args.range, confirm=not args.no_confirm, quiet=args.quiet)
+    with _results(out, "mitigate") as work:
+        s = run_mitigation(sc, args.lever, work, value_range=args.range, confirm=not args.no_confirm, quiet=args.quiet)
     if not args.quiet:
         print(sc.title)
         if s["never_stable"]:
@@ -211,9 +237,11 @@ def cmd_run(args) -> int:
     out = _default_out(args, "run")
     blocks = "native" if args.native else ("fmu" if args.fmu else None)
     try:
-        s = run_time_domain(sc, out, duration=args.duration, blocks=blocks, quiet=args.quiet, plots=not args.no_plots)
+        with _results(out, "run") as work:
+            s = run_time_domain(sc, work, duration=args.duration, blocks=blocks, quiet=args.quiet,
+                                plots=not args.no_plots)
     except RunFailed as exc:
-        raise AnalysisError(str(exc)) from None
+        raise AnalysisError(f"{exc.reason} (partial results in {out})") from None
     if not args.quiet:
         print(sc.title)
         if s.get("dominant_frequency_hz") is not None:
@@ -275,7 +303,9 @@ def cmd_sweep(args) -> int:
     from cosim.studies.sweep import run_sweep
 
     out = Path(args.out) if args.out else Path("results") / f"{Path(args.sweep).stem}-sweep"
-    s = run_sweep(_scenario_file(args.sweep), out, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
+    path = _scenario_file(args.sweep)
+    with _results(out, "sweep", replace=False) as work:
+        s = run_sweep(path, work, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
     if not args.quiet:
         print(f"{s['title']}: {s['n_complete']} of {s['n_cases']} cases complete ({s['n_skipped']} skipped, "
               f"{s['n_failed']} failed); table: {out / 'table.csv'}")
@@ -291,7 +321,8 @@ def cmd_track(args) -> int:
 
     track = Path(args.track) if args.track else SHIPPED_TRACK
     out = Path(args.out or ("results/track" if not args.track else f"results/{track.stem}-track"))
-    s = run_track(out, track, max_error_db=args.max_error_db)
+    with _results(out, "track") as work:
+        s = run_track(work, track, max_error_db=args.max_error_db)
     if not args.quiet:
         for k, r in s["fits"].items():
             ref = r.get("analytical_vs_table_L1_db")
@@ -305,10 +336,11 @@ def cmd_geometry(args) -> int:
     from cosim.analyses.geometry import run_geometry
 
     out = Path(args.out or "results/contact-geometry")
-    s = run_geometry(out, rail_inclination=1.0 / args.inclination, rail_variant=args.rail,
-                     max_shift=args.max_shift_mm * 1e-3, normal_load=args.normal_load,
-                     wheel_profile=args.wheel_profile, rail_profile=args.rail_profile,
-                     profile_smoothing_mm=args.profile_smoothing)
+    with _results(out, "geometry") as work:
+        s = run_geometry(work, rail_inclination=1.0 / args.inclination, rail_variant=args.rail,
+                         max_shift=args.max_shift_mm * 1e-3, normal_load=args.normal_load,
+                         wheel_profile=args.wheel_profile, rail_profile=args.rail_profile,
+                         profile_smoothing_mm=args.profile_smoothing)
     if not args.quiet:
         con = ", ".join(f"{k} {v:.3f}" for k, v in s["equivalent_conicity"].items())
         fl = s["flange_contact_from_shift_m"]
@@ -331,7 +363,8 @@ def cmd_curving(args) -> int:
         default_out = f"results/curving-{args.vehicle}-R{args.radius:g}-V{args.speed:g}-mu{args.friction:g}"
     out = Path(args.out or default_out)
     try:
-        s = run_curving(out, **kw)
+        with _results(out, "curving") as work:
+            s = run_curving(work, **kw)
     except RuntimeError as exc:          # no equilibrium from the RK4 state
         raise AnalysisError(f"{exc} (after {kw['settle']:g} s of RK4 from rest; a longer settling time, "
                             "integration.settle_s or --settle, brings the Newton iteration closer)") from None
@@ -357,7 +390,8 @@ def cmd_bogie_squeal(args) -> int:
 
     study = load_bogie_squeal(_scenario_file(args.scenario), _parse_sets(args.set), contacts_from=args.contacts_from)
     out = Path(args.out or f"results/{Path(args.scenario).stem}-bogie-squeal")
-    s = run_bogie_squeal(study, out, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
+    with _results(out, "bogie_squeal", replace=False) as work:
+        s = run_bogie_squeal(study, work, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
     if not args.quiet:
         print((out / "tables.md").read_text())
         print(f"{s['n_complete']}/{s['n_cases']} cases complete, {s['n_squeal']} squeal; "
@@ -371,7 +405,8 @@ def cmd_fit(args) -> int:
     from cosim.analyses.track import run_fit
 
     out = Path(args.out or f"results/{Path(args.csv).stem}-fit")
-    s = run_fit(args.csv, args.direction, out, args.max_error_db)
+    with _results(out, "fit") as work:
+        s = run_fit(args.csv, args.direction, work, args.max_error_db)
     if not args.quiet:
         print(f"order {s['order']}, max error {s['max_error_db']:.2f} dB over {s['band_hz']} Hz, stable {s['stable']}, "
               f"passive {s['passive']}; {out}")
@@ -379,8 +414,8 @@ def cmd_fit(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from cosim.output.report import render
-    from cosim.output.results import ResultsFolder
+    from cosim.output.report import read_summary, render
+    from cosim.output.results import ResultsFolder, folder_lock
 
     if args.folder == "validation":
         from cosim.studies.validation import write_validation
@@ -392,9 +427,19 @@ def cmd_report(args) -> int:
             print(p)
         return 0
     folder = Path(args.folder)
-    if not (folder / "summary.json").exists():
-        raise InputError("no summary.json here: not a results folder", file=str(folder))
-    p = ResultsFolder(folder).write_text("report.html", render(folder))
+    if not folder.is_dir():
+        raise InputError("not a results folder (no such folder)", file=str(folder))
+    with folder_lock(folder, option=None, required=False):
+        read_summary(folder)                      # missing, not JSON or not an object: exit 2 naming it
+        try:
+            page = render(folder)
+        except (KeyError, TypeError, AttributeError, ValueError) as exc:
+            raise InputError(f"not a summary this version can read ({type(exc).__name__}: {str(exc)[:120]})",
+                             file=str(folder / "summary.json")) from None
+        try:
+            p = ResultsFolder(folder).write_text("report.html", page)
+        except OSError as exc:
+            raise InputError(f"cannot write report.html there ({exc.strerror or exc})", file=str(folder)) from None
     if not args.quiet:
         print(p)
     return 0
@@ -623,8 +668,22 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _terminated(signum, frame):
+    """SIGTERM (schedulers, `kill`) is handled like Ctrl-C: the run keeps what it computed."""
+    raise KeyboardInterrupt("SIGTERM")
+
+
 def main(argv=None) -> int:
-    rc = _main(argv)
+    import signal
+
+    previous = signal.getsignal(signal.SIGTERM)
+    if previous == signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _terminated)
+    try:
+        rc = _main(argv)
+    finally:
+        if previous == signal.SIG_DFL:
+            signal.signal(signal.SIGTERM, previous)
     if __name__ == "__main__" or argv is None:
         _exit_after_fmus(rc)
     return rc
@@ -669,9 +728,24 @@ def _main(argv=None) -> int:
             print(f"cosim: FMU error: {exc}", file=sys.stderr)
             return 1
         raise
-    except KeyboardInterrupt:
-        print("cosim: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        return _interrupted(exc)
+
+
+def _interrupted(exc: KeyboardInterrupt) -> int:
+    """Exit status of an interrupted command: 1 when it had written results (they are in place, marked
+    ``"complete": false``), like any run that did not complete; 128 + the signal's number (130 for
+    Ctrl-C, 143 for SIGTERM) when it was stopped before it wrote anything (start-up: imports, loading,
+    FMU build). No traceback either way."""
+    import signal
+
+    from cosim.output.results import RunInterrupted
+
+    if isinstance(exc, RunInterrupted):
+        print(f"cosim: {exc.reason}; partial results (complete: false) in {exc.folder}", file=sys.stderr)
         return 1
+    print("cosim: interrupted", file=sys.stderr)
+    return 128 + (signal.SIGTERM if exc.args and exc.args[0] == "SIGTERM" else signal.SIGINT)
 
 
 if __name__ == "__main__":

@@ -95,7 +95,8 @@ def test_interrupted_run_keeps_partial_results(tmp_path):
                          # Python keeps an inherited SIG_IGN: give the run the default, as a terminal does
                          preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
-    while time.time() < deadline and not (out / "connections.txt").exists():
+    # the run writes into a fresh folder beside --out, renamed into place at the end (issue 29)
+    while time.time() < deadline and not list(tmp_path.glob(".int.*.part/connections.txt")):
         time.sleep(0.2)
     time.sleep(3.0)                               # well into the integration
     p.send_signal(signal.SIGINT)

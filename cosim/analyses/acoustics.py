@@ -174,10 +174,12 @@ def _loop(x: np.ndarray, fs: float, fade_s: float = 0.01) -> np.ndarray:
     return y
 
 
-def sound_files(scenario, t, wheel_lateral, wheel_vertical, res, pass_by_settings=None) -> dict:
+def sound_files(scenario, t, wheel_lateral, wheel_vertical, res, pass_by_settings=None,
+                spectrogram: bool = True) -> dict:
     """Write sound.wav (the pressure at the receiver over the run, 16-bit PCM at 44.1 kHz) and, when asked,
     sound_passby.wav (the limit cycle passing the receiver at the rolling speed); returns what the summary
-    needs to play them at their true level and the A-weighted levels measured back from the signals."""
+    needs to play them at their true level and the A-weighted levels measured back from the signals.
+    ``spectrogram``: also draw sound_spectrogram.png (not with --no-plots)."""
     fs, p = pressure_signal(scenario, t, wheel_lateral, wheel_vertical)
     p44 = resample(p, fs)
     data, full_scale = wav_bytes(p44)
@@ -191,7 +193,8 @@ def sound_files(scenario, t, wheel_lateral, wheel_vertical, res, pass_by_setting
            "peak_pa": peak, "peak_level_db": 20 * math.log10(max(peak, 1e-12) / P_REF),
            "leq_dba_last_s": leq_db(a_weighted(p44, 44100)[-len(seg):]) if len(seg) else None,
            "leq_db_last_s": leq_db(seg) if len(seg) else None, "receiver_distance_m": scenario.acoustics.distance_m}
-    _spectrogram(res, scenario, p44)
+    if spectrogram:
+        _spectrogram(res, scenario, p44)
     if pass_by_settings is not None and pass_by_settings.enabled and len(seg) > 100:
         v = scenario.contact.rolling_speed_m_s
         d = scenario.acoustics.distance_m

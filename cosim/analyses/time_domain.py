@@ -9,10 +9,12 @@ computed and says why (``complete: false``).
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
 
+from components.errors import InputError
 from cosim.analyses.acoustics import band_plot, sound_files, wheel_sound
 from cosim.analyses.response import classify_response
 from cosim.analyses.spectra import amplitude_spectrum
@@ -22,16 +24,20 @@ from cosim.master.fmu_block import FmuError
 from cosim.master.integrators import ScipyIntegrator
 from cosim.master.manipulators import ForcePulse
 from cosim.master.native_fast import rk4_for
-from cosim.master.observers import LimitCycleDetector, Progress, Recorder
+from cosim.master.observers import LimitCycleDetector, Observer, Progress, Recorder
 from cosim.output.plotting import figure
-from cosim.output.results import ResultsFolder
+from cosim.output.results import TEST_SIGNAL_ENV, ResultsFolder, interrupt_reason, signal_point
 
 DIRS = ("longitudinal", "lateral", "normal")
 VEL = {"longitudinal": "velocity_longitudinal", "lateral": "velocity_lateral", "normal": "velocity_normal"}
 
 
 class RunFailed(RuntimeError):
-    """The run did not complete (the command exits with status 1); results were kept."""
+    """The run did not complete (the command exits with status 1); results were kept in ``folder``."""
+
+    def __init__(self, reason: str, folder):
+        super().__init__(f"{reason} (partial results in {folder})")
+        self.reason, self.folder = reason, folder
 
 
 def build_system(scenario, blocks=None):
@@ -216,16 +222,45 @@ def _phase_plane(res, scenario, blocks, quiet):
     return out
 
 
+class _SignalAtHalfTime(Observer):
+    """Test-only (COSIM_TEST_SIGNAL_AT=integration:...): the signal half-way through the integration."""
+
+    def on_start(self, system, t0, t_end, n_samples=None):
+        self.half = 0.5 * (t0 + t_end)
+
+    def on_sample(self, t, x, y):
+        if t >= self.half:
+            signal_point("integration")
+        return None
+
+
+def _failed_build(res, scenario, summary, exc):
+    """A loop that could not be built (an FMU that does not load): the summary says so."""
+    res.write_text("scenario.yaml", scenario.text)
+    reason = f"FMU error: {exc}" if isinstance(exc, FmuError) else str(exc)
+    res.write_summary({**summary, "simulated_s": 0.0}, complete=False, reason=reason)
+    return reason
+
+
 def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks: str | None = None,
                     quiet: bool = False, plots: bool = True, outputs: str = "full", write_sound: bool = True) -> dict:
     td = scenario.time_domain
     blocks = scenario.block_kinds(blocks)              # {role: "fmu" | "native"}
     label = describe_blocks(blocks)
     duration = float(duration or td.duration_s)
-    res = ResultsFolder(out_dir, scenario, outputs)
+    res = ResultsFolder(out_dir, outputs=outputs)      # nothing written before the loop is built (start-up)
     plots = plots and not res.compact
+    summary = {"analysis": "run", "title": scenario.title, "blocks": label, "duration_s": duration}
     w0 = time.perf_counter()
-    system, fmu_files = build_system(scenario, blocks)
+    signal_point("startup")
+    try:
+        system, fmu_files = build_system(scenario, blocks)
+    except FmuError as exc:
+        raise RunFailed(_failed_build(res, scenario, summary, exc), res.dir) from None
+    except InputError as exc:
+        _failed_build(res, scenario, summary, exc)
+        raise
+    res.write_text("scenario.yaml", scenario.text)
     reason = None
     try:
         res.write_text("connections.txt", system.connection_table() + "\n")
@@ -237,6 +272,8 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
                                         min_rms=1e-7) for d in DIRS]
         rec = Recorder()
         observers = [rec, *detectors, Progress(enabled=not quiet)]
+        if os.environ.get(TEST_SIGNAL_ENV, "").startswith("integration:"):
+            observers.append(_SignalAtHalfTime())
         try:
             _, stats = integrate(system, scenario, system.initial_states(), duration, observers, pulses)
             reason = stats.reason
@@ -247,39 +284,51 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
         system.terminate()
     t, y, _ = rec.result()
     names = system.signal_names()
-    res.write_npz("time_histories.npz", t=t, y=y, names=np.array(names))
-    res.write_csv("time_histories.csv", ["t_s"] + names, np.column_stack([t, y]) if len(t) else np.zeros((0, 1 +
-                                                                                                          len(names))))
-    res.write_mat("time_histories.mat", t=t, y=y, names=np.array(names, dtype=object))
-    summary = {"analysis": "run", "title": scenario.title, "blocks": label, "duration_s": duration,
-               "simulated_s": float(t[-1]) if len(t) else 0.0}
-    if len(t) > 8:
-        s, spectra = analyse_run(scenario, names, t, y, detectors)
-        summary.update(s)
-        fr, fa = (spectra.get("wheel.velocity_lateral") or next(iter(spectra.values())))
-        res.write_csv("spectra.csv", ["frequency_hz"] + [k for k in spectra],
-                      np.column_stack([fr] + [spectra[k][1] for k in spectra]))
+    summary["simulated_s"] = float(t[-1]) if len(t) else 0.0
 
-        lateral, vertical = _signal(names, y, "wheel.velocity_lateral"), _signal(names, y, "wheel.velocity_normal")
-        sound = wheel_sound(scenario, t, lateral, vertical)
-        summary["spl_db"], summary["spl_dba"] = sound["spl_db"], sound["spl_dba"]
-        summary["sound"] = sound
-        if write_sound and reason is None:          # sound.wav (and sound_passby.wav), docs/sound.md
-            summary["sound_wav"] = sound_files(scenario, t, lateral, vertical, res, scenario.acoustics.pass_by)
-        if plots:
-            _plots(res, scenario, names, t, y, spectra, summary)
-            band_plot(res, scenario, sound)
-    if plots and reason is None and td.initial_conditions:
-        summary["phase_plane"] = _phase_plane(res, scenario, blocks, quiet)
-    wall = time.perf_counter() - w0
-    summary["integration"] = {"method": stats.method if stats else td.integrator, "time_step_s":
-                              td.time_step_s, "n_steps": stats.n_steps if stats else None,
-                              "n_rhs": stats.n_rhs if stats else None,
-                              "fmi_calls_per_rhs": (calls / stats.n_rhs if stats and stats.n_rhs and calls else None),
-                              "wall_s": wall, "realtime_factor": (float(t[-1]) / wall if len(t) else 0.0)}
-    res.write_summary(summary, complete=reason is None, reason=reason, fmu_files=fmu_files)
+    def integration_record():
+        wall = time.perf_counter() - w0
+        return {"method": stats.method if stats else td.integrator, "time_step_s": td.time_step_s,
+                "n_steps": stats.n_steps if stats else None, "n_rhs": stats.n_rhs if stats else None,
+                "fmi_calls_per_rhs": (calls / stats.n_rhs if stats and stats.n_rhs and calls else None),
+                "wall_s": wall, "realtime_factor": (float(t[-1]) / wall if len(t) else 0.0)}
+
+    try:
+        # after the integration a Ctrl-C (or SIGTERM) keeps the arrays and the summary computed so far
+        res.write_npz("time_histories.npz", t=t, y=y, names=np.array(names))
+        if len(t) > 8:
+            s, spectra = analyse_run(scenario, names, t, y, detectors)
+            summary.update(s)
+        signal_point("postprocess")
+        res.write_csv("time_histories.csv", ["t_s"] + names, np.column_stack([t, y]) if len(t) else
+                      np.zeros((0, 1 + len(names))))
+        res.write_mat("time_histories.mat", t=t, y=y, names=np.array(names, dtype=object))
+        if len(t) > 8:
+            fr, fa = (spectra.get("wheel.velocity_lateral") or next(iter(spectra.values())))
+            res.write_csv("spectra.csv", ["frequency_hz"] + [k for k in spectra],
+                          np.column_stack([fr] + [spectra[k][1] for k in spectra]))
+
+            lateral, vertical = _signal(names, y, "wheel.velocity_lateral"), _signal(names, y, "wheel.velocity_normal")
+            sound = wheel_sound(scenario, t, lateral, vertical)
+            summary["spl_db"], summary["spl_dba"] = sound["spl_db"], sound["spl_dba"]
+            summary["sound"] = sound
+            if write_sound and reason is None:          # sound.wav (and sound_passby.wav), docs/sound.md
+                summary["sound_wav"] = sound_files(scenario, t, lateral, vertical, res, scenario.acoustics.pass_by,
+                                                   spectrogram=plots)
+            if plots:
+                _plots(res, scenario, names, t, y, spectra, summary)
+                band_plot(res, scenario, sound)
+        if plots and reason is None and td.initial_conditions:
+            summary["phase_plane"] = _phase_plane(res, scenario, blocks, quiet)
+        summary["integration"] = integration_record()
+        res.write_summary(summary, complete=reason is None, reason=reason, fmu_files=fmu_files)
+    except KeyboardInterrupt as exc:
+        reason = (f"{reason}; then " if reason else "") + f"{interrupt_reason(exc)} after the integration, " \
+            "while the results were written (the arrays and the summary computed so far are kept)"
+        summary["integration"] = integration_record()
+        res.write_summary(summary, complete=False, reason=reason, fmu_files=fmu_files)
     if reason is not None:
-        raise RunFailed(f"{reason} (partial results in {res.dir})")
+        raise RunFailed(reason, res.dir)
     return summary
 
 

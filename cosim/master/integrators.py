@@ -109,6 +109,13 @@ class _Sink:
         return stats
 
 
+def interrupted(exc: BaseException) -> str:
+    """The reason of a run stopped by Ctrl-C, or by the SIGTERM the command line turns into
+    KeyboardInterrupt("SIGTERM")."""
+    what = exc.args[0] if exc.args and isinstance(exc.args[0], str) else "Ctrl-C"
+    return f"interrupted ({what})"
+
+
 def fixed_steps(t0: float, t_end: float, h: float, output_interval: float) -> tuple[int, int]:
     """(steps between samples, number of steps) of a fixed-step run."""
     return max(int(round(output_interval / h)), 1), int(math.ceil((t_end - t0) / h - 1e-9))
@@ -144,8 +151,8 @@ def run_rk4(system, x0, t0, t_end, h, output_interval, observers=(), manipulator
             stats.n_rhs += 3
             x = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             stats.n_steps += 1
-    except KeyboardInterrupt:
-        sink.reason = "interrupted (Ctrl-C)"
+    except KeyboardInterrupt as exc:
+        sink.reason = interrupted(exc)
     finally:
         for ob in observers:
             ob.on_end()
@@ -181,8 +188,8 @@ def run_scipy(system, x0, t0, t_end, method, output_interval, observers=(), mani
                         **kw)
         ok, msg = sol.success, sol.message
         ts, xs = sol.t, sol.y.T
-    except KeyboardInterrupt:
-        ok, msg, ts, xs = False, "interrupted (Ctrl-C)", np.zeros(0), np.zeros((0, system.n_states))
+    except KeyboardInterrupt as exc:
+        ok, msg, ts, xs = False, interrupted(exc), np.zeros(0), np.zeros((0, system.n_states))
     x = np.asarray(x0, float)
     for tk, xk in zip(ts, xs, strict=True):
         _apply(manipulators, system, tk)
@@ -198,4 +205,5 @@ def run_scipy(system, x0, t0, t_end, method, output_interval, observers=(), mani
     return x, sink.finish(stats, w0, float(ts[-1]) if len(ts) else t0)
 
 
-__all__ = ["SCIPY_METHODS", "Integrator", "RK4", "ScipyIntegrator", "RunStats", "fixed_steps", "run_rk4", "run_scipy"]
+__all__ = ["interrupted", "SCIPY_METHODS", "Integrator", "RK4", "ScipyIntegrator", "RunStats", "fixed_steps",
+           "run_rk4", "run_scipy"]

@@ -18,7 +18,7 @@ from numba import njit
 
 from components.contact.dynamics import contact_outputs_kernel
 from cosim.master.blocks import ContactBlock, StructureBlock
-from cosim.master.integrators import RK4, Integrator, RunStats, _Sink, fixed_steps
+from cosim.master.integrators import RK4, Integrator, RunStats, _Sink, fixed_steps, interrupted
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
@@ -216,8 +216,8 @@ def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses
             if sink.reason is not None:
                 break
             n = n1
-    except KeyboardInterrupt:
-        sink.reason = "interrupted (Ctrl-C)"
+    except KeyboardInterrupt as exc:
+        sink.reason = interrupted(exc)
     finally:
         for ob in observers:
             ob.on_end()

@@ -54,9 +54,34 @@ KEY_FIELDS = {
 }
 
 
+def read_summary(folder: Path) -> dict:
+    """summary.json of a results folder, or InputError naming the file (missing, not JSON, not an object)."""
+    from components.errors import InputError
+
+    path = Path(folder) / "summary.json"
+    try:
+        s = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError("no summary.json here: not a results folder", file=str(folder)) from None
+    except OSError as exc:
+        raise InputError(f"cannot read it ({exc.strerror or exc})", file=str(path)) from None
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise InputError(f"not a valid summary (not JSON: {str(exc)[:120]})", file=str(path)) from None
+    if not isinstance(s, dict):
+        raise InputError(f"not a valid summary (a JSON {type(s).__name__}, not an object)", file=str(path))
+    return s
+
+
+def manifest(s: dict) -> list[str]:
+    """The files the run wrote, as its summary lists them (never a glob: a folder may hold others)."""
+    files = s.get("files")
+    return [str(f) for f in files] if isinstance(files, list) else []
+
+
 def render(folder: Path) -> str:
     folder = Path(folder)
-    s = json.loads((folder / "summary.json").read_text())
+    s = read_summary(folder)
+    files = manifest(s)
     kind = s.get("analysis", "")
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(s.get('title', ''))}</title>"
              f"<style>{STYLE}</style></head><body>",
@@ -113,10 +138,14 @@ def render(folder: Path) -> str:
                            f"(L<sub>AFmax</sub> {pb['lafmax_db']:.1f} dB(A))<br><audio controls preload='metadata' "
                            f"src='{html.escape(pb['file'])}'></audio></p>")
         parts += players + [table(rows, ["file", "duration [s]", "full scale [Pa]", "LAeq [dB(A)]"])]
-    for png in sorted(folder.glob("*.png")):
-        if png.name == "report.png":          # a screenshot of this report, not a result
+    for name in files:                        # the run's plots, from its manifest
+        png = folder / name
+        if png.suffix != ".png" or "/" in name or png.name == "report.png" or not png.is_file():
             continue
         parts += [f"<h2>{html.escape(png.stem.replace('_', ' '))}</h2>", image(png)]
+    if files:
+        parts += ["<h2>Files of this run</h2>",
+                  "<p>" + ", ".join(f"<a href='{html.escape(f)}'>{html.escape(f)}</a>" for f in files) + "</p>"]
     v = s.get("versions", {})
     parts += ["<h2>Versions</h2>", table([(k, val) for k, val in v.items()], ["component", "version / hash"]),
               "</body></html>"]
@@ -128,4 +157,4 @@ def write_report(res) -> Path:
     return res.write_text("report.html", render(res.dir))
 
 
-__all__ = ["STYLE", "table", "image", "KEY_FIELDS", "render", "write_report"]
+__all__ = ["STYLE", "table", "image", "KEY_FIELDS", "read_summary", "manifest", "render", "write_report"]

@@ -1,21 +1,75 @@
-"""One results folder per run, every file written atomically (temporary name, then rename)."""
+"""One results folder per run, every file written atomically (temporary name, then rename), and the
+folder itself replaced in one step (:func:`results_run`).
+
+A command that writes a results folder (``--out``) runs inside :func:`results_run`: the run writes into a
+fresh temporary folder beside ``--out`` (same file system) while holding a lock on ``--out``; at the end
+the older folder is moved aside, the new one renamed into place and the older one removed. A run that
+fails or is interrupted (Ctrl-C, SIGTERM) puts what it wrote in place all the same, its summary.json
+marked ``"complete": false`` with the reason; a run interrupted before it wrote anything leaves the
+older folder as it was. summary.json lists the files the run wrote (``files``, the manifest that the
+report shows). Studies that resume their cases from the folder (sweep, bogie-squeal) write into it
+directly, under the same lock (``replace=False``).
+
+Test-only: ``COSIM_TEST_SIGNAL_AT=<stage>:<SIGINT|SIGTERM>`` makes a run send itself that signal at a
+named stage (:func:`signal_point`; stages ``startup``, ``integration``, ``postprocess``, ``writing``), so
+that the tests hit each moment on a busy machine too. Not for users.
+"""
 
 from __future__ import annotations
 
 import csv
 import dataclasses
+import fcntl
+import glob
 import hashlib
 import io
 import json
 import os
 import platform
+import shutil
+import signal
 import tempfile
+import threading
 import time
+import uuid
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
+from components.errors import InputError
 from cosim.version import __version__
+
+#: test-only: make the run send itself a signal at a named stage (see the module's text)
+TEST_SIGNAL_ENV = "COSIM_TEST_SIGNAL_AT"
+_SENT: set = set()
+
+
+def signal_point(stage: str) -> None:
+    """Test-only hook: send this process the signal that COSIM_TEST_SIGNAL_AT names for ``stage``
+    (once per process and stage). Does nothing unless that variable is set."""
+    spec = os.environ.get(TEST_SIGNAL_ENV)
+    if not spec or ":" not in spec:
+        return
+    at, name = spec.split(":", 1)
+    if at != stage or (spec in _SENT):
+        return
+    _SENT.add(spec)
+    os.kill(os.getpid(), getattr(signal, name))
+
+
+def interrupt_reason(exc: BaseException) -> str:
+    """'interrupted (Ctrl-C)', or '(SIGTERM)' for the KeyboardInterrupt("SIGTERM") of the command line."""
+    what = exc.args[0] if exc.args and isinstance(exc.args[0], str) else "Ctrl-C"
+    return f"interrupted ({what})"
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """A run was interrupted after it had written results: they are in ``folder``, marked incomplete."""
+
+    def __init__(self, reason: str, folder: Path):
+        super().__init__(reason)
+        self.reason, self.folder = reason, Path(folder)
 
 
 def _umask() -> int:
@@ -179,6 +233,7 @@ class ResultsFolder:
         s["versions"] = versions(fmu_files)
         s["wall_time_s"] = time.time() - self.started
         s["files"] = sorted(set(self.files) | {"summary.json"} | (set() if self.compact else {"report.html"}))
+        signal_point("writing")
         path = self.write_json("summary.json", s)
         if not self.compact:
             from cosim.output.report import write_report
@@ -187,4 +242,227 @@ class ResultsFolder:
         return path
 
 
-__all__ = ["file_sha256", "versions", "OUTPUTS", "ResultsFolder"]
+SUMMARY = "summary.json"
+
+
+def check_target(out, option: str = "--out") -> Path:
+    """``out`` as a results folder to (re)write, or InputError naming ``option``: not empty text, not a
+    file system root or mount point (the folder is replaced as a whole), not a file, not a non-empty
+    folder without summary.json (not a results folder: its files would be lost), writable, and with a
+    writable folder around it (the new folder is made beside it). Makes the folder around it."""
+    if out is None or str(out) == "":
+        raise InputError("an empty folder name: give the results folder", field=option)
+    try:
+        p = Path(os.path.abspath(out))             # ".." and "." resolved by name (a symbolic link stays one)
+        full = p.resolve()
+        exists, is_dir = p.exists(), p.is_dir()
+        here = Path.cwd().resolve()
+    except (OSError, ValueError) as exc:           # ValueError: e.g. a NUL character in the name
+        raise InputError(f"not a usable folder name ({exc})", field=option) from None
+    if full == full.parent or p == p.parent:
+        raise InputError(f"{out} is a file system root: give a folder for the results", field=option)
+    if here == full or here.is_relative_to(full):
+        raise InputError(f"{out} is the current folder or holds it: give a folder inside it (the results folder "
+                         "is replaced as a whole)", field=option)
+    if exists and not is_dir:
+        raise InputError(f"{out} exists and is not a folder", field=option)
+    if is_dir:
+        if os.path.ismount(full):
+            raise InputError(f"{out} is a mount point: give a folder inside it (the results folder is "
+                             "replaced as a whole)", field=option)
+        try:
+            non_empty = any(True for _ in p.iterdir())
+        except OSError as exc:
+            raise InputError(f"cannot read the folder {out} ({exc.strerror or exc})", field=option) from None
+        if non_empty and not (p / SUMMARY).exists():
+            raise InputError(f"{out} is not empty and is not a results folder (no {SUMMARY}): its files would "
+                             "be replaced; give a new or empty folder", field=option)
+        if not os.access(p, os.W_OK | os.X_OK):
+            raise InputError(f"the folder {out} is not writable", field=option)
+    parent = p.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except (OSError, ValueError) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise InputError(f"cannot create the folder {parent} ({reason})", field=option) from None
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise InputError(f"cannot write in {parent}, where the results folder {p.name} is made", field=option)
+    return p
+
+
+@contextmanager
+def folder_lock(out, option: str | None = "--out", required: bool = True):
+    """Hold an exclusive lock on the results folder ``out`` (flock on ``.<name>.lock`` beside it, removed
+    afterwards); a second run on it is refused with InputError naming ``option`` (None: the folder).
+    ``required=False``: go on without the lock when no lock file can be made beside the folder."""
+    out = Path(out)
+    lock = out.parent / f".{out.name}.lock"
+    where = {"field": option} if option else {"file": str(out)}
+    while True:
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            if not required:
+                yield
+                return
+            raise InputError(f"cannot lock {out} ({exc.strerror or exc})", **where) from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            try:
+                other = os.read(fd, 64).decode("ascii", "replace").strip()
+            finally:
+                os.close(fd)
+            raise InputError(f"{out} is in use by another cosim run{f' (process {other})' if other else ''}: "
+                             "wait for it to finish, or give another folder", **where) from None
+        try:
+            same = os.fstat(fd).st_ino == os.stat(lock).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)                       # locked a lock file its holder had just removed: again
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        yield
+    finally:
+        try:
+            os.unlink(lock)
+        except OSError:
+            pass
+        os.close(fd)
+
+
+def _read_summary(folder: Path) -> dict | None:
+    try:
+        s = json.loads((folder / SUMMARY).read_text())
+    except (OSError, ValueError):
+        return None
+    return s if isinstance(s, dict) else None
+
+
+def _listing(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
+
+
+def mark_incomplete(folder, analysis: str, reason: str, manifest=None, force: bool = False) -> None:
+    """Make summary.json of ``folder`` say ``"complete": false`` (keeping a reason the run gave already,
+    unless ``force``), with ``manifest`` (default: every file in the folder) as its files; rewrite
+    report.html if it has one."""
+    folder = Path(folder)
+    s = _read_summary(folder) or {"analysis": analysis}
+    if force or s.get("complete") is not False or not s.get("reason"):
+        s["complete"], s["reason"] = False, reason
+    files = set(_listing(folder) if manifest is None else manifest) | {SUMMARY}
+    report = (folder / "report.html").exists() or "report.html" in (s.get("files") or ())
+    s["files"] = sorted(files | ({"report.html"} if report else set()))
+    _atomic_write_bytes(folder / SUMMARY, (json.dumps(_jsonable(s), indent=2) + "\n").encode())
+    if report:
+        from cosim.output.report import render
+
+        try:
+            _atomic_write_bytes(folder / "report.html", render(folder).encode("utf-8"))
+        except Exception:  # noqa: BLE001 - the summary says what happened; the page is a convenience
+            pass
+
+
+@contextmanager
+def _signals_held():
+    """SIGINT and SIGTERM wait while the folder is swapped (two renames that belong together)."""
+    main = threading.current_thread() is threading.main_thread()
+    sigs = {signal.SIGINT, signal.SIGTERM}
+    if main:
+        signal.pthread_sigmask(signal.SIG_BLOCK, sigs)
+    try:
+        yield
+    finally:
+        if main:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, sigs)
+
+
+def _put_in_place(new: Path, out: Path, option: str) -> None:
+    """Replace ``out`` by ``new`` (beside it): the old one moved aside, the new one renamed in, the old removed."""
+    old = out.parent / f".{out.name}.{uuid.uuid4().hex[:8]}.old"
+    with _signals_held():
+        try:
+            if out.exists():
+                os.rename(out, old)
+            try:
+                os.rename(new, out)
+            except OSError:
+                if old.exists():
+                    os.rename(old, out)
+                raise
+        except OSError as exc:
+            raise InputError(f"cannot put the results in place as {out} ({exc.strerror or exc}); they are in "
+                             f"{new}", field=option) from None
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def _remove_leftovers(out: Path) -> None:
+    """Temporary folders of earlier runs on ``out`` that were killed (we hold the lock: none is in use)."""
+    for p in out.parent.glob(f".{glob.escape(out.name)}.*"):
+        if p.is_dir() and (p.name.endswith(".part") or p.name.endswith(".old")):
+            shutil.rmtree(p, ignore_errors=True)
+
+
+@contextmanager
+def results_run(out, analysis: str, *, option: str = "--out", replace: bool = True):
+    """The folder a command writes its results into, for the results folder ``out`` (see the module's
+    text). ``analysis``: the kind of run (the summary's "analysis" if the run wrote none). ``replace``:
+    a fresh folder replacing ``out`` at the end; False: ``out`` itself (a study that resumes its cases),
+    locked, its summary marked incomplete until the run writes its own. An interrupt after the run wrote
+    something is raised again as RunInterrupted (the results are in place)."""
+    out = check_target(out, option)
+    with folder_lock(out, option):
+        out = check_target(out, option)            # again, under the lock
+        if not replace:
+            yield from _in_place(out, analysis)
+            return
+        _remove_leftovers(out)
+        work = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".part", dir=out.parent))
+        os.chmod(work, 0o777 & ~_umask())
+        try:
+            yield work
+        except BaseException as exc:
+            if not any(True for _ in work.iterdir()):
+                shutil.rmtree(work, ignore_errors=True)         # nothing written: the older folder stays
+                raise
+            reason = interrupt_reason(exc) if isinstance(exc, KeyboardInterrupt) else f"{type(exc).__name__}: {exc}"
+            if isinstance(exc, RunInterrupted):
+                reason = exc.reason
+            mark_incomplete(work, analysis, reason)
+            _put_in_place(work, out, option)
+            if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, RunInterrupted):
+                raise RunInterrupted(reason, out) from None
+            raise
+        if _read_summary(work) is None:
+            mark_incomplete(work, analysis, "the run wrote no summary")
+        _put_in_place(work, out, option)
+
+
+def _in_place(out: Path, analysis: str):
+    made = not out.exists()
+    out.mkdir(exist_ok=True)
+    before = _read_summary(out)
+    previous = (before or {}).get("files") or []
+    mark_incomplete(out, analysis, "started and not finished (a run in progress or one that was stopped)",
+                    manifest=previous, force=True)
+    try:
+        yield out
+    except BaseException as exc:
+        if made and _listing(out) == [SUMMARY]:
+            shutil.rmtree(out, ignore_errors=True)         # stopped before it wrote anything: no folder
+            raise
+        reason = interrupt_reason(exc) if isinstance(exc, KeyboardInterrupt) else f"{type(exc).__name__}: {exc}"
+        s = _read_summary(out) or {}
+        mark_incomplete(out, analysis, getattr(exc, "reason", None) or reason, manifest=s.get("files") or previous,
+                        force=s.get("complete") is not False or s.get("reason", "").startswith("started and not"))
+        if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, RunInterrupted):
+            raise RunInterrupted(reason, out) from None
+        raise
+
+
+__all__ = ["file_sha256", "versions", "OUTPUTS", "ResultsFolder", "TEST_SIGNAL_ENV", "signal_point",
+           "interrupt_reason", "RunInterrupted", "check_target", "folder_lock", "mark_incomplete", "results_run"]
