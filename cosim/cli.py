@@ -675,15 +675,17 @@ def _terminated(signum, frame):
 
 def main(argv=None) -> int:
     import signal
+    import threading
 
-    previous = signal.getsignal(signal.SIGTERM)
-    if previous == signal.SIG_DFL:
+    # SIGTERM like Ctrl-C, unless the embedding program handles it (or we are not its main thread)
+    own = threading.current_thread() is threading.main_thread() and signal.getsignal(signal.SIGTERM) == signal.SIG_DFL
+    if own:
         signal.signal(signal.SIGTERM, _terminated)
     try:
         rc = _main(argv)
     finally:
-        if previous == signal.SIG_DFL:
-            signal.signal(signal.SIGTERM, previous)
+        if own:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if __name__ == "__main__" or argv is None:
         _exit_after_fmus(rc)
     return rc

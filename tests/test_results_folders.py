@@ -133,7 +133,7 @@ def test_an_interrupted_rerun_leaves_one_run_complete_or_marked_incomplete(compl
                                                                              stage, sig):
     out = old_folder(complete_run, tmp_path)
     monkeypatch.setenv("COSIM_TEST_SIGNAL_AT", f"{stage}:{sig}")
-    rc = main([*RUN, "--out", out])
+    rc = main([*RUN, "--out", out, "--no-plots"])          # no plots: none of the older run's may remain
     if stage == "startup":                          # nothing computed: the older run stays, untouched
         assert rc == 128 + getattr(signal, sig)
         assert summary(out)["complete"] is True and (out / "older_run_only.txt").exists()
@@ -275,3 +275,26 @@ def test_an_fmu_load_error_leaves_an_incomplete_summary_with_the_error(tmp_path)
     assert r.returncode == 1 and "Traceback" not in r.stderr, r.stderr
     s = summary(out)
     assert s["complete"] is False and "broken.fmu" in s["reason"] and "FMU" in s["reason"]
+
+
+def test_a_study_folder_is_locked_and_marked_incomplete_while_it_runs(tmp_path):
+    """Studies (sweep, bogie-squeal) resume their cases in place: no fresh folder, but the same lock, and
+    an older summary never says complete while the study runs or after it was stopped."""
+    from cosim.output.results import ResultsFolder, RunInterrupted, results_run
+
+    out = tmp_path / "study"
+    with results_run(out, "sweep", replace=False) as work:
+        assert work == out and summary(out)["complete"] is False
+        ResultsFolder(work, outputs="compact").write_summary({"analysis": "sweep", "n_cases": 3})
+    assert summary(out)["complete"] is True
+    with pytest.raises(RunInterrupted) as e:
+        with results_run(out, "sweep", replace=False) as work:
+            (work / "cases").mkdir()
+            with pytest.raises(InputError, match="in use"):
+                with results_run(out, "sweep", replace=False):
+                    pass
+            raise KeyboardInterrupt("SIGTERM")
+    assert e.value.folder == out
+    s = summary(out)
+    assert s["complete"] is False and s["reason"] == "interrupted (SIGTERM)" and s["n_cases"] == 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["study"]
