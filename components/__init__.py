@@ -10,8 +10,13 @@ Sub-modules:
     transform  rigid transformation to another contact position and angle (Eqs 5.21-5.26)
     contact    Hertz, Kalker coefficients, FASTSIM, falling friction, Shen-Hedrick-Elkins
     errors     the project's input error (file, field, message)
+    cache      the per-user cache folder (built FMUs, numba's compiled kernels)
 """
 
 from pathlib import Path
+
+from components.cache import configure_numba
+
+configure_numba()       # numba's cache in the user's cache folder, set before any kernel is compiled or loaded
 
 DATA_DIR = Path(__file__).resolve().parent / "data"

@@ -20,6 +20,7 @@ Python API (the same as the command line)::
     cosim.friction_curve(sc, "results/case01-curve")
 """
 
+import components  # noqa: F401 - first: it points numba's cache at the user's cache folder (components/cache.py)
 from cosim.input.scenario import Scenario
 from cosim.version import __version__
 

@@ -225,25 +225,16 @@ def cmd_run(args) -> int:
 
 
 def cmd_fmus(args) -> int:
-    from components import DATA_DIR
-    from fmus.builder import build_fmu
-
     if args.action == "build":
-        paths = []
         if args.scenario:
             from cosim.input.scenario import Scenario
             from fmus.builder import build_scenario_fmus
 
             paths = list(build_scenario_fmus(Scenario.load(_scenario_file(args.scenario))).values())
         else:
-            wheels = ["class158_wheel_right", "single_mode_wheel", "twin_disc_wheel_adjusted",
-                      "twin_disc_wheel_original"]
-            for w in (args.wheel or [DATA_DIR / f"{n}.yaml" for n in wheels]):
-                paths.append(build_fmu("wheel", w))
-            for r in (args.rail or [DATA_DIR / "uic60_rail.yaml", DATA_DIR / "twin_disc_rail_adjusted.yaml",
-                                    DATA_DIR / "twin_disc_rail_original.yaml"]):
-                paths.append(build_fmu("rail", r))
-            paths.append(build_fmu("contact"))
+            from fmus.builder import build_default
+
+            paths = build_default(args.wheel, args.rail)
         if not args.quiet:
             for p in paths:
                 print(p)
@@ -494,7 +485,8 @@ def _parser_scenarios(sub):
 def _parser_fmus(sub):
     fm = _command(sub, "fmus", "build (or check) the FMUs", cmd_fmus)
     fm.add_argument("action", choices=["build", "check"],
-                    help="build: write the FMUs to fmus/build/; check: test an FMU against docs/fmu-interface.md")
+                    help="build: build the FMUs into the user's cache folder (reused while their content is the same); "
+                         "check: test an FMU against docs/fmu-interface.md")
     fm.add_argument("fmu", nargs="?", help="check: the FMU file")
     fm.add_argument("--role", choices=["wheel", "rail", "contact"], default="wheel", help="check: its role")
     fm.add_argument("--map", action="append", metavar="ROLE=NAME", help="check: a role's variable name in the FMU")
@@ -655,6 +647,9 @@ def parse_args(argv=None) -> argparse.Namespace:
 def _main(argv=None) -> int:
     try:
         args = parse_args(argv)
+        from components import cache
+
+        cache.check()                 # an unsafe cache folder (components/cache.py) is refused before any run
         return int(args.func(args) or 0)
     except InputError as exc:
         print(f"cosim: error: {exc}", file=sys.stderr)

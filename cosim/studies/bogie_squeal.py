@@ -40,6 +40,7 @@ from cosim.studies.executor import (
     dask_client,
     execute,
     folder_as_data,
+    package_key,
     run_jobs,
     write_case,
 )
@@ -49,13 +50,13 @@ HEADER = "# Written by `cosim bogie-squeal` from the steady-state curving result
 
 def curving_job(curving_path: str, overrides: dict) -> tuple[CurvingScenario, str]:
     """A curving scenario loaded on the client (measured profiles read into points: a worker on another
-    machine gets data, not paths) and its resume key: the file's text, the overrides and the profiles'
-    points."""
+    machine gets data, not paths) and its resume key: the file's text, the overrides, the profiles'
+    points and the package's version and shipped data (executor.package_key)."""
     data = load_curving(curving_path, overrides)
     points = [None if pts is None else (np.ascontiguousarray(pts.lateral_mm, dtype=float).tobytes(),
                                         np.ascontiguousarray(pts.vertical_mm, dtype=float).tobytes())
               for pts in (data.wheel_profile_points, data.rail_profile_points)]
-    return data, content_key("curving", Path(curving_path).read_text(), overrides, points)
+    return data, content_key("curving", Path(curving_path).read_text(), overrides, points, package_key())
 
 
 def run_curving_task(curving: CurvingScenario) -> dict:

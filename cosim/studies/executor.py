@@ -16,35 +16,45 @@ but none of the client's files. So:
   place, ``done.json`` inside it), so a run stopped at any moment keeps every case it received.
 * Resume has one mechanism for every kind of case: ``done.json`` holds the case's status and its
   key, a hash of everything the result depends on (the scenario data after the overrides, the
-  contents of its files, the analyses); a complete case with the same key is not run again.
+  contents of its files, the analyses, the package's version and shipped data), and
+  the SHA-256 of every file of the case's folder; a complete case with the same key whose files
+  are all there unchanged is not run again (an edited or missing file makes it run again).
 * A case whose worker dies is run again by the scheduler on another worker (Dask reschedules the
   tasks of a lost worker); a case lost three times is recorded as failed.
-* FMU blocks: each worker builds the FMUs it needs from the package into its own folder
-  (``COSIM_FMU_BUILD_DIR``, one per worker process) and reuses them.
+* Each worker process has one private folder (``tempfile.mkdtemp``: mode 0700, an unpredictable
+  name), with ``files/`` (the scattered files, each reused only while its SHA-256 is its key),
+  ``fmus/`` (``COSIM_FMU_BUILD_DIR``: the FMUs it builds from the package, keyed by content and
+  verified on reuse, fmus/builder.py) and ``cases/`` (each case's workspace).
 """
 
 from __future__ import annotations
 
+import atexit
 import copy
 import hashlib
 import json
 import os
+import re
 import shutil
+import stat
 import sys
 import tempfile
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 from components import DATA_DIR
 from components.definitions import resolve_definition_path
 from components.errors import InputError
 from cosim.input.scenario import Scenario
+from cosim.version import __version__
 
 #: the fields of a contact scenario that name files (relative to the scenario, or shipped)
 FILE_FIELDS = (("wheel", "definition"), ("wheel", "fmu"), ("rail", "definition"), ("rail", "fmu"))
 DONE = "done.json"
+HEX64 = re.compile(r"[0-9a-f]{64}")
 
 
 # ---- keys -----------------------------------------------------------------------------------
@@ -60,6 +70,21 @@ def content_key(*parts) -> str:
 
 def sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
+
+
+@lru_cache(maxsize=8)
+def shipped_data_key(folder: Path = DATA_DIR) -> str:
+    """A hash of the shipped data (components/data: definitions, vehicle parameters, creep tables)."""
+    h = hashlib.sha256()
+    for p in sorted(Path(folder).glob("*.yaml")):
+        h.update(p.name.encode() + b"\0" + hashlib.sha256(p.read_bytes()).digest())
+    return h.hexdigest()
+
+
+def package_key() -> str:
+    """The package's part of every resume key: its version and its shipped data, so that a case
+    computed with other shipped data (a shipped wheel's modes, say) is not reused."""
+    return f"{__version__} {shipped_data_key()}"
 
 
 # ---- the task of a scenario case ---------------------------------------------------------------
@@ -101,35 +126,72 @@ def scenario_task(case_id: str, base_path, overrides: dict, analyses, outputs: s
         blobs[digest] = content
         files[f"{body}.{field}"] = (digest, path.name)
         section[field] = f"{digest}/{path.name}"
-    key = content_key(data, sorted(files.items()), list(analyses), outputs, options or {})
+    key = content_key(data, sorted(files.items()), list(analyses), outputs, options or {}, package_key())
     return ScenarioTask(case_id, data, base.name, files, tuple(analyses), key, outputs, dict(options or {})), blobs
 
 
+_WORKER_ROOT: dict = {}          # pid -> this worker process's private folder
+
+
+def _worker_root() -> Path:
+    """This process's private folder, made fresh (``tempfile.mkdtemp``: mode 0700, an unpredictable
+    name) once per process and removed at its exit; checked on every use (components/cache.py)."""
+    from components.cache import check_private
+
+    pid = os.getpid()
+    root = _WORKER_ROOT.get(pid)
+    if root is None or not os.path.isdir(root):
+        root = Path(tempfile.mkdtemp(prefix=f"cosim-worker-{pid}-"))
+        _WORKER_ROOT[pid] = root
+        atexit.register(shutil.rmtree, root, True)
+    check_private(root)
+    return root
+
+
 def _worker_folder(kind: str) -> Path:
-    """This worker process's own folder for ``kind`` (files, fmus, cases)."""
-    p = Path(tempfile.gettempdir()) / f"cosim-worker-{os.getpid()}" / kind
-    p.mkdir(parents=True, exist_ok=True)
-    return p
+    """This worker process's own private folder for ``kind`` (files, fmus, cases)."""
+    from components.cache import private_folder
+
+    return private_folder(_worker_root() / kind)
+
+
+def _cached_file_ok(path: Path, digest: str) -> bool:
+    try:
+        if not stat.S_ISREG(os.lstat(path).st_mode):
+            return False
+        return sha256(path.read_bytes()) == digest
+    except OSError:
+        return False
 
 
 def _materialise(files: dict, blobs: dict) -> dict:
-    """The task's files in this worker's cache {field path: local path}; each content is written once."""
+    """The task's files in this worker's cache {field path: local path}. A cached file is reused only
+    if its SHA-256 is its key; otherwise (missing, changed, not a regular file) it is written anew
+    from the task's data, itself checked against the key."""
+    from components.cache import private_folder
+
     out = {}
     for field, (digest, name) in files.items():
+        if not HEX64.fullmatch(str(digest)) or Path(name).name != name or name in ("", ".", ".."):
+            raise RuntimeError(f"{field}: bad file key {digest!r}/{name!r}")
         path = _worker_folder("files") / digest / name
-        if not path.exists():
+        if not _cached_file_ok(path, digest):
             content = blobs[digest]
             if sha256(content) != digest:
                 raise RuntimeError(f"{field}: the file {name} arrived damaged (its SHA-256 differs)")
-            path.parent.mkdir(parents=True, exist_ok=True)
-            part = path.with_name(f"{name}.{os.getpid()}.part")
-            part.write_bytes(content)
+            folder = private_folder(path.parent)
+            if os.path.isdir(path) and not os.path.islink(path):
+                shutil.rmtree(path)                 # a rename replaces a file or a link, not a folder
+            fd, part = tempfile.mkstemp(prefix=f".{name[:40]}.", suffix=".part", dir=folder)
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(content)
             os.replace(part, path)
         out[field] = path
     return out
 
 
 def _use_worker_fmu_folder() -> None:
+    """FMUs in this worker's private folder (fmus/builder.py keys and verifies them there too)."""
     os.environ.setdefault("COSIM_FMU_BUILD_DIR", str(_worker_folder("fmus")))
 
 
@@ -224,30 +286,46 @@ def run_scenario_task(task: ScenarioTask, blobs: dict) -> dict:
 
 
 # ---- the client's side: results folders ---------------------------------------------------------
+FILES_KEY = "files_sha256"
+
+
 def completed(folder: Path, key: str) -> dict | None:
-    """The row of a case already complete in ``folder`` with this key, or None."""
-    done = Path(folder) / DONE
+    """The row of a case already complete in ``folder`` with this key and every file it wrote there
+    unchanged (their SHA-256 in done.json), or None."""
+    folder = Path(folder)
+    done = folder / DONE
     if not done.exists():
         return None
     try:
         prev = json.loads(done.read_text())
-    except (OSError, ValueError):
+        if not isinstance(prev, dict) or prev.get("status") != "complete" or prev.get("case_key") != key:
+            return None
+        hashes = prev.pop(FILES_KEY, None)
+        if not isinstance(hashes, dict):
+            return None                          # no record of its files: not trusted, run again
+        for rel, digest in hashes.items():
+            p = folder / rel
+            if not p.is_file() or p.is_symlink() or sha256(p.read_bytes()) != digest:
+                return None
+    except (OSError, ValueError, TypeError):
         return None
-    return prev if prev.get("status") == "complete" and prev.get("case_key") == key else None
+    return prev
 
 
 def write_case(folder: Path, result: dict, key: str) -> dict:
     """Write a case's returned folder atomically (a temporary folder, then renamed into place, replacing
-    an older one); ``done.json`` holds the row and the key. Returns the row."""
+    an older one); ``done.json`` holds the row, the key and the SHA-256 of each file. Returns the row."""
     folder = Path(folder)
     folder.parent.mkdir(parents=True, exist_ok=True)
     part = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".part", dir=folder.parent))
+    hashes = {}
     for rel, content in result.get("files", {}).items():
         p = part / rel
         p.parent.mkdir(parents=True, exist_ok=True)
         p.write_bytes(content)
+        hashes[rel] = sha256(content)
     row = {**result["row"], "case_key": key}
-    (part / DONE).write_text(json.dumps(row, default=str) + "\n")
+    (part / DONE).write_text(json.dumps({**row, FILES_KEY: hashes}, default=str) + "\n")
     old = None
     if folder.exists():
         old = folder.with_name(f".{folder.name}.{os.getpid()}.old")
@@ -410,6 +488,7 @@ def execute(cases: list, base_path, out_dir, analyses, scheduler: str | None = N
     return {**rows, **_run_pending(client, todo, "case", quiet)}
 
 
-__all__ = ["FILE_FIELDS", "DONE", "content_key", "sha256", "ScenarioTask", "scenario_task", "run_analyses",
-           "run_scenario_task", "folder_as_data", "case_workspace", "completed", "write_case", "Job", "dask_client",
-           "StudyProgress", "split_completed", "run_jobs", "scenario_jobs", "execute"]
+__all__ = ["FILE_FIELDS", "DONE", "content_key", "sha256", "shipped_data_key", "package_key", "ScenarioTask",
+           "scenario_task", "run_analyses", "run_scenario_task", "folder_as_data", "case_workspace", "completed",
+           "write_case", "Job", "dask_client", "StudyProgress", "split_completed", "run_jobs", "scenario_jobs",
+           "execute"]
