@@ -185,3 +185,60 @@ def test_the_case_output_kinds_of_the_study_files_are_those_of_the_results_folde
     from cosim.output.results import OUTPUTS
 
     assert CASE_OUTPUTS == OUTPUTS
+
+
+def _package_files(site: Path) -> set[str]:
+    """The files of the installed package's folders in site-packages, relative to it."""
+    return {p.relative_to(site).as_posix() for pkg in ("components", "cosim", "fmus", "scenarios")
+            for p in (site / pkg).rglob("*") if p.is_file() or p.is_symlink()}
+
+
+def test_the_readmes_two_commands_in_order_in_one_venv(tmp_path):
+    """What a new user does (issue 29, item 0), in one new venv and a fresh copy of the checkout:
+    `pip install . && cosim run case01 --out results/case01` (the README's first command, in full:
+    about 30-60 s of it is the 1 s FMU run), then `pip install -e ".[test]"` and, from another
+    folder, the tests that failed when the first command had written into the installed package
+    (its FMUs in fmus/build, numba's .nbi/.nbc beside components/contact, left behind by pip as a
+    namespace package). Costs about 2-3 minutes (the packages come from pip's cache)."""
+    clone = tmp_path / "clone"
+    shutil.copytree(REPO, clone, ignore=shutil.ignore_patterns(
+        ".git", "__pycache__", "*.egg-info", "build", "results", ".pytest_cache", ".ruff_cache", "*.fmu", "*.nbi",
+        "*.nbc"))
+    venv.create(tmp_path / "venv", with_pip=True)
+    bindir = tmp_path / "venv" / "bin"
+    py = str(bindir / "python")
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("PYTHONPATH", "VIRTUAL_ENV", "NUMBA_CACHE_DIR", "COSIM_CACHE_DIR", "COSIM_FMU_BUILD_DIR",
+                        "PYTHONDONTWRITEBYTECODE")}                     # as a new user's shell
+    env.update(VIRTUAL_ENV=str(tmp_path / "venv"), PATH=f"{bindir}{os.pathsep}{env.get('PATH', '')}",
+               XDG_CACHE_HOME=str(tmp_path / "user-cache"), MPLBACKEND="Agg")
+
+    def run(cmd, cwd=clone, timeout=900, hide=False):
+        r = subprocess.run(_hide_checkout(cmd) if hide else cmd, cwd=cwd, env=env, capture_output=True, text=True,
+                           timeout=timeout)
+        assert r.returncode == 0, f"{cmd}: {r.stdout[-3000:]}{r.stderr[-3000:]}"
+        return r
+
+    # 1. pip install . && cosim run case01 --out results/case01
+    run([py, "-m", "pip", "install", "-q", "--disable-pip-version-check", "."])
+    site = Path(run([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"]).stdout.strip())
+    record = next(site.glob("curve_squeal_cosim-*.dist-info")) / "RECORD"
+    installed = {row.split(",")[0] for row in record.read_text().splitlines() if row}
+    assert _package_files(site) <= installed
+    run([str(bindir / "cosim"), "run", "case01", "--out", "results/case01"], hide=True)
+    s = json.loads((clone / "results" / "case01" / "summary.json").read_text())
+    assert s["complete"] and s["blocks"] == "fmu" and s["dominant_frequency_hz"] > 0
+    added = _package_files(site) - installed
+    assert not added, f"the run wrote into the installed package: {sorted(added)[:10]}"
+    assert not (site / "fmus" / "build").exists()
+    cache = tmp_path / "user-cache" / "curve-squeal-cosim"            # where it went instead
+    assert len(list((cache / "fmus").glob("*.fmu"))) == 3 and list((cache / "numba").rglob("*.nbi"))
+    # 2. pip install -e ".[test]" && python -m pytest (the tests that failed, from the copy)
+    run([py, "-m", "pip", "install", "-q", "--disable-pip-version-check", "-e", ".[test]"])
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    r = run([py, "-c", "import components.contact; from components.contact import ContactModel; "
+                       "print(components.contact.__file__)"], cwd=elsewhere)
+    assert Path(r.stdout.strip()) == clone / "components" / "contact" / "__init__.py"
+    run([py, "-m", "pytest", "-q", "-p", "no:cacheprovider", "tests/test_cli.py", "-k",
+         "bad_option_exits_2 or global_quiet"])

@@ -1,7 +1,8 @@
 """`cosim run`: the self-excited loop in the time domain (thesis Sections 4.2, 5.4.1, 5.7.2.1).
 
-Builds the standard loop (FMUs from fmus/build, or native blocks), starts it from the steady state
-with a short force pulse (or from given initial states), integrates, and writes time histories,
+Builds the standard loop (FMUs from the user's cache folder, fmus/builder.py, or native blocks),
+starts it from the steady state with a short force pulse (or from given initial states),
+integrates, and writes time histories,
 spectra, plots and summary.json (dominant frequency, mode and direction, stability, limit-cycle
 amplitude, RMS velocities). A run stopped by a divergence, an FMU error or Ctrl-C keeps what it
 computed and says why (``complete: false``).

@@ -139,9 +139,9 @@ CONTACT_SCHEMA = Section({
         "rtol": Field("float", default=1e-7, minimum=1e-14, maximum=1e-2, doc="adaptive integrators only"),
         "atol": Field("float", default=1e-12, minimum=1e-20, maximum=1.0, doc="adaptive integrators only"),
         "blocks": Field("any", default="fmu",
-                        doc="fmu: the FMUs (built into fmus/build); native: the native blocks (the fast path); or "
-                            "per block, e.g. {wheel: fmu, rail: native, contact: native} (a third-party wheel FMU "
-                            "with our fast rail and contact)"),
+                        doc="fmu: the FMUs (built into the user's cache folder); native: the native blocks (the fast "
+                            "path); or per block, e.g. {wheel: fmu, rail: native, contact: native} (a third-party "
+                            "wheel FMU with our fast rail and contact)"),
         "disturbance": Section({
             "target": Field("str", default="wheel.force_lateral", doc="input that receives the force pulse"),
             "value": Field("float", default=100.0, unit="N", doc="pulse height"),
