@@ -20,13 +20,10 @@ be able to put one there.
 
 from __future__ import annotations
 
-import atexit
 import hashlib
 import os
-import shutil
 import stat
 import sys
-import tempfile
 from pathlib import Path
 
 from components.errors import InputError
@@ -139,6 +136,10 @@ def configure_numba() -> str:
     try:
         folder = str(cache_folder("numba", source_key()))
     except CacheFolderError as exc:
+        import atexit
+        import shutil
+        import tempfile
+
         if "cannot create" not in exc.reason:
             PROBLEM.append(exc)
         folder = tempfile.mkdtemp(prefix="cosim-numba-")
