@@ -256,3 +256,18 @@ def test_the_resume_key_covers_the_content_of_shipped_definitions(tmp_path, monk
     monkeypatch.setattr(executor, "shipped_data_key", lambda folder=None: real(data))
     other, _ = executor.scenario_task("c", base, {}, ["stability"])
     assert other.key != task.key
+
+
+def test_two_processes_building_one_key_at_once_get_one_good_fmu(tmp_path):
+    from fmus.builder import fmu_key, verify_cached
+
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    code = f"from fmus.builder import cached_fmu; print(cached_fmu('contact', None, {str(tmp_path / 'c')!r}))"
+    procs = [subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              text=True, env=env) for _ in range(2)]
+    outs = [p.communicate(timeout=600) for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], outs
+    paths = {Path(o.strip()) for o, _ in outs}
+    assert len(paths) == 1
+    assert verify_cached(paths.pop(), fmu_key("contact")) is None
+    assert not [p for p in (tmp_path / "c").iterdir() if p.name.endswith(".part")]
