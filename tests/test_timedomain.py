@@ -152,3 +152,52 @@ def test_response_classifier_reads_decay_and_growth_rates_of_an_envelope():
     assert classify_response(wobble, w, False).kind == "sustained"
     assert classify_response(np.r_[np.ones(20), np.full(20, 1e-6)], w, False).kind == "decaying"
     assert classify_response(wobble, w, True).kind == "limit cycle"
+
+
+def test_a_non_finite_or_stopped_envelope_is_diverged_never_decaying():
+    """An envelope that overflowed (its last window's RMS is inf, or NaN) is no envelope that died out,
+    and a run stopped by a divergence is diverged whatever its envelope looked like before."""
+    from cosim.analyses.response import classify_response
+
+    w = 0.02
+    decay = np.exp(-15.0 * np.arange(40) * w)
+    for bad in (np.inf, np.nan):
+        r = classify_response(np.r_[decay[:-1], bad], w, limit_cycle_reached=False)
+        assert r.kind == "diverged" and not r.stable and r.growth_rate_per_s is None
+    assert classify_response([np.inf], w, False).kind == "diverged"
+    r = classify_response(decay, w, False, diverged=True)
+    assert r.kind == "diverged" and not r.stable
+    assert classify_response(decay, w, False).kind == "decaying"
+
+
+def _unchecked(scenario, **changes):
+    """The scenario with fields changed past the input checks (``section__field=value``): what the
+    analysis makes of values the schema may or may not let through."""
+    import copy
+
+    data = copy.deepcopy(scenario.data)
+    for key, value in changes.items():
+        section, name = key.split("__")
+        data[section][name] = value
+    out = Scenario(data, scenario.path, scenario.text)
+    out._doc = scenario._doc
+    return out
+
+
+def test_a_run_whose_state_overflows_is_diverged_never_stable(tmp_path):
+    """RK4 at 1 ms on Case 1 (far beyond the stiffest mode's step limit) without a velocity bound: the
+    state overflows to inf and NaN in about 25 steps. Before, the RMS of the overflowed window (inf)
+    passed for an envelope that had died out: "decaying", stable. A load of 1e300 N stops the run
+    after 3 samples; it said neither (no verdict) and now says diverged."""
+    from cosim.analyses.time_domain import RunFailed, run_time_domain
+
+    base = Scenario.load(SCENARIOS / "case01.yaml")
+    for name, sc in (("step", _unchecked(base, time_domain__time_step_s=1e-3, time_domain__output_interval_s=1e-3,
+                                         time_domain__max_velocity_m_s=float("inf"))),
+                     ("load", _unchecked(base, contact__normal_load_N=1e300))):
+        with pytest.raises(RunFailed, match="divergence"):
+            run_time_domain(sc, tmp_path / name, duration=0.05, blocks="native", quiet=True, plots=False,
+                            write_sound=False)
+        s = json.loads((tmp_path / name / "summary.json").read_text())
+        assert s["complete"] is False and "divergence" in s["reason"], name
+        assert s["response"] == "diverged" and s["stable"] is False, name

@@ -11,9 +11,11 @@ half holds the response to the pulse, often dominated by well-damped low modes):
 * growing: positive growth rate, ending within NO_BURST of its largest value;
 * sustained: within a factor SUSTAINED_BAND over the second half without settling to the detector's
   tolerance (a modulated limit cycle);
-* intermittent otherwise (bursts, beating).
+* intermittent otherwise (bursts, beating);
+* diverged, before all of these, when the run was stopped by a divergence or the envelope is not
+  finite (an overflowed window has an RMS of inf or NaN: no envelope that died out).
 
-Only "decaying" counts as stable (cosim/studies/criteria.py).
+Only "decaying" counts as stable (cosim/studies/criteria.py); a diverged run is never stable.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ NO_BURST = 1.05
 #: a sustained envelope stays within this factor over the second half
 SUSTAINED_BAND = 2.0
 
-RESPONSES = ("limit cycle", "decaying", "growing", "sustained", "intermittent")
+RESPONSES = ("limit cycle", "decaying", "growing", "sustained", "intermittent", "diverged")
 
 
 @dataclass(frozen=True)
@@ -54,9 +56,12 @@ def envelope_growth_rate(envelope: np.ndarray, window_s: float) -> float | None:
     return float(np.polyfit(tt[sel], np.log(envelope[sel]), 1)[0]) if sel.sum() >= 2 else None
 
 
-def classify_response(envelope, window_s: float, limit_cycle_reached: bool) -> Response:
-    """The response of a run from its RMS envelope (module docstring)."""
+def classify_response(envelope, window_s: float, limit_cycle_reached: bool, diverged: bool = False) -> Response:
+    """The response of a run from its RMS envelope (module docstring); ``diverged``: the run was
+    stopped by a divergence."""
     hist = np.asarray(envelope, dtype=float)
+    if diverged or not np.all(np.isfinite(hist)):
+        return Response("diverged", None)
     growth = envelope_growth_rate(hist, window_s)
     half = hist[len(hist) // 2:] if len(hist) >= 4 else hist
     died_out = len(half) > 0 and half[-1] <= DIED_OUT * hist.max()

@@ -80,7 +80,13 @@ def _signal(names, y, ref):
     return y[:, names.index(ref)] if ref in names else np.zeros(len(y))
 
 
-def analyse_run(scenario, names, t, y, detectors) -> dict:
+def diverged(reason: str | None) -> bool:
+    """The run was stopped by a divergence (a non-finite signal or one beyond its bound)."""
+    return reason is not None and reason.startswith("divergence")
+
+
+def analyse_run(scenario, names, t, y, detectors, reason: str | None = None) -> dict:
+    """The summary of a run (``reason``: why it stopped early, None if it did not) and its spectra."""
     td = scenario.time_domain
     v0 = scenario.contact.rolling_speed_m_s
     wheel = scenario.wheel_structure()
@@ -125,7 +131,7 @@ def analyse_run(scenario, names, t, y, detectors) -> dict:
     lat = next((d for d in detectors if d.signal == "wheel.velocity_lateral"), detectors[0])
     hist = np.array([h[1] for h in lat.history]) if lat.history else np.zeros(0)
     reached = any(d.onset_s is not None for d in detectors)
-    resp = classify_response(hist, lat.window, reached)
+    resp = classify_response(hist, lat.window, reached, diverged=diverged(reason))
     response, growth, stable = resp.kind, resp.growth_rate_per_s, resp.stable
     amp = None
     if dom_dir is not None:
@@ -253,8 +259,10 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
     res.write_mat("time_histories.mat", t=t, y=y, names=np.array(names, dtype=object))
     summary = {"analysis": "run", "title": scenario.title, "blocks": label, "duration_s": duration,
                "simulated_s": float(t[-1]) if len(t) else 0.0}
+    if diverged(reason):       # a verdict even when too short to analyse: never "stable"
+        summary.update({"stable": False, "response": "diverged", "growth_rate_per_s": None})
     if len(t) > 8:
-        s, spectra = analyse_run(scenario, names, t, y, detectors)
+        s, spectra = analyse_run(scenario, names, t, y, detectors, reason)
         summary.update(s)
         fr, fa = (spectra.get("wheel.velocity_lateral") or next(iter(spectra.values())))
         res.write_csv("spectra.csv", ["frequency_hz"] + [k for k in spectra],
@@ -283,5 +291,5 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
     return summary
 
 
-__all__ = ["DIRS", "VEL", "RunFailed", "build_system", "initial_states_for", "integrate", "analyse_run",
+__all__ = ["DIRS", "VEL", "RunFailed", "build_system", "diverged", "initial_states_for", "integrate", "analyse_run",
            "run_time_domain"]
