@@ -137,11 +137,14 @@ def cmd_curve(args) -> int:
 
 
 def cmd_stability(args) -> int:
-    from cosim.analyses.stability import run_stability
+    from cosim.analyses.stability import StabilityUntrusted, run_stability
 
     sc = _load(args)
     out = _default_out(args, "stability")
-    s = run_stability(sc, out, plots=not args.no_plots, density=args.density)
+    try:
+        s = run_stability(sc, out, plots=not args.no_plots, density=args.density)
+    except StabilityUntrusted as exc:
+        raise AnalysisError(str(exc)) from None
     if not args.quiet:
         print(sc.title)
         if s["unstable"]:

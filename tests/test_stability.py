@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from components.contact import FrictionDerivatives
-from cosim.analyses.stability import blocks_from_scenario
+from cosim.analyses.stability import blocks_from_scenario, operating_point_problems
 from cosim.frequency.closed_loop import full_closed_loop, wheel_only_closed_loop
 from cosim.frequency.loop import LoopBlocks, g_matrix, h2_matrix, open_loop, siso_lateral
 from cosim.frequency.nyquist import analyse, count_unstable
@@ -145,3 +145,41 @@ def test_wheel_only_and_full_roots_can_differ_as_in_case_5():
     r = analyse(b, sc.frequency.range_hz)
     assert r.nyquist_unstable_count > 0
     assert count_unstable(r.roots_wheel_only) == 0
+
+
+def _unchecked(scenario, **changes):
+    """The scenario with fields changed past the input checks (``section__field=value``)."""
+    import copy
+
+    data = copy.deepcopy(scenario.data)
+    for key, value in changes.items():
+        section, name = key.split("__")
+        data[section][name] = value
+    out = Scenario(data, scenario.path, scenario.text)
+    out._doc = scenario._doc
+    return out
+
+
+def test_an_absurd_operating_point_gets_no_stable_verdict(tmp_path):
+    """At N0 = 1e300 N the linearised loop (friction forces of a few 1e5 N on a 1e300 N load) says
+    stable while the time domain diverges at once: the contact spring would be compressed by 1e291 m,
+    far beyond the patch Hertz's theory describes. A non-finite contact stiffness gives NaN loops. Both
+    are refused with the reason (results marked incomplete), never called stable; the shipped cases
+    pass the same check."""
+    from cosim.analyses.stability import StabilityUntrusted, run_stability
+
+    base = Scenario.load(SCENARIOS / "case01.yaml")
+    assert operating_point_problems(base, blocks_from_scenario(base)) == []
+    for name, sc, words in (("load", _unchecked(base, contact__normal_load_N=1e300), "compresses the contact"),
+                            ("stiffness", _unchecked(base, contact__hertz_stiffness_N_m=float("nan")), "not finite")):
+        with pytest.raises(StabilityUntrusted, match=words):
+            run_stability(sc, tmp_path / name, plots=False)
+        s = yaml.safe_load((tmp_path / name / "summary.json").read_text())
+        assert s["complete"] is False and s["trusted"] is False and words in s["reason"], name
+        assert "unstable" not in s and "nyquist_unstable_count" not in s, name
+
+
+@pytest.mark.parametrize("name", ALL_SCENARIOS)
+def test_every_shipped_operating_point_is_trusted(name):
+    sc, blocks = load_blocks(name)
+    assert operating_point_problems(sc, blocks) == []

@@ -1,6 +1,17 @@
-"""`cosim stability SCENARIO --out DIR`: results folder of the frequency-domain analysis."""
+"""`cosim stability SCENARIO --out DIR`: results folder of the frequency-domain analysis.
+
+The verdict is that of the loop linearised at the scenario's operating point, so the operating point
+is checked first (:func:`operating_point_problems`): every quantity of the linearisation finite, and a
+contact Hertz's theory describes (the static approach of the contact spring, 1.5 N0 / k_H, small against
+the contact patch: approach / semi-axis = semi-axis / radius of curvature, about 0.012 for the shipped
+cases). An operating point outside it (a load of 1e300 N on a 5 mm patch: the loop says stable while
+the time domain diverges at once) gets no verdict: the summary says why (``complete: false``,
+``trusted: false``) and the command exits with status 1. So does a loop that comes out not finite.
+"""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -37,6 +48,49 @@ def blocks_from_scenario(scenario) -> LoopBlocks:
                       derivatives=d, rolling_speed=scenario.contact.rolling_speed_m_s)
 
 
+#: the largest static approach of the contact spring (1.5 N0 / k_H) as a fraction of the patch size sqrt(ab)
+MAX_APPROACH_TO_PATCH = 1.0
+
+
+class StabilityUntrusted(RuntimeError):
+    """The operating point is outside what the linearised loop describes: no verdict (exit status 1)."""
+
+
+def _finite(x) -> bool:
+    return bool(np.all(np.isfinite(np.asarray(x, dtype=complex))))
+
+
+def operating_point_problems(scenario, blocks: LoopBlocks) -> list[str]:
+    """Why the loop linearised at the scenario's operating point cannot be trusted (module docstring); [] if it can."""
+    d = blocks.derivatives
+    n0, kh = d.normal_load, blocks.hertz_stiffness
+    quantities = {"the normal load N0": n0, "the contact stiffness k_H": kh,
+                  "the rolling speed": blocks.rolling_speed, "the friction coefficients at the steady state": d.mu,
+                  "their derivatives": (d.d_mu_d_gamma, d.d_mu_d_normal_load)}
+    problems = [f"{name} is not finite" for name, v in quantities.items()
+                if not all(_finite(x) for x in (v if isinstance(v, tuple) else (v,)))]
+    if problems:
+        return problems
+    if not _finite(blocks.h1()):
+        return ["the friction feedback H1 = N0 d mu/d gamma / V0 is not finite"]
+    if n0 > 0 and kh > 0:
+        a, b = scenario.contact_model().semi_axes_at(n0)
+        approach, patch = 1.5 * n0 / kh, math.sqrt(a * b)
+        if not approach <= MAX_APPROACH_TO_PATCH * patch:
+            problems.append(f"the steady normal load {n0:.3g} N compresses the contact spring (k_H = {kh:.3g} N/m) "
+                            f"by {approach:.3g} m, {approach / patch:.3g} times the contact patch sqrt(ab) = "
+                            f"{patch:.3g} m (at most {MAX_APPROACH_TO_PATCH:g}): outside Hertz's theory of a small "
+                            "contact, and outside what the time domain can follow")
+    return problems
+
+
+def _untrusted(res: ResultsFolder, scenario, problems: list[str]):
+    reason = "no stability verdict: " + "; ".join(problems)
+    res.write_summary({"analysis": "stability", "title": scenario.title, "trusted": False, "problems": problems},
+                      complete=False, reason=reason)
+    raise StabilityUntrusted(f"{reason} (summary in {res.dir})")
+
+
 DIR_NAMES = ("longitudinal", "lateral", "vertical", "spin")
 UNITS = ("m/(N s)", "m/(N s)", "m/(N s)", "rad/(N m s)")
 
@@ -46,6 +100,7 @@ def stability_summary(scenario, blocks, r) -> dict:
     return {
         "analysis": "stability",
         "title": scenario.title,
+        "trusted": True,
         "unstable": [{k: c[k] for k in ("frequency_hz", "loop_gain", "mode", "wheel_mode_id")} for c in r.unstable],
         "max_gain": r.max_gain,
         "nyquist_unstable_count": r.nyquist_unstable_count,
@@ -143,7 +198,12 @@ def run_stability(scenario, out_dir, *, plots: bool = True, density: float = 1.0
     res = ResultsFolder(out_dir, scenario, outputs)
     plots = plots and not res.compact
     blocks = blocks_from_scenario(scenario)
+    problems = operating_point_problems(scenario, blocks)
+    if problems:
+        _untrusted(res, scenario, problems)
     r = analyse(blocks, scenario.frequency.range_hz, density=density)
+    if not all(_finite(x) for x in (r.loci, r.det, r.roots_full, r.roots_wheel_only)):
+        _untrusted(res, scenario, ["the open loop or the closed-loop roots are not finite"])
     summary = stability_summary(scenario, blocks, r)
     res.write_npz("eigenloci.npz", frequency_hz=r.frequency_hz, eigenloci=r.loci, det_i_minus_q=r.det,
                   roots_full=r.roots_full, roots_wheel_only=r.roots_wheel_only, q_siso_lateral=r.siso_lateral)
@@ -158,4 +218,5 @@ def run_stability(scenario, out_dir, *, plots: bool = True, density: float = 1.0
     return summary
 
 
-__all__ = ["blocks_from_scenario", "DIR_NAMES", "UNITS", "stability_summary", "run_stability"]
+__all__ = ["blocks_from_scenario", "MAX_APPROACH_TO_PATCH", "StabilityUntrusted", "operating_point_problems",
+           "DIR_NAMES", "UNITS", "stability_summary", "run_stability"]
