@@ -34,6 +34,16 @@ rail along the vertical): e.g. a flange back measured beyond the vertical must b
 must contain its taping line and its flange top; a rail its centre line and the gauge side down to
 the gauge measuring depth (checked when the rail is placed, components.contact_geometry).
 
+The kind is checked from the shape (:func:`profile_shape`): on each side of the highest point, the
+depth of the profile below the chord from that point to the end. A wheel has a flange: on one side
+of its top a hollow (the flange root, concave upwards) at least FLANGE_HOLLOW_MM below the chord,
+the profile falling there by FLANGE_HEIGHT_MM or more (30 mm on an S1002, 17 mm below its chord) and
+not rising again towards the end by more than half of it (a tread, not a U); a
+rail head is convex (crown highest, less than CONVEX_SAG_MM below both chords) and falls on both
+sides by CROWN_DROP_MM or more. A wheel given as a rail, a rail given as a wheel, or a wheel whose
+flange is on the + side (S > 0, a frame with + towards the gauge side: ``flip_lateral``) is refused,
+naming what it looks like.
+
 Smoothing: the points are a curve (y(t), z(t)) in their chord length t; both coordinates are fitted
 by a cubic smoothing spline (scipy.interpolate.make_smoothing_spline: weighted least squares plus
 lam * integral of the squared second derivative), so the curvature is continuous. The fit acts as a
@@ -81,6 +91,63 @@ SPAN_LIMITS_MM = (20.0, 200.0)
 _DUPLICATE_MM = 1e-6
 _TABLE_STEP_MM = 0.005          # sampling of the smoothed curve along its length
 KINDS = ("wheel", "rail")
+#: a wheel's flange root lies at least this far below the chord from the flange top to the tread's end
+FLANGE_HOLLOW_MM = 3.0
+#: and its profile falls from the flange top by at least this much towards the tread
+FLANGE_HEIGHT_MM = 10.0
+#: a rail head lies less than this below the chords from its crown to both ends (convex)
+CONVEX_SAG_MM = 1.0
+#: and falls from the crown by at least this much on both sides
+CROWN_DROP_MM = 2.0
+
+
+@dataclass(frozen=True)
+class ProfileShape:
+    """What a profile looks like (:func:`profile_shape`): ``looks_like`` "wheel", "rail" or None
+    (neither clearly), the lateral position and height of the highest point, on a wheel the side of
+    its flange (-1: S < 0, the convention; +1: S > 0) and its height above the lowest point of the
+    tread side; the fall from the top towards each end and the largest depth below each chord."""
+    looks_like: str | None
+    top_lateral_mm: float
+    top_vertical_mm: float
+    flange_side: int | None
+    flange_height_mm: float | None
+    drops_mm: tuple
+    sags_mm: tuple
+
+    def text(self) -> str:
+        if self.looks_like == "wheel":
+            side = "S < 0" if self.flange_side < 0 else "S > 0"
+            return (f"a flange rising {self.flange_height_mm:.3g} mm above the tread on its {side} side, its top at "
+                    f"{self.top_lateral_mm:.4g} mm")
+        if self.looks_like == "rail":
+            return (f"convex head, no flange: highest at {self.top_lateral_mm:.4g} mm, falling {self.drops_mm[0]:.3g}"
+                    f" and {self.drops_mm[1]:.3g} mm on either side")
+        return "neither a wheel nor a rail head clearly"
+
+
+def profile_shape(lateral_mm, vertical_mm) -> ProfileShape:
+    """The shape of a profile given in increasing lateral order (module doc): a wheel, a rail or neither."""
+    y = np.asarray(lateral_mm, dtype=float)
+    z = np.asarray(vertical_mm, dtype=float)
+    k = int(np.argmax(z))
+    drops, sags = [], []
+    for part in (slice(0, k + 1), slice(k, len(y))):
+        yy, zz = y[part], z[part]
+        if len(yy) < 3 or yy[-1] == yy[0]:
+            drops.append(0.0), sags.append(0.0)
+            continue
+        chord = zz[0] + (zz[-1] - zz[0]) * (yy - yy[0]) / (yy[-1] - yy[0])
+        drops.append(float(z[k] - zz.min()))
+        sags.append(float(max(0.0, np.max(chord - zz))))
+    looks, side, height = None, None, None
+    hollow = int(np.argmax(sags))                 # 0: the hollow is on the - side of the top, 1: on the + side
+    far = z[-1] if hollow == 1 else z[0]          # the tread's end: a tread does not rise again like a U
+    if sags[hollow] >= FLANGE_HOLLOW_MM and drops[hollow] >= FLANGE_HEIGHT_MM and z[k] - far >= 0.5 * drops[hollow]:
+        looks, side, height = "wheel", (-1 if hollow == 1 else 1), drops[hollow]
+    elif 0 < k < len(y) - 1 and max(sags) < CONVEX_SAG_MM and min(drops) >= CROWN_DROP_MM:
+        looks = "rail"
+    return ProfileShape(looks, float(y[k]), float(z[k]), side, height, tuple(drops), tuple(sags))
 
 
 @dataclass(frozen=True, eq=False)
@@ -192,6 +259,17 @@ def check_points(kind: str, lateral_mm, vertical_mm, *, source: str = "<points>"
         i = gap[0]
         raise pts.error(f"a gap of {dist[i]:.3g} mm from line {ln[i]}: points at most {max_spacing_mm:g} mm "
                         "apart are needed", i + 1)
+    shape = profile_shape(y, z)
+    if kind == "wheel" and shape.looks_like == "rail":
+        raise pts.error(f"this looks like a rail profile ({shape.text()}); give it as the rail profile "
+                        "(--rail-profile, track.rail_profile)")
+    if kind == "rail" and shape.looks_like == "wheel":
+        raise pts.error(f"this looks like a wheel profile ({shape.text()}); give it as the wheel profile "
+                        "(--wheel-profile, track.wheel_profile)")
+    if kind == "wheel" and shape.looks_like == "wheel" and shape.flange_side > 0:
+        raise pts.error(f"the flange is on the + side ({shape.text()}): the convention has it at S < 0, + towards "
+                        "the field side; mirror the lateral coordinate (flip_lateral=True in read_profile_csv, or "
+                        "negate the first column of the file)")
     if kind == "wheel":
         if not (y[0] < 0.0 < y[-1]):
             raise pts.error(f"S from {y[0]:g} to {y[-1]:g} mm does not contain the taping line (S = 0; lateral "
@@ -423,6 +501,7 @@ def describe(profile: SmoothedProfile) -> dict:
 
 
 __all__ = ["DEFAULT_SMOOTHING_MM", "DEFAULT_MAX_SPACING_MM", "DEFAULT_MIN_POINTS", "DEFAULT_LATERAL_TOLERANCE_MM",
-           "SPAN_LIMITS_MM", "KINDS", "ProfilePoints", "check_points", "read_profile_csv", "SmoothedProfile",
+           "SPAN_LIMITS_MM", "KINDS", "FLANGE_HOLLOW_MM", "FLANGE_HEIGHT_MM", "CONVEX_SAG_MM", "CROWN_DROP_MM",
+           "ProfileShape", "profile_shape", "ProfilePoints", "check_points", "read_profile_csv", "SmoothedProfile",
            "MeasuredWheel", "MeasuredRail", "read_wheel_profile", "read_rail_profile", "as_wheel", "as_rail",
            "describe"]

@@ -380,3 +380,68 @@ def test_missing_profile_file_names_the_scenario_field(tmp_path):
 def test_profile_points_read_as_data():
     pts = read_profile_csv(PROFILES / "uic60_worn.csv", "rail")
     assert pts.lines[0] == 6 and np.all(np.diff(pts.lateral_mm) > -0.1)
+
+
+# ---- the kind of a profile from its shape -------------------------------------------------------------------
+
+def _mirrored(y, z):
+    return -np.asarray(y)[::-1], np.asarray(z)[::-1]
+
+
+@pytest.mark.parametrize("source", ["shipped", "nominal"])
+def test_a_rail_profile_is_refused_as_a_wheel_and_a_wheel_as_a_rail(tmp_path, source):
+    """A rail head (convex, crown highest, falling on both sides) read as a wheel, and a wheel (a tread
+    and a flange rising 30 mm on its S < 0 side) read as a rail: both were accepted; each is refused
+    naming the file and what it looks like."""
+    if source == "shipped":
+        rail_file, wheel_file = PROFILES / "uic60_worn.csv", PROFILES / "s1002_hollow_worn.csv"
+    else:
+        rail_file = _write(tmp_path / "uic60.csv", *rail_points(spacing_mm=0.3))
+        wheel_file = _write(tmp_path / "s1002.csv", *wheel_points(spacing_mm=0.3))
+    with pytest.raises(InputError) as err:
+        read_wheel_profile(rail_file)
+    msg = str(err.value)
+    assert msg.startswith(f"{rail_file}: wheel profile: this looks like a rail profile (convex head"), msg
+    assert "--rail-profile" in msg
+    with pytest.raises(InputError) as err:
+        read_rail_profile(wheel_file)
+    msg = str(err.value)
+    assert msg.startswith(f"{wheel_file}: rail profile: this looks like a wheel profile (a flange"), msg
+    assert "--wheel-profile" in msg and "S < 0" in msg
+    read_wheel_profile(wheel_file), read_rail_profile(rail_file)            # each in its own role
+
+
+def test_a_mirrored_wheel_names_its_flange_side_and_reads_with_flip_lateral(tmp_path):
+    """The S1002 with + towards the gauge side (the flange at S > 0): the message says the flange is on
+    the + side; flip_lateral reads it as the original; read as a rail it is still a wheel."""
+    y, z = wheel_points(spacing_mm=0.3)
+    p = _write(tmp_path / "mirrored.csv", *_mirrored(y, z))
+    with pytest.raises(InputError) as err:
+        read_wheel_profile(p)
+    msg = str(err.value)
+    assert str(p) in msg and "flange is on the + side" in msg and "flip_lateral" in msg, msg
+    s = np.linspace(-50, 50, 101)
+    np.testing.assert_allclose(read_wheel_profile(p, flip_lateral=True)(s),
+                               read_wheel_profile(_write(tmp_path / "w.csv", y, z))(s), atol=1e-9)
+    with pytest.raises(InputError, match="looks like a wheel profile .*on its S > 0 side"):
+        read_rail_profile(p)
+
+
+def test_cli_and_curving_refuse_a_swapped_pair(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "cosim.cli", "geometry", "--wheel-profile", PROFILES / "uic60_worn.csv",
+                        "--out", tmp_path / "o", "--quiet"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert "uic60_worn.csv: wheel profile: this looks like a rail profile" in r.stderr, r.stderr
+    from cosim.input.curving import load_curving
+
+    work = tmp_path / "scen"
+    (work / "profiles").mkdir(parents=True)
+    text = (SCENARIOS / "curving_R150_V6_worn.yaml").read_text()
+    assert "profiles/s1002_hollow_worn.csv" in text and "profiles/uic60_worn.csv" in text
+    text = text.replace("profiles/s1002_hollow_worn.csv", "SWAP").replace("profiles/uic60_worn.csv",
+                                                                          "profiles/s1002_hollow_worn.csv")
+    (work / "swapped.yaml").write_text(text.replace("SWAP", "profiles/uic60_worn.csv"))
+    for f in PROFILES.glob("*.csv"):
+        shutil.copy(f, work / "profiles" / f.name)
+    with pytest.raises(InputError, match="uic60_worn.csv: wheel profile: this looks like a rail profile"):
+        load_curving(work / "swapped.yaml")
