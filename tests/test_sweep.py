@@ -61,3 +61,41 @@ cases:
     run()
     s3 = json.loads((out / "summary.json").read_text())
     assert s3["n_skipped"] == 0 and s3["n_complete"] == 4
+
+
+def test_a_grid_of_words_gives_a_map_with_categorical_axes(tmp_path):
+    """`contact.friction.variant: [weighting, none]` in the grid: every case ran, then drawing the map
+    crashed (the axis values were sorted as numbers). Words are ticks in the grid's order, numbers sorted;
+    two stability cases on one worker, compact case folders (about 20 s)."""
+    base = tmp_path / "base.yaml"
+    base.write_text((SCENARIOS / "single_mode_wheel_unstable.yaml").read_text())
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(f"""title: variant x creepage
+base: {base}
+analyses: [stability]
+case_outputs: compact
+grid:
+  contact.friction.variant: [weighting, none]
+  contact.creepages.lateral: [0.005]
+""")
+    out = tmp_path / "out"
+    r = subprocess.run([sys.executable, "-m", "cosim.cli", "sweep", str(sweep), "--out", str(out), "--workers", "1",
+                        "--quiet"], cwd=REPO, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0 and "Traceback" not in r.stderr, r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["n_complete"] == 2 and s["complete"]
+    assert s["maps"]["x"] == "contact.friction.variant" and s["maps"]["y"] == "contact.creepages.lateral"
+    assert s["maps"]["x_ticks"] == ["weighting", "none"] and s["maps"]["y_ticks"] == ["0.005"]
+    assert (out / "squeal_map.png").stat().st_size > 0
+
+
+def test_map_axes_of_any_values():
+    """Numbers sorted; words, booleans, lists and mixtures in the order of first appearance (lists are
+    not hashable: no set of them)."""
+    from cosim.studies.sweep import axis_values
+
+    assert axis_values([0.005, 0.0015, 0.005, 1]) == [0.0015, 0.005, 1]
+    assert axis_values(["weighting", "none", "weighting"]) == ["weighting", "none"]
+    assert axis_values([True, False, True]) == [True, False]
+    assert axis_values([[0.005, 0.004], [0.006, 0.005], [0.005, 0.004]]) == [[0.005, 0.004], [0.006, 0.005]]
+    assert axis_values([0.3, "none", None, 0.3]) == [0.3, "none", None]

@@ -6,7 +6,8 @@ workers need none of the client's files: the cases go out as data and come back 
 (cosim/studies/executor.py), and the client writes each case's folder ``OUT/cases/<id>/`` as it
 arrives. A case that fails is recorded with its reason and the sweep goes on; running the sweep
 again skips the cases already complete. The sweep writes ``table.csv`` and ``table.html`` and, for
-two varied fields, squeal maps.
+two varied fields, squeal maps: numbers in order, other values (words such as the friction variant,
+booleans, lists) as categories in the order the grid gives them.
 Time-domain runs in a sweep use the native blocks unless the sweep sets ``time_domain.blocks``.
 """
 
@@ -132,14 +133,32 @@ def _write_tables(res, table):
     res.write_text("table.html", html_table([[r.get(k, "") for k in cols] for r in table], cols))
 
 
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+
+
+def axis_values(values) -> list:
+    """The ticks of a map axis: the distinct values, sorted if all are numbers, else (words, booleans,
+    lists, mixtures: categories) in the order they first appear."""
+    out = []
+    for v in values:
+        if not any(type(v) is type(u) and v == u for u in out):
+            out.append(v)
+    return sorted(out) if out and all(_is_number(v) for v in out) else out
+
+
+def _index(ticks, v) -> int:
+    return next(i for i, u in enumerate(ticks) if type(u) is type(v) and u == v)
+
+
 def _maps(res, sweep, table):
     keys = list(sweep.grid)
     x = sweep.map.x or (keys[0] if keys else None)
     y = sweep.map.y or (keys[1] if len(keys) > 1 else None)
     if x is None or y is None:
         return None
-    xs = sorted({r[x] for r in table if x in r}, key=float)
-    ys = sorted({r[y] for r in table if y in r}, key=float)
+    xs = axis_values(r[x] for r in table if x in r)
+    ys = axis_values(r[y] for r in table if y in r)
     if not xs or not ys:
         return None
     from cosim.output.plotting import figure
@@ -148,7 +167,7 @@ def _maps(res, sweep, table):
     spl = np.full((len(ys), len(xs)), np.nan)
     for r in table:
         if x in r and y in r:
-            i, j = ys.index(r[y]), xs.index(r[x])
+            i, j = _index(ys, r[y]), _index(xs, r[x])
             grid[i, j] = np.nan if r["squeal"] is None else float(r["squeal"])
             spl[i, j] = r.get("run.spl_dba") if r.get("run.spl_dba") is not None else np.nan
     fig, ax = figure()
@@ -167,7 +186,7 @@ def _maps(res, sweep, table):
     ax.set_ylabel(y)
     ax.set_title(f"{sweep.title}\nsqueal map")
     res.save_figure("squeal_map.png", fig)
-    return {"x": x, "y": y}
+    return {"x": x, "y": y, "x_ticks": [str(v) for v in xs], "y_ticks": [str(v) for v in ys]}
 
 
-__all__ = ["SWEEP_SCHEMA", "ANALYSES", "Sweep", "load_sweep", "expand", "run_sweep"]
+__all__ = ["SWEEP_SCHEMA", "ANALYSES", "Sweep", "load_sweep", "expand", "run_sweep", "axis_values"]
