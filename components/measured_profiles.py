@@ -24,8 +24,9 @@ side), ``flip_vertical`` (z -> -z, e.g. a depth counted positive downwards) and
 ``lateral_offset_mm`` (added after the flip, e.g. -70 for a wheel measured from its flange back,
 turned so that + is the field side).
 
-Checks (components.errors.InputError naming the file and the line): values that are not numbers
-or not finite, a line without exactly two columns, fewer than ``min_points`` points, a lateral span
+Checks (components.errors.InputError naming the file and the line): a file that is not a regular
+file or is larger than MAX_FILE_BYTES, values that are not numbers or not finite, a line without
+exactly two columns, fewer than ``min_points`` points or more than MAX_POINTS, a lateral span
 under 20 mm or over 200 mm (metres, inches or micrometres instead of millimetres), a point repeated,
 the lateral coordinate going back by more than ``lateral_tolerance_mm`` (points out of order, a
 zig-zag, or a profile folding over), a gap between neighbouring points over ``max_spacing_mm``, and
@@ -87,6 +88,10 @@ DEFAULT_SMOOTHING_MM = 10.0
 DEFAULT_MAX_SPACING_MM = 2.0
 DEFAULT_MIN_POINTS = 30
 DEFAULT_LATERAL_TOLERANCE_MM = 0.1
+#: at most this many points (a 200 mm profile every 0.01 mm; smoothing costs about 0.15 ms a point)
+MAX_POINTS = 20000
+#: and a file of at most this many bytes (read no further: a device or a huge file is refused)
+MAX_FILE_BYTES = 4_000_000
 SPAN_LIMITS_MM = (20.0, 200.0)
 _DUPLICATE_MM = 1e-6
 _TABLE_STEP_MM = 0.005          # sampling of the smoothed curve along its length
@@ -222,6 +227,9 @@ def check_points(kind: str, lateral_mm, vertical_mm, *, source: str = "<points>"
     pts = ProfilePoints(kind, y, z, ln, str(source))
     if n < min_points:
         raise pts.error(f"{n} points; at least {min_points} are needed (at most {max_spacing_mm:g} mm apart)")
+    if n > MAX_POINTS:
+        raise pts.error(f"{n} points: more than {MAX_POINTS} (a measuring device gives one every 0.01 to 0.2 mm; "
+                        "resample the profile)")
     bad = np.flatnonzero(~(np.isfinite(y) & np.isfinite(z)))
     if bad.size:
         raise pts.error("not a finite number", bad[0])
@@ -289,14 +297,27 @@ def check_points(kind: str, lateral_mm, vertical_mm, *, source: str = "<points>"
 
 
 def read_profile_csv(path, kind: str, **options) -> ProfilePoints:
-    """Read and check a measured profile (see the module doc); options as check_points."""
+    """Read and check a measured profile (see the module doc); options as check_points. The file
+    must be a regular file of at most MAX_FILE_BYTES."""
+    import stat
+
     p = Path(path)
-    try:
-        text = p.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read the {kind} profile ({exc.__class__.__name__}: {exc})", file=str(path)) from None
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {KINDS}")
+    try:
+        info = p.stat()
+        if not stat.S_ISREG(info.st_mode):
+            raise InputError(f"cannot read the {kind} profile: not a regular file (a folder, a device or a pipe)",
+                             file=str(path))
+        if info.st_size > MAX_FILE_BYTES:
+            raise InputError(f"cannot read the {kind} profile: {info.st_size} bytes, more than {MAX_FILE_BYTES}",
+                             file=str(path))
+        with p.open("rb") as f:
+            text = f.read(MAX_FILE_BYTES + 1).decode("utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read the {kind} profile ({exc.__class__.__name__}: {exc})", file=str(path)) from None
+    if len(text) > MAX_FILE_BYTES:
+        raise InputError(f"cannot read the {kind} profile: more than {MAX_FILE_BYTES} bytes", file=str(path))
     values, lines = _parse(text, str(path), kind)
     return check_points(kind, values[:, 0], values[:, 1], source=str(path), lines=lines, **options)
 
@@ -501,7 +522,8 @@ def describe(profile: SmoothedProfile) -> dict:
 
 
 __all__ = ["DEFAULT_SMOOTHING_MM", "DEFAULT_MAX_SPACING_MM", "DEFAULT_MIN_POINTS", "DEFAULT_LATERAL_TOLERANCE_MM",
-           "SPAN_LIMITS_MM", "KINDS", "FLANGE_HOLLOW_MM", "FLANGE_HEIGHT_MM", "CONVEX_SAG_MM", "CROWN_DROP_MM",
+           "MAX_POINTS", "MAX_FILE_BYTES", "SPAN_LIMITS_MM", "KINDS", "FLANGE_HOLLOW_MM", "FLANGE_HEIGHT_MM",
+           "CONVEX_SAG_MM", "CROWN_DROP_MM",
            "ProfileShape", "profile_shape", "ProfilePoints", "check_points", "read_profile_csv", "SmoothedProfile",
            "MeasuredWheel", "MeasuredRail", "read_wheel_profile", "read_rail_profile", "as_wheel", "as_rail",
            "describe"]

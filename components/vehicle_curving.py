@@ -53,31 +53,51 @@ CONTACT_COLUMNS = ("gamma1_pct", "gamma2_pct", "gamma6_per_m", "N0_kN", "a_mm", 
                    "wheel_lz_mm", "rail_ly_mm", "rail_lz_mm")
 
 
+def _finite_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and abs(v) < 1e300 and v == v
+
+
 def curving_results_contacts(table: dict, source: str) -> dict:
     """The contacts of a curving-results document (the layout of components/data/
     thesis_curving_results.yaml): {(R, V, mu0): {contact: {column: value}}}, every row checked
-    (InputError naming ``source``)."""
+    (InputError naming ``source``): cases a list of mappings, each with curve: {R_m, V_m_s} and
+    mu0_<friction level>: {contact: {column: finite number}}."""
     from .errors import InputError
 
+    def bad(message):
+        return InputError(message, file=source, field="cases")
+
     names = tuple(n for n, _w, _s in CONTACTS)
+    cases = table.get("cases")
+    if cases is None:
+        cases = []
+    if not isinstance(cases, list):
+        raise bad(f"must be a list of cases (got {type(cases).__name__})")
     rows = {}
-    for i, case in enumerate(table.get("cases") or []):
-        try:
-            c = case["curve"]
-            key0 = (float(c["R_m"]), float(c["V_m_s"]))
-        except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(f"case {i}: needs curve: {{R_m, V_m_s}} ({exc})", file=source, field="cases") from None
+    for i, case in enumerate(cases):
+        c = case.get("curve") if isinstance(case, dict) else None
+        key0 = tuple(c.get(k) for k in ("R_m", "V_m_s")) if isinstance(c, dict) else ()
+        if len(key0) != 2 or not all(_finite_number(v) for v in key0):
+            raise bad(f"case {i}: needs curve: {{R_m, V_m_s}} (finite numbers)")
         for k, contacts in case.items():
-            if not k.startswith("mu0_"):
+            if not isinstance(k, str) or not k.startswith("mu0_"):
                 continue
+            try:
+                mu = float(k[4:])
+            except ValueError:
+                mu = float("nan")
+            if not 0.0 < mu < 10.0:
+                raise bad(f"case {i} {k}: the friction level after mu0_ must be a positive number (e.g. mu0_0.3)")
+            if not isinstance(contacts, dict) or not contacts:
+                raise bad(f"case {i} {k}: must be a mapping of contacts ({', '.join(names)}) to their columns")
             for name, row in contacts.items():
-                missing = [col for col in CONTACT_COLUMNS if not isinstance((row or {}).get(col), (int, float))]
+                missing = [col for col in CONTACT_COLUMNS
+                           if not _finite_number(row.get(col) if isinstance(row, dict) else None)]
                 if name not in names or missing:
-                    raise InputError(f"case {i} {k} {name}: " + (f"unknown contact (one of {', '.join(names)})"
-                                     if name not in names else f"missing or not numbers: {', '.join(missing)}"),
-                                     file=source, field="cases")
-            rows[key0 + (float(k[4:]),)] = {n: {col: float(r[col]) for col in CONTACT_COLUMNS}
-                                            for n, r in contacts.items()}
+                    raise bad(f"case {i} {k} {name}: " + (f"unknown contact (one of {', '.join(names)})"
+                              if name not in names else f"missing or not numbers: {', '.join(missing)}"))
+            rows[(float(key0[0]), float(key0[1]), mu)] = {n: {col: float(r[col]) for col in CONTACT_COLUMNS}
+                                                          for n, r in contacts.items()}
     return rows
 
 
