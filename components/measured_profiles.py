@@ -24,8 +24,9 @@ side), ``flip_vertical`` (z -> -z, e.g. a depth counted positive downwards) and
 ``lateral_offset_mm`` (added after the flip, e.g. -70 for a wheel measured from its flange back,
 turned so that + is the field side).
 
-Checks (components.errors.InputError naming the file and the line): values that are not numbers
-or not finite, a line without exactly two columns, fewer than ``min_points`` points, a lateral span
+Checks (components.errors.InputError naming the file and the line): a file that is not a regular
+file or is larger than MAX_FILE_BYTES, values that are not numbers or not finite, a line without
+exactly two columns, fewer than ``min_points`` points or more than MAX_POINTS, a lateral span
 under 20 mm or over 200 mm (metres, inches or micrometres instead of millimetres), a point repeated,
 the lateral coordinate going back by more than ``lateral_tolerance_mm`` (points out of order, a
 zig-zag, or a profile folding over), a gap between neighbouring points over ``max_spacing_mm``, and
@@ -33,6 +34,16 @@ after smoothing a profile that is not a graph z(y) (the contact search compares 
 rail along the vertical): e.g. a flange back measured beyond the vertical must be cut off. A wheel
 must contain its taping line and its flange top; a rail its centre line and the gauge side down to
 the gauge measuring depth (checked when the rail is placed, components.contact_geometry).
+
+The kind is checked from the shape (:func:`profile_shape`): on each side of the highest point, the
+depth of the profile below the chord from that point to the end. A wheel has a flange: on one side
+of its top a hollow (the flange root, concave upwards) at least FLANGE_HOLLOW_MM below the chord,
+the profile falling there by FLANGE_HEIGHT_MM or more (30 mm on an S1002, 17 mm below its chord) and
+not rising again towards the end by more than half of it (a tread, not a U); a
+rail head is convex (crown highest, less than CONVEX_SAG_MM below both chords) and falls on both
+sides by CROWN_DROP_MM or more. A wheel given as a rail, a rail given as a wheel, or a wheel whose
+flange is on the + side (S > 0, a frame with + towards the gauge side: ``flip_lateral``) is refused,
+naming what it looks like.
 
 Smoothing: the points are a curve (y(t), z(t)) in their chord length t; both coordinates are fitted
 by a cubic smoothing spline (scipy.interpolate.make_smoothing_spline: weighted least squares plus
@@ -77,10 +88,71 @@ DEFAULT_SMOOTHING_MM = 10.0
 DEFAULT_MAX_SPACING_MM = 2.0
 DEFAULT_MIN_POINTS = 30
 DEFAULT_LATERAL_TOLERANCE_MM = 0.1
+#: at most this many points (a 200 mm profile every 0.01 mm; smoothing costs about 0.15 ms a point)
+MAX_POINTS = 20000
+#: and a file of at most this many bytes (read no further: a device or a huge file is refused)
+MAX_FILE_BYTES = 4_000_000
 SPAN_LIMITS_MM = (20.0, 200.0)
 _DUPLICATE_MM = 1e-6
 _TABLE_STEP_MM = 0.005          # sampling of the smoothed curve along its length
 KINDS = ("wheel", "rail")
+#: a wheel's flange root lies at least this far below the chord from the flange top to the tread's end
+FLANGE_HOLLOW_MM = 3.0
+#: and its profile falls from the flange top by at least this much towards the tread
+FLANGE_HEIGHT_MM = 10.0
+#: a rail head lies less than this below the chords from its crown to both ends (convex)
+CONVEX_SAG_MM = 1.0
+#: and falls from the crown by at least this much on both sides
+CROWN_DROP_MM = 2.0
+
+
+@dataclass(frozen=True)
+class ProfileShape:
+    """What a profile looks like (:func:`profile_shape`): ``looks_like`` "wheel", "rail" or None
+    (neither clearly), the lateral position and height of the highest point, on a wheel the side of
+    its flange (-1: S < 0, the convention; +1: S > 0) and its height above the lowest point of the
+    tread side; the fall from the top towards each end and the largest depth below each chord."""
+    looks_like: str | None
+    top_lateral_mm: float
+    top_vertical_mm: float
+    flange_side: int | None
+    flange_height_mm: float | None
+    drops_mm: tuple
+    sags_mm: tuple
+
+    def text(self) -> str:
+        if self.looks_like == "wheel":
+            side = "S < 0" if self.flange_side < 0 else "S > 0"
+            return (f"a flange rising {self.flange_height_mm:.3g} mm above the tread on its {side} side, its top at "
+                    f"{self.top_lateral_mm:.4g} mm")
+        if self.looks_like == "rail":
+            return (f"convex head, no flange: highest at {self.top_lateral_mm:.4g} mm, falling {self.drops_mm[0]:.3g}"
+                    f" and {self.drops_mm[1]:.3g} mm on either side")
+        return "neither a wheel nor a rail head clearly"
+
+
+def profile_shape(lateral_mm, vertical_mm) -> ProfileShape:
+    """The shape of a profile given in increasing lateral order (module doc): a wheel, a rail or neither."""
+    y = np.asarray(lateral_mm, dtype=float)
+    z = np.asarray(vertical_mm, dtype=float)
+    k = int(np.argmax(z))
+    drops, sags = [], []
+    for part in (slice(0, k + 1), slice(k, len(y))):
+        yy, zz = y[part], z[part]
+        if len(yy) < 3 or yy[-1] == yy[0]:
+            drops.append(0.0), sags.append(0.0)
+            continue
+        chord = zz[0] + (zz[-1] - zz[0]) * (yy - yy[0]) / (yy[-1] - yy[0])
+        drops.append(float(z[k] - zz.min()))
+        sags.append(float(max(0.0, np.max(chord - zz))))
+    looks, side, height = None, None, None
+    hollow = int(np.argmax(sags))                 # 0: the hollow is on the - side of the top, 1: on the + side
+    far = z[-1] if hollow == 1 else z[0]          # the tread's end: a tread does not rise again like a U
+    if sags[hollow] >= FLANGE_HOLLOW_MM and drops[hollow] >= FLANGE_HEIGHT_MM and z[k] - far >= 0.5 * drops[hollow]:
+        looks, side, height = "wheel", (-1 if hollow == 1 else 1), drops[hollow]
+    elif 0 < k < len(y) - 1 and max(sags) < CONVEX_SAG_MM and min(drops) >= CROWN_DROP_MM:
+        looks = "rail"
+    return ProfileShape(looks, float(y[k]), float(z[k]), side, height, tuple(drops), tuple(sags))
 
 
 @dataclass(frozen=True, eq=False)
@@ -155,6 +227,9 @@ def check_points(kind: str, lateral_mm, vertical_mm, *, source: str = "<points>"
     pts = ProfilePoints(kind, y, z, ln, str(source))
     if n < min_points:
         raise pts.error(f"{n} points; at least {min_points} are needed (at most {max_spacing_mm:g} mm apart)")
+    if n > MAX_POINTS:
+        raise pts.error(f"{n} points: more than {MAX_POINTS} (a measuring device gives one every 0.01 to 0.2 mm; "
+                        "resample the profile)")
     bad = np.flatnonzero(~(np.isfinite(y) & np.isfinite(z)))
     if bad.size:
         raise pts.error("not a finite number", bad[0])
@@ -192,6 +267,17 @@ def check_points(kind: str, lateral_mm, vertical_mm, *, source: str = "<points>"
         i = gap[0]
         raise pts.error(f"a gap of {dist[i]:.3g} mm from line {ln[i]}: points at most {max_spacing_mm:g} mm "
                         "apart are needed", i + 1)
+    shape = profile_shape(y, z)
+    if kind == "wheel" and shape.looks_like == "rail":
+        raise pts.error(f"this looks like a rail profile ({shape.text()}); give it as the rail profile "
+                        "(--rail-profile, track.rail_profile)")
+    if kind == "rail" and shape.looks_like == "wheel":
+        raise pts.error(f"this looks like a wheel profile ({shape.text()}); give it as the wheel profile "
+                        "(--wheel-profile, track.wheel_profile)")
+    if kind == "wheel" and shape.looks_like == "wheel" and shape.flange_side > 0:
+        raise pts.error(f"the flange is on the + side ({shape.text()}): the convention has it at S < 0, + towards "
+                        "the field side; mirror the lateral coordinate (flip_lateral=True in read_profile_csv, or "
+                        "negate the first column of the file)")
     if kind == "wheel":
         if not (y[0] < 0.0 < y[-1]):
             raise pts.error(f"S from {y[0]:g} to {y[-1]:g} mm does not contain the taping line (S = 0; lateral "
@@ -211,14 +297,27 @@ def check_points(kind: str, lateral_mm, vertical_mm, *, source: str = "<points>"
 
 
 def read_profile_csv(path, kind: str, **options) -> ProfilePoints:
-    """Read and check a measured profile (see the module doc); options as check_points."""
+    """Read and check a measured profile (see the module doc); options as check_points. The file
+    must be a regular file of at most MAX_FILE_BYTES."""
+    import stat
+
     p = Path(path)
-    try:
-        text = p.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read the {kind} profile ({exc.__class__.__name__}: {exc})", file=str(path)) from None
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {KINDS}")
+    try:
+        info = p.stat()
+        if not stat.S_ISREG(info.st_mode):
+            raise InputError(f"cannot read the {kind} profile: not a regular file (a folder, a device or a pipe)",
+                             file=str(path))
+        if info.st_size > MAX_FILE_BYTES:
+            raise InputError(f"cannot read the {kind} profile: {info.st_size} bytes, more than {MAX_FILE_BYTES}",
+                             file=str(path))
+        with p.open("rb") as f:
+            text = f.read(MAX_FILE_BYTES + 1).decode("utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read the {kind} profile ({exc.__class__.__name__}: {exc})", file=str(path)) from None
+    if len(text) > MAX_FILE_BYTES:
+        raise InputError(f"cannot read the {kind} profile: more than {MAX_FILE_BYTES} bytes", file=str(path))
     values, lines = _parse(text, str(path), kind)
     return check_points(kind, values[:, 0], values[:, 1], source=str(path), lines=lines, **options)
 
@@ -423,6 +522,8 @@ def describe(profile: SmoothedProfile) -> dict:
 
 
 __all__ = ["DEFAULT_SMOOTHING_MM", "DEFAULT_MAX_SPACING_MM", "DEFAULT_MIN_POINTS", "DEFAULT_LATERAL_TOLERANCE_MM",
-           "SPAN_LIMITS_MM", "KINDS", "ProfilePoints", "check_points", "read_profile_csv", "SmoothedProfile",
+           "MAX_POINTS", "MAX_FILE_BYTES", "SPAN_LIMITS_MM", "KINDS", "FLANGE_HOLLOW_MM", "FLANGE_HEIGHT_MM",
+           "CONVEX_SAG_MM", "CROWN_DROP_MM",
+           "ProfileShape", "profile_shape", "ProfilePoints", "check_points", "read_profile_csv", "SmoothedProfile",
            "MeasuredWheel", "MeasuredRail", "read_wheel_profile", "read_rail_profile", "as_wheel", "as_rail",
            "describe"]

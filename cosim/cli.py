@@ -155,12 +155,15 @@ def cmd_curve(args) -> int:
 
 
 def cmd_stability(args) -> int:
-    from cosim.analyses.stability import run_stability
+    from cosim.analyses.stability import StabilityUntrusted, run_stability
 
     sc = _load(args)
     out = _default_out(args, "stability")
-    with _results(out, "stability") as work:
-        s = run_stability(sc, work, plots=not args.no_plots, density=args.density)
+    try:
+        with _results(out, "stability") as work:
+            s = run_stability(sc, work, plots=not args.no_plots, density=args.density)
+    except StabilityUntrusted as exc:
+        raise AnalysisError(f"{exc} (summary in {out})") from None
     if not args.quiet:
         print(sc.title)
         if s["unstable"]:
