@@ -19,10 +19,8 @@ Reproducible: derandomized hypothesis without a database; the example counts kee
 about a minute on a busy 2-core machine. FUZZ_EXAMPLES=N (environment) multiplies them for a longer
 search by hand.
 
-Inputs that fail in the readers fixed on another branch (components/yamlio.py, components/schema.py,
-components/definitions.py, cosim/input/scenario.py: issue 29 items 3 and 6, branch i29-inputs) are
-explicit examples below marked xfail(strict=True); the random strategies leave those classes out
-(OPEN_ELSEWHERE) until that branch is merged: then remove both.
+The classes the YAML reader once crashed on (400-digit integers, recursive aliases, deep nesting;
+issue 29 items 3 and 6) are explicit examples below as well as in the random strategies.
 """
 
 from __future__ import annotations
@@ -223,16 +221,13 @@ def outcome(reader: Reader, content: bytes | str, root: Path) -> str:
 
 # ---- strategies -------------------------------------------------------------------------------------------
 
-#: classes of input fixed on branch i29-inputs (yamlio, schema, definitions, scenario loader): the
-#: strategies leave them out until it is merged (their examples are the xfail cases below)
-OPEN_ELSEWHERE = {"huge integers": True}
 
 WORDS = ["", "x", "abc", "1e400", "nan", ".nan", "inf", "-inf", "null", "~", "true", "/dev/null", "..",
          "../../../etc/passwd", "case01.yaml", "class158_wheel_right.yaml", "weighting", "modal", "rational",
          "curving", "bogie_squeal", "curving_results", "fmu", "native", "rk4", "é€", "a\tb", "0x1F", "1_000"]
 NUMBERS = [0, -0.0, -1, 1, 2, 1e-320, 5e-324, 1e-300, 1e300, -1e300, 1.7976931348623157e308, 0.5, 1e6, -1e6,
            2 ** 31, 2 ** 63, -2 ** 63, 10 ** 20]
-MAX_INT = 10 ** 20 if OPEN_ELSEWHERE["huge integers"] else 10 ** 400
+MAX_INT = 10 ** 400
 
 
 def scalars():
@@ -304,8 +299,7 @@ def random_documents(draw, reader: Reader):
 NUMBER = re.compile(rb"(?<![\w.])-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?")
 REPLACEMENTS = [b"abc", b"'1.0'", b"1e400", b"-1e400", b"-5", b"-0.0", b".nan", b"nan", b".inf", b"-.inf",
                 b"1e300", b"-1e300", b"0", b"1e-320", b"[1, 2]", b"{a: 1}", b"null", b"true", b""]
-if not OPEN_ELSEWHERE["huge integers"]:
-    REPLACEMENTS.append(b"9" * 400)
+REPLACEMENTS.append(b"9" * 400)
 
 
 @st.composite
@@ -477,24 +471,22 @@ def test_a_profile_of_too_many_points_is_refused_before_smoothing(workdir):
     assert outcome(READERS["wheel profile"], text, workdir) == "refused"
 
 
-# ---- open on branch i29-inputs (components/yamlio.py, components/schema.py, definitions.py) ----------------
+# ---- the classes the YAML readers once crashed on (tracebacks before issue 29) ------------------------------
 
-ELSEWHERE = pytest.mark.xfail(strict=True, reason="issue 29 item 3/6: fixed on branch i29-inputs")
 HUGE = "9" * 400
-OPEN = [pytest.param(name, _replace_value(READERS[name].seed, key, HUGE), id=f"{name}: a 400-digit integer",
-                     marks=ELSEWHERE)
+OPEN = [pytest.param(name, _replace_value(READERS[name].seed, key, HUGE), id=f"{name}: a 400-digit integer")
         for name, key in (("scenario", "normal_load_N"), ("modal definition", "frequency_hz"),
                           ("rational definition", "denominator"), ("bogie study", "falling_ratio"),
                           ("curving", "radius_m"), ("track", "poisson_ratio"))]
-OPEN += [pytest.param(name, "a: &a [*a]\n" + READERS[name].seed, id=f"{name}: a recursive alias", marks=ELSEWHERE)
+OPEN += [pytest.param(name, "a: &a [*a]\n" + READERS[name].seed, id=f"{name}: a recursive alias")
          for name in YAML_READERS]
 OPEN += [pytest.param(name, READERS[name].seed + "x: " + "[" * 1000 + "]" * 1000 + "\n",
-                      id=f"{name}: nesting 1000 deep", marks=ELSEWHERE) for name in ("scenario",)]
+                      id=f"{name}: nesting 1000 deep") for name in ("scenario",)]
 
 
 @pytest.mark.parametrize("name,content", OPEN)
-def test_open_elsewhere(name, content, workdir):
-    outcome(READERS[name], content, workdir)
+def test_once_crashing_input_is_refused(name, content, workdir):
+    assert outcome(READERS[name], content, workdir) == "refused"
 
 
 # ---- through the command line -------------------------------------------------------------------------------
