@@ -402,3 +402,25 @@ def test_vehicle_overrides_of_a_curving_scenario_are_checked(tmp_path, override,
     with pytest.raises(InputError) as e:
         load_curving(p)
     assert e.value.field.startswith("vehicle.overrides.") and words in str(e.value) and "cur.yaml:" in str(e.value)
+
+
+# ---- a run's size: each field in range, their product bounded -----------------------------------------
+
+@pytest.mark.parametrize("edit,field", [
+    # 100 s recorded every 1e-8 s: 1e10 samples (~2 TB); before, accepted and run until memory ran out
+    ("time_domain:\n  duration_s: 100.0\n  output_interval_s: 1.0e-8\n  time_step_s: 1.0e-8\n",
+     "time_domain.output_interval_s"),
+    # 100 s at a 1e-8 s step, recorded every 0.1 s: 1e10 RK4 steps (days)
+    ("time_domain:\n  duration_s: 100.0\n  output_interval_s: 0.1\n  time_step_s: 1.0e-8\n",
+     "time_domain.time_step_s"),
+])
+def test_a_run_too_large_for_memory_or_time_is_refused_before_it_starts(tmp_path, capsys, edit, field):
+    text = (SCENARIOS / "case01.yaml").read_text()
+    doc = yaml.safe_load(text)
+    doc.setdefault("time_domain", {}).update(yaml.safe_load(edit)["time_domain"])
+    p = tmp_path / "long.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    out = tmp_path / "out"
+    rc, err = cli(capsys, "run", p, "--native", "--out", out, "--quiet")
+    assert_clean_refusal(rc, err, field, "long.yaml")
+    assert not out.exists()                        # refused before anything was written

@@ -249,12 +249,37 @@ def _failed_build(res, scenario, summary, exc):
     return reason
 
 
+#: the longest record a run may keep: about 30 signals of 8 bytes a sample, so 2e6 samples are ~0.5 GB in
+#: memory and as much again in the CSV (Case 1's default second is 2e4 samples)
+MAX_SAMPLES = 2_000_000
+#: the most RK4 steps a run may take (1e5 for Case 1's second; 1e8 is ~15 min native, hours through FMUs)
+MAX_STEPS = 100_000_000
+
+
+def check_run_size(scenario, duration: float) -> None:
+    """Refuse a run whose record or step count is beyond the bounds above (an InputError naming the field),
+    before anything is built: each field is within its own range, but not every product of them is."""
+    td = scenario.time_domain
+    samples = duration / td.output_interval_s
+    if samples > MAX_SAMPLES:
+        raise InputError(f"{duration:g} s recorded every {td.output_interval_s:g} s is {samples:.3g} samples, more "
+                         f"than {MAX_SAMPLES:.0e}: record less often or run shorter",
+                         file=str(scenario.path) if scenario.path else None,
+                         field="time_domain.output_interval_s")
+    steps = duration / td.time_step_s
+    if td.integrator == "rk4" and steps > MAX_STEPS:
+        raise InputError(f"{duration:g} s at a step of {td.time_step_s:g} s is {steps:.3g} RK4 steps, more than "
+                         f"{MAX_STEPS:.0e}: a longer step or a shorter run",
+                         file=str(scenario.path) if scenario.path else None, field="time_domain.time_step_s")
+
+
 def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks: str | None = None,
                     quiet: bool = False, plots: bool = True, outputs: str = "full", write_sound: bool = True) -> dict:
     td = scenario.time_domain
     blocks = scenario.block_kinds(blocks)              # {role: "fmu" | "native"}
     label = describe_blocks(blocks)
     duration = float(duration or td.duration_s)
+    check_run_size(scenario, duration)
     res = ResultsFolder(out_dir, outputs=outputs)      # nothing written before the loop is built (start-up)
     plots = plots and not res.compact
     summary = {"analysis": "run", "title": scenario.title, "blocks": label, "duration_s": duration}
@@ -341,5 +366,5 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
     return summary
 
 
-__all__ = ["DIRS", "VEL", "RunFailed", "build_system", "diverged", "initial_states_for", "integrate", "analyse_run",
-           "run_time_domain"]
+__all__ = ["DIRS", "VEL", "MAX_SAMPLES", "MAX_STEPS", "RunFailed", "build_system", "check_run_size", "diverged",
+           "initial_states_for", "integrate", "analyse_run", "run_time_domain"]
