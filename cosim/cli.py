@@ -178,6 +178,7 @@ def cmd_stability(args) -> int:
 
 
 def cmd_mitigate(args) -> int:
+    from cosim.analyses.stability import StabilityUntrusted
     from cosim.studies.mitigation import run_mitigation
 
     path = _scenario_file(args.scenario)
@@ -197,8 +198,12 @@ def cmd_mitigate(args) -> int:
         return 0 if not s["failed"] else 1
     sc = _load(args)
     out = _default_out(args, f"mitigate-{args.lever}")
-    with _results(out, "mitigate") as work:
-        s = run_mitigation(sc, args.lever, work, value_range=args.range, confirm=not args.no_confirm, quiet=args.quiet)
+    try:
+        with _results(out, "mitigate") as work:
+            s = run_mitigation(sc, args.lever, work, value_range=args.range, confirm=not args.no_confirm,
+                               quiet=args.quiet)
+    except StabilityUntrusted as exc:
+        raise AnalysisError(f"{exc} (partial results in {out})") from None
     if not args.quiet:
         print(sc.title)
         if s["never_stable"]:

@@ -117,3 +117,15 @@ contacts_from: table
     one = Scenario.load(out / "scenarios" / f"{case['id']}.yaml")
     m = find_thresholds(one, lever("damping", 1.0, (1.0, 1000.0)))
     assert m.threshold.value == pytest.approx(case["mitigate.threshold"], rel=1e-12)
+
+
+def test_a_lever_range_the_linearised_loop_cannot_describe_gets_no_threshold(tmp_path):
+    """As `cosim stability` (tests/test_stability.py): at k_H = 1e3 N/m Case 1's 62 kN would compress the
+    contact spring by 93 m, far beyond the contact patch; mitigate gave a 'threshold' from it before."""
+    out = tmp_path / "m"
+    r = subprocess.run([sys.executable, "-m", "cosim.cli", "mitigate", str(SCENARIOS / "case01.yaml"),
+                        "--lever", "contact.hertz_stiffness_N_m", "--range", "1e3", "1e4", "--no-confirm",
+                        "--quiet", "--out", str(out)], cwd=REPO, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 1, r.stderr
+    assert "no stability verdict at contact.hertz_stiffness_N_m" in r.stderr and "Traceback" not in r.stderr
+    assert json.loads((out / "summary.json").read_text())["complete"] is False

@@ -25,7 +25,7 @@ import numpy as np
 
 from components.errors import InputError
 from components.schema import field_at
-from cosim.analyses.stability import blocks_from_scenario
+from cosim.analyses.stability import StabilityUntrusted, blocks_from_scenario, operating_point_problems
 from cosim.frequency.nyquist import analyse, count_unstable
 from cosim.input.scenario import CONTACT_SCHEMA
 
@@ -122,6 +122,9 @@ class Evaluation:
 def evaluate(scenario, path: str, value: float) -> Evaluation:
     sc = scenario.with_overrides({path: float(value)})
     blocks = blocks_from_scenario(sc)
+    problems = operating_point_problems(sc, blocks)
+    if problems:                # as cosim stability: an operating point the linearised loop cannot describe
+        raise StabilityUntrusted(f"no stability verdict at {path} = {value:g}: " + "; ".join(problems))
     r = analyse(blocks, sc.frequency.range_hz)
     wheel = blocks.wheel
     unstable = sorted(({"mode": c["mode"], "frequency_hz": float(c["frequency_hz"]),
