@@ -298,3 +298,22 @@ def test_a_study_folder_is_locked_and_marked_incomplete_while_it_runs(tmp_path):
     s = summary(out)
     assert s["complete"] is False and s["reason"] == "interrupted (SIGTERM)" and s["n_cases"] == 3
     assert sorted(p.name for p in tmp_path.iterdir()) == ["study"]
+
+
+def test_a_study_folder_is_never_replaced_by_a_run_nor_a_run_folder_resumed_by_a_study(complete_run, tmp_path):
+    """Both had a summary.json, so both passed for "a results folder": a run replaced a whole sweep, and
+    a sweep wrote its cases in among a run's files."""
+    study = tmp_path / "study"
+    study.mkdir()
+    (study / "summary.json").write_text(json.dumps({"analysis": "sweep", "n_cases": 40, "complete": True}))
+    (study / "case_0001").mkdir()
+    before = sorted(p.name for p in study.iterdir())
+    assert main([*RUN, "--out", study]) == 2
+    assert sorted(p.name for p in study.iterdir()) == before
+    run = old_folder(complete_run, tmp_path)
+    listing = sorted(p.name for p in run.iterdir())
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text("title: t\nbase: case01\nanalyses: [stability]\ngrid:\n  contact.creepages.lateral: [0.01]\n")
+    r = cosim("sweep", sweep, "--out", run, "--workers", "1", "--quiet")
+    assert r.returncode == 2 and "holds the results of a run" in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert sorted(p.name for p in run.iterdir()) == listing

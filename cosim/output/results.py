@@ -243,6 +243,8 @@ class ResultsFolder:
 
 
 SUMMARY = "summary.json"
+#: the analyses whose folder is a study: its cases are written into it and resumed (never replaced whole)
+STUDY_ANALYSES = ("sweep", "bogie_squeal", "bogie_mitigation", "validation")
 
 
 def check_target(out, option: str = "--out") -> Path:
@@ -417,6 +419,7 @@ def results_run(out, analysis: str, *, option: str = "--out", replace: bool = Tr
     out = check_target(out, option)
     with folder_lock(out, option):
         out = check_target(out, option)            # again, under the lock
+        _check_kind(out, analysis, replace, option)
         if not replace:
             yield from _in_place(out, analysis)
             return
@@ -442,6 +445,22 @@ def results_run(out, analysis: str, *, option: str = "--out", replace: bool = Tr
         _put_in_place(work, out, option)
 
 
+def _check_kind(out: Path, analysis: str, replace: bool, option: str) -> None:
+    """A study's folder (many cases, resumed in place) is never replaced by another kind of run, and a
+    study never resumes into a folder of another kind: either would mix two runs or lose one."""
+    before = _read_summary(out) if out.is_dir() else None
+    kind = (before or {}).get("analysis")
+    if kind is None or kind == analysis:
+        return
+    if not replace:
+        raise InputError(f"{out} holds the results of a {kind} run, not of a {analysis} study: give a new folder "
+                         "(a study writes its cases into its folder and resumes there)", field=option)
+    n = (before or {}).get("n_cases")
+    if not isinstance(kind, str) or kind in STUDY_ANALYSES:
+        raise InputError(f"{out} holds a {kind} study{f' of {n} cases' if isinstance(n, int) else ''}: a {analysis} "
+                         "run would replace it; give another folder (or remove it yourself)", field=option)
+
+
 def _in_place(out: Path, analysis: str):
     made = not out.exists()
     out.mkdir(exist_ok=True)
@@ -465,4 +484,5 @@ def _in_place(out: Path, analysis: str):
 
 
 __all__ = ["file_sha256", "versions", "OUTPUTS", "ResultsFolder", "TEST_SIGNAL_ENV", "signal_point",
-           "interrupt_reason", "RunInterrupted", "check_target", "folder_lock", "mark_incomplete", "results_run"]
+           "interrupt_reason", "RunInterrupted", "STUDY_ANALYSES", "check_target", "folder_lock", "mark_incomplete",
+           "results_run"]
