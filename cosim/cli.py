@@ -504,7 +504,7 @@ def _parser_run(sub):
     g = r.add_mutually_exclusive_group()
     g.add_argument("--native", action="store_true", help="native blocks (the compiled fast path), not FMUs")
     g.add_argument("--fmu", action="store_true", help="the FMUs (default unless the scenario says native)")
-    r.add_argument("--no-plots", action="store_true")
+    r.add_argument("--no-plots", action="store_true", help="write no PNG plots")
 
 
 def _parser_mitigate(sub):
@@ -563,7 +563,8 @@ def _parser_geometry(sub):
                  "contact angles, roll, Hertz semi-axes, conicity")
     ge.add_argument("--inclination", type=_number(minimum=5.0, maximum=1000.0), default=20.0,
                     help="rail inclination 1:N (default 20; 40 common)")
-    ge.add_argument("--rail", default="uic60", choices=["uic60", "uic60_manchester"])
+    ge.add_argument("--rail", default="uic60", choices=["uic60", "uic60_manchester"],
+                    help="rail head profile: UIC 60, or UIC 60 with the Manchester benchmark's centres")
     ge.add_argument("--max-shift-mm", type=_number(**POSITIVE, maximum=15.0), default=10.0,
                     help="largest lateral shift of the wheelset [mm]")
     ge.add_argument("--normal-load", type=_number(**POSITIVE, maximum=1e6), default=42500.0,
@@ -575,7 +576,7 @@ def _parser_geometry(sub):
     ge.add_argument("--profile-smoothing", type=_number(option_field=_curving_field("track.profile_smoothing_mm")),
                     default=_curving_field("track.profile_smoothing_mm").default,
                     help="cut-off wavelength of the measured profiles' smoothing spline [mm] (default %(default)g)")
-    ge.add_argument("--out")
+    ge.add_argument("--out", help="results folder (default results/contact-geometry)")
 
 
 def _parser_curving(sub):
@@ -585,17 +586,21 @@ def _parser_curving(sub):
     cv.add_argument("scenario", nargs="?", help="a curving scenario (kind: curving), or a shipped one by name; "
                     "without it the options below")
     cv.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override a scenario field")
-    cv.add_argument("--vehicle", default="class158", choices=["class158", "wickens"])
+    cv.add_argument("--vehicle", default="class158", choices=["class158", "wickens"],
+                    help="vehicle of Table D-1: the Class 158 or the Wickens column")
     cv.add_argument("--radius", type=_number(minimum=50.0, maximum=1e5), default=150.0,
                     help="curve radius [m] (right-hand curve)")
-    cv.add_argument("--speed", type=_number(**POSITIVE, maximum=100.0), default=6.0, help="[m/s]")
-    cv.add_argument("--cant-deg", type=_number(minimum=-10.0, maximum=10.0), default=1.4)
-    cv.add_argument("--friction", type=_number(**POSITIVE, maximum=1.0), default=0.3)
+    cv.add_argument("--speed", type=_number(**POSITIVE, maximum=100.0), default=6.0, help="vehicle speed [m/s]")
+    cv.add_argument("--cant-deg", type=_number(minimum=-10.0, maximum=10.0), default=1.4,
+                    help="track cant [deg]")
+    cv.add_argument("--friction", type=_number(**POSITIVE, maximum=1.0), default=0.3,
+                    help="wheel/rail friction coefficient")
     cv.add_argument("--inclination", type=_number(minimum=5.0, maximum=1000.0), default=20.0,
                     help="rail inclination 1:N")
     cv.add_argument("--settle", type=_number(**POSITIVE, maximum=60.0), default=0.5,
                     help="seconds of RK4 before the Newton iteration")
-    cv.add_argument("--out")
+    cv.add_argument("--out", help="results folder (default results/<scenario>, without one "
+                    "results/curving-<vehicle>-R<radius>-V<speed>-mu<friction>)")
 
 
 def _parser_bogie_squeal(sub):
@@ -615,10 +620,12 @@ def _parser_bogie_squeal(sub):
 def _parser_fit(sub):
     ft = _command(sub, "fit", "fit a measured mobility (CSV: frequency_hz, real, imag)", cmd_fit,
                  "rational fit of a measured mobility to a stable model, with a fit report")
-    ft.add_argument("csv")
-    ft.add_argument("--direction", default="lateral", choices=["longitudinal", "lateral", "vertical", "spin"])
-    ft.add_argument("--max-error-db", type=_number(minimum=0.01, maximum=20.0), default=1.0)
-    ft.add_argument("--out")
+    ft.add_argument("csv", help="the measured mobility: CSV with columns frequency_hz, real, imag")
+    ft.add_argument("--direction", default="lateral", choices=["longitudinal", "lateral", "vertical", "spin"],
+                    help="the direction the mobility was measured in")
+    ft.add_argument("--max-error-db", type=_number(minimum=0.01, maximum=20.0), default=1.0,
+                    help="fit tolerance over 50 Hz-5 kHz (dB)")
+    ft.add_argument("--out", help="results folder (default results/<csv>-fit)")
 
 
 def _parser_report(sub):
@@ -656,6 +663,77 @@ def build_parser() -> argparse.ArgumentParser:
     for add in SUBCOMMAND_PARSERS:
         add(sub)
     return p
+
+
+DOC_HEAD = """# Commands
+
+Generated from the command-line parsers by `python -m cosim.commands_doc` (do not edit by hand: a test
+checks this file is up to date). `cosim --help` and `cosim COMMAND --help` print the same text.
+Every command takes a scenario or study by file or by the name of a shipped one (`cosim scenarios`);
+scenario fields and `--set PATH=VALUE` are in docs/scenarios.md. Units are SI.
+
+Exit status: 0 done, 1 the analysis failed (partial results are marked `"complete": false`), 2 bad
+input (the message names file, line and field, or the command-line option).
+"""
+
+
+def _doc_usage(parser: argparse.ArgumentParser) -> str:
+    # one line, whatever the terminal's width, so that the document does not depend on it
+    formatter = argparse.HelpFormatter(prog=parser.prog, width=10_000)
+    formatter.add_usage(parser.usage, parser._actions, parser._mutually_exclusive_groups, prefix="")
+    return formatter.format_help().strip()
+
+
+def _doc_argument(parser: argparse.ArgumentParser, action: argparse.Action) -> str:
+    """One row of a command's table: the argument, its default and its help (as `--help` expands it)."""
+    formatter = argparse.HelpFormatter(prog=parser.prog, width=10_000)
+    metavar = action.dest.upper() if action.option_strings else action.dest
+    args = formatter._format_args(action, metavar) if action.nargs != 0 else ""
+    name = " ".join(filter(None, [", ".join(action.option_strings), args])) if action.option_strings else args
+    params = {k: v for k, v in vars(action).items() if v is not argparse.SUPPRESS}
+    params["prog"] = parser.prog
+    if params.get("choices") is not None:
+        params["choices"] = ", ".join(map(str, params["choices"]))
+    text = (action.help or "") % params
+    default = action.default
+    shown = default not in (None, argparse.SUPPRESS, [], False) or (default is False and action.nargs != 0)
+    cells = [f"`{name}`", f"`{default}`" if shown else "", _doc_text(text)]
+    return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+
+def _doc_text(text: str) -> str:
+    """Help text as Markdown: a `<placeholder>` outside code spans is shown, not taken for HTML."""
+    parts = text.split("`")
+    return "`".join(p if i % 2 else p.replace("<", "&lt;") for i, p in enumerate(parts))
+
+
+def _doc_parser(parser: argparse.ArgumentParser, lines: list, depth: int) -> None:
+    """The section of one (sub-)command, then those of its own sub-commands, if any."""
+    if depth:
+        lines += ["", f"{'#' * (depth + 1)} `{parser.prog}`", "", _doc_text(parser.description or ""), ""]
+    lines += ["```", _doc_usage(parser), "```"]
+    rows = [a for a in parser._actions if not isinstance(a, (argparse._HelpAction, argparse._SubParsersAction))]
+    if rows:
+        lines += ["", "| argument | default | what it does |", "|---|---|---|"]
+        lines += [_doc_argument(parser, a) for a in rows]
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            helps = {c.dest: c.help for c in action._choices_actions}
+            if not depth:
+                lines += ["", "| command | what it does |", "|---|---|"]
+                lines += [f"| [`{sp.prog}`](#{sp.prog.replace(' ', '-')}) | {_doc_text(helps.get(name) or '')} |"
+                          for name, sp in action.choices.items()]
+            for sp in action.choices.values():
+                _doc_parser(sp, lines, depth + 1)
+
+
+def docs_markdown() -> str:
+    """docs/commands.md, the command reference, from the parsers themselves: each command's usage line,
+    description and arguments with their defaults and help. Written by ``python -m cosim.commands_doc``."""
+    parser = build_parser()
+    lines = [DOC_HEAD.rstrip(), "", "## `cosim`", "", parser.description or "", ""]
+    _doc_parser(parser, lines, 0)
+    return "\n".join(lines) + "\n"
 
 
 def _terminated(signum, frame):
@@ -749,4 +827,4 @@ if __name__ == "__main__":
 
 __all__ = ["AnalysisError", "cmd_curve", "cmd_stability", "cmd_run", "cmd_fmus", "cmd_sweep", "cmd_track",
            "cmd_geometry", "cmd_curving", "cmd_bogie_squeal", "cmd_fit", "cmd_report", "cmd_scenarios", "cmd_bench",
-           "QUIET_HELP", "POSITIVE", "build_parser", "main", "parse_args"]
+           "QUIET_HELP", "POSITIVE", "build_parser", "docs_markdown", "main", "parse_args"]
