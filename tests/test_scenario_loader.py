@@ -1,5 +1,6 @@
 """The scenario loader never fails with anything but the project's own error (property-based)."""
 
+import re
 import signal
 import subprocess
 import sys
@@ -88,19 +89,25 @@ def test_random_text_loads_or_raises_input_error(text):
 
 def test_interrupted_run_keeps_partial_results(tmp_path):
     out = tmp_path / "int"
-    p = subprocess.Popen([sys.executable, "-m", "cosim.cli", "run", str(SCENARIOS / "case01.yaml"), "--native",
-                          "--duration", "60", "--out", str(out), "--no-plots"], cwd=REPO, stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, text=True,
-                         # a shell without job control starts background jobs with SIGINT ignored, and
-                         # Python keeps an inherited SIG_IGN: give the run the default, as a terminal does
-                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.time() + 120
-    # the run writes into a fresh folder beside --out, renamed into place at the end (issue 29)
-    while time.time() < deadline and not list(tmp_path.glob(".int.*.part/connections.txt")):
-        time.sleep(0.2)
-    time.sleep(3.0)                               # well into the integration
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=120)
+    log = tmp_path / "stderr.txt"
+    with open(log, "w") as err_file:
+        p = subprocess.Popen([sys.executable, "-m", "cosim.cli", "run", str(SCENARIOS / "case01.yaml"), "--native",
+                              "--duration", "60", "--out", str(out), "--no-plots"], cwd=REPO,
+                             stdout=subprocess.DEVNULL, stderr=err_file, text=True,
+                             # a shell without job control starts background jobs with SIGINT ignored, and
+                             # Python keeps an inherited SIG_IGN: give the run the default, as a terminal does
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+        # Ctrl-C once the run's progress line says it is well into the integration (0.2 s simulated),
+        # however long the start (numba's first compile on a busy machine) takes; not after a fixed sleep
+        deadline, simulated = time.time() + 600, 0.0
+        while time.time() < deadline and p.poll() is None and simulated < 0.2:
+            times = re.findall(r"simulated ([0-9.]+) s of", log.read_text())
+            simulated = float(times[-1]) if times else 0.0
+            time.sleep(0.2)
+        assert simulated >= 0.2, log.read_text()[-2000:]
+        p.send_signal(signal.SIGINT)
+        p.wait(timeout=300)
+    err = log.read_text()
     assert p.returncode == 1, err
     import json
 
