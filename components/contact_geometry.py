@@ -108,8 +108,7 @@ class ContactGeometry:
         if covered is not None:
             s_lo, s_hi = max(s_lo, covered[0]), min(s_hi, covered[1])
         s = np.arange(s_lo, s_hi + 1e-9, _GRID_MM)
-        f, f1, f2 = wheel_profile(s)
-        self._wheel_s, self._wheel_f, self._wheel_f1, self._wheel_f2 = s, f, f1, f2
+        self._wheel_s, self._wheel_f = s, wheel_profile(s)[0]
         self._r0_mm = g.nominal_rolling_radius * 1e3
         # rail: full head, inclined towards the track centre, in outward coordinates (mm)
         head = RAIL_VARIANTS[g.rail_variant] if rail_profile is None else rail_profile
@@ -119,7 +118,6 @@ class ContactGeometry:
         c, sn = np.cos(theta), np.sin(theta)
         yr, hr = c * y - sn * h, sn * y + c * h
         self._rail_radius_of = head.transverse_radius_mm
-        self._rail_local = (y, h)
         # place the rail: top of the inclined head at height 0; gauge point at the measuring depth
         top = hr.max()
         hr = hr - top
@@ -135,9 +133,6 @@ class ContactGeometry:
         eta_rail_origin = g.gauge * 1e3 / 2 - yg
         self._rail_eta = yr + eta_rail_origin
         self._rail_h = hr
-        self._rail_rotation = theta
-        self._rail_origin = eta_rail_origin
-        self._rail_top_offset = top
         order = np.argsort(self._rail_eta)
         self._rail_eta, self._rail_h = self._rail_eta[order], self._rail_h[order]
         self._rail_y_local = y[order]

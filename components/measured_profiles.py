@@ -109,16 +109,14 @@ CROWN_DROP_MM = 2.0
 @dataclass(frozen=True)
 class ProfileShape:
     """What a profile looks like (:func:`profile_shape`): ``looks_like`` "wheel", "rail" or None
-    (neither clearly), the lateral position and height of the highest point, on a wheel the side of
-    its flange (-1: S < 0, the convention; +1: S > 0) and its height above the lowest point of the
-    tread side; the fall from the top towards each end and the largest depth below each chord."""
+    (neither clearly), the lateral position of the highest point, on a wheel the side of its flange
+    (-1: S < 0, the convention; +1: S > 0) and its height above the lowest point of the tread side;
+    the fall from the top towards each end."""
     looks_like: str | None
     top_lateral_mm: float
-    top_vertical_mm: float
     flange_side: int | None
     flange_height_mm: float | None
     drops_mm: tuple
-    sags_mm: tuple
 
     def text(self) -> str:
         if self.looks_like == "wheel":
@@ -152,7 +150,7 @@ def profile_shape(lateral_mm, vertical_mm) -> ProfileShape:
         looks, side, height = "wheel", (-1 if hollow == 1 else 1), drops[hollow]
     elif 0 < k < len(y) - 1 and max(sags) < CONVEX_SAG_MM and min(drops) >= CROWN_DROP_MM:
         looks = "rail"
-    return ProfileShape(looks, float(y[k]), float(z[k]), side, height, tuple(drops), tuple(sags))
+    return ProfileShape(looks, float(y[k]), side, height, tuple(drops))
 
 
 @dataclass(frozen=True, eq=False)
@@ -369,7 +367,6 @@ class SmoothedProfile:
         lam = (smoothing_mm / (2 * np.pi)) ** 4 / h
         self._y = make_smoothing_spline(te, ye, w=w, lam=lam)
         self._z = make_smoothing_spline(te, ze, w=w, lam=lam)
-        self._t_points = t
         n = int(np.ceil(t[-1] / _TABLE_STEP_MM)) + 1
         tt = np.linspace(0.0, t[-1], n)
         yt = self._y(tt, 1)

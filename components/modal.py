@@ -123,10 +123,6 @@ class ModalStructure:
         h = 1j * omega[:, None] / den                        # (f, n)
         return np.einsum("in,fn,jn->fij", phi, h, phi)
 
-    def receptance(self, omega) -> np.ndarray:
-        omega = np.atleast_1d(np.asarray(omega, dtype=float))
-        return self.mobility(omega) / (1j * omega[:, None, None])
-
     # ---- variants --------------------------------------------------------------------
     def at_contact(self, lateral_offset: float = 0.0, vertical_offset: float = 0.0,
                    contact_angle_rad: float = 0.0) -> ModalStructure:

@@ -50,10 +50,6 @@ class RationalRail:
         t = self._t_sub()
         return t @ self.nominal_mobility(omega) @ t.T
 
-    def receptance(self, omega) -> np.ndarray:
-        omega = np.atleast_1d(np.asarray(omega, dtype=float))
-        return self.mobility(omega) / (1j * omega[:, None, None])
-
     def state_space(self) -> StateSpace:
         blocks = [self.functions[k].realisation() for k in DIRECTION_KEYS]
         n = sum(b[0].shape[0] for b in blocks)

@@ -168,9 +168,6 @@ class Vehicle:
             spring({f"psi{j}": 1, "psic": -1}, x, p["secondary_yaw_stiffness"], p["secondary_yaw_damping"])
             spring({f"phi{j}": 1, "phic": -1}, 0.0, p["secondary_roll_stiffness"], p["secondary_roll_damping"])
         self.deflections = np.array(rows)
-        self.curve_deflection = np.array(curve)
-        self.spring_stiffness = np.array(k)
-        self.spring_damping = np.array(c)
         b = self.deflections
         self.stiffness = b.T @ np.diag(k) @ b
         self.damping = b.T @ np.diag(c) @ b

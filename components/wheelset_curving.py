@@ -150,7 +150,6 @@ class WheelsetForces:
     lateral: float                 # resultant on the wheelset along y (contacts only)
     yaw_moment: float              # about z
     contacts: dict = field(default_factory=dict)   # "left"/"right" -> ContactState
-    normal_iterations: int = 0
     roll_balance: bool = True      # False: one wheel unloaded (see contact_forces)
 
 
@@ -290,11 +289,10 @@ def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y:
     bal = _NormalLoads(ws, table, c, creep, y, vertical_load, roll_moment)
     arm_l, arm_r = bal.arm_l, bal.arm_r
     creep_forces = bal.creep_forces
-    nl, nr, iterations, converged = bal.fixed_point(tol, max_iter)
+    nl, nr, _, converged = bal.fixed_point(tol, max_iter)
     roll_balance = True
     if not converged:
-        nl, nr, evaluations, converged = bal.newton(nl, nr, tol)
-        iterations += evaluations
+        nl, nr, _, converged = bal.newton(nl, nr, tol)
     if not converged or nl <= 0 or nr <= 0:
         roll_balance = False
         nl, nr = bal.one_wheel(nl, nr, tol)
@@ -314,7 +312,7 @@ def contact_forces(ws: Wheelset, table: ContactTable, curve: CurveConditions, y:
                                     c[f"{side}_wheel_lateral_position"], c[f"{side}_rail_lateral_position"],
                                     c[f"{side}_wheel_vertical_position"], c[f"{side}_rail_vertical_position"],
                                     *f[side])
-    return WheelsetForces(float(lateral), float(yaw), states, iterations, roll_balance)
+    return WheelsetForces(float(lateral), float(yaw), states, roll_balance=roll_balance)
 
 
 @dataclass

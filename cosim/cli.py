@@ -658,7 +658,7 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _terminated(signum, frame):
+def _terminated(_signum, _frame):
     """SIGTERM (schedulers, `kill`) is handled like Ctrl-C: the run keeps what it computed."""
     raise KeyboardInterrupt("SIGTERM")
 

@@ -71,7 +71,7 @@ def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_]", "_", name)
 
 
-def _dependencies(kind: str, vr: dict) -> dict:
+def _dependencies(kind: str) -> dict:
     """name -> list of names it depends on, for Outputs and ContinuousStateDerivatives (the block
     contract, components/interface.py)."""
     from components import interface
@@ -89,7 +89,7 @@ def add_dependencies(xml_text: bytes, kind: str) -> bytes:
     for v in root.find("ModelVariables"):
         vr[v.get("name")] = v.get("valueReference")
     by_vr = {v: k for k, v in vr.items()}
-    deps = _dependencies(kind, vr)
+    deps = _dependencies(kind)
     for el in root.find("ModelStructure"):
         name = by_vr.get(el.get("valueReference"))
         if name in deps:

@@ -62,6 +62,15 @@ def test_ruff_is_clean():
     assert r.returncode == 0, r.stdout + r.stderr
 
 
+def test_no_dead_code():
+    """vulture at its default confidence (60 %: unused functions, methods, classes, attributes,
+    variables) finds nothing in the package folders but what tests/vulture_whitelist.py lists, each
+    name with who uses it. At 80 % or more it would only see unused imports and arguments."""
+    r = subprocess.run([_tool("vulture"), "components", "cosim", "fmus", "scenarios", "tests/vulture_whitelist.py",
+                        "--min-confidence", "60"], cwd=REPO, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
 def test_the_layers_hold():
     """pyproject.toml's import-linter contracts: cosim's layers import only downwards, components
     knows no cosim or FMI, the frequency domain no master or FMI, nothing imports the FMU scripts."""

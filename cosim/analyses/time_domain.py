@@ -313,7 +313,7 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, blocks:
                       np.zeros((0, 1 + len(names))))
         res.write_mat("time_histories.mat", t=t, y=y, names=np.array(names, dtype=object))
         if len(t) > 8:
-            fr, fa = (spectra.get("wheel.velocity_lateral") or next(iter(spectra.values())))
+            fr = (spectra.get("wheel.velocity_lateral") or next(iter(spectra.values())))[0]
             res.write_csv("spectra.csv", ["frequency_hz"] + [k for k in spectra],
                           np.column_stack([fr] + [spectra[k][1] for k in spectra]))
 

@@ -14,12 +14,9 @@ from pathlib import Path
 import yaml
 
 from components.contact import ContactModel, FallingFriction
-from components.contact.hertz import (
-    ellipse_ratio,  # noqa: F401  (re-exported for docs)
-    hertz_stiffness_from_ellipse,
-)
+from components.contact.hertz import hertz_stiffness_from_ellipse
 from components.definitions import load_structure, resolve_definition_path
-from components.errors import DefinitionError, InputError, short_repr, short_text
+from components.errors import InputError, short_repr, short_text
 from components.modal import ModalStructure
 from components.schema import Field, ListOf, Section, record_class, set_path, typed, validate
 from components.wheel import prepare_wheel
@@ -342,11 +339,6 @@ class Scenario:
     @property
     def title(self) -> str:
         return self.settings.title
-
-    def _definition_error(self, field_path, exc):
-        if isinstance(exc, DefinitionError):
-            return exc
-        return self._doc.error(field_path, str(exc))
 
     def _check_definitions(self):
         """Definitions must exist and be valid: their errors name their own file and field."""

@@ -10,7 +10,6 @@
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -69,10 +68,8 @@ class ScipyIntegrator(Integrator):
 @dataclass
 class RunStats:
     method: str
-    time_step: float | None
     n_steps: int = 0
     n_rhs: int = 0
-    wall_s: float = 0.0
     complete: bool = True
     reason: str | None = None
     t_end_reached: float = 0.0
@@ -100,9 +97,8 @@ class _Sink:
                 self.reason = r
         return self.reason is None
 
-    def finish(self, stats: RunStats, wall_start: float, t_end_reached: float) -> RunStats:
-        """Close the run's statistics: wall time, how far it got, complete or why not."""
-        stats.wall_s = time.perf_counter() - wall_start
+    def finish(self, stats: RunStats, t_end_reached: float) -> RunStats:
+        """Close the run's statistics: how far it got, complete or why not."""
         stats.t_end_reached = t_end_reached
         stats.complete = self.reason is None
         stats.reason = self.reason
@@ -129,8 +125,7 @@ def _apply(manipulators, system, t):
 def run_rk4(system, x0, t0, t_end, h, output_interval, observers=(), manipulators=()):
     every, n_steps = fixed_steps(t0, t_end, h, output_interval)
     sink = _Sink.started(observers, system, t0, t_end, n_steps // every + 2)
-    stats = RunStats("rk4", h)
-    w0 = time.perf_counter()
+    stats = RunStats("rk4")
     x = np.array(x0, dtype=float)
     t = t0
     try:
@@ -156,7 +151,7 @@ def run_rk4(system, x0, t0, t_end, h, output_interval, observers=(), manipulator
     finally:
         for ob in observers:
             ob.on_end()
-    return x, sink.finish(stats, w0, t)
+    return x, sink.finish(stats, t)
 
 
 def run_scipy(system, x0, t0, t_end, method, output_interval, observers=(), manipulators=(), rtol=1e-8,
@@ -167,7 +162,7 @@ def run_scipy(system, x0, t0, t_end, method, output_interval, observers=(), mani
         raise ValueError(f"integrator must be rk4 or one of {SCIPY_METHODS}")
     n = int(math.floor((t_end - t0) / output_interval + 1e-9))
     t_eval = t0 + output_interval * np.arange(n + 1)
-    stats = RunStats(method, None)
+    stats = RunStats(method)
     counter = {"n": 0}
 
     def f(t, x):
@@ -175,7 +170,6 @@ def run_scipy(system, x0, t0, t_end, method, output_interval, observers=(), mani
         counter["n"] += 1
         return system.rhs(t, x)
 
-    w0 = time.perf_counter()
     kw = {}
     pulses = [iv for iv in (m.active_interval() for m in manipulators) if iv is not None]
     if max_step is not None:
@@ -202,7 +196,7 @@ def run_scipy(system, x0, t0, t_end, method, output_interval, observers=(), mani
     stats.n_rhs = counter["n"]
     if not ok and sink.reason is None:
         sink.reason = f"integrator failed: {msg}"
-    return x, sink.finish(stats, w0, float(ts[-1]) if len(ts) else t0)
+    return x, sink.finish(stats, float(ts[-1]) if len(ts) else t0)
 
 
 __all__ = ["interrupted", "SCIPY_METHODS", "Integrator", "RK4", "ScipyIntegrator", "RunStats", "fixed_steps",

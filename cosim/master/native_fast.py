@@ -11,7 +11,6 @@ runs are compared with (tests/test_timedomain.py).
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 from numba import njit
@@ -187,8 +186,7 @@ def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses
         bvec[system.signal_index(k)] = v
     every, n_steps = fixed_steps(t0, t_end, h, output_interval)
     sink = _Sink.started(observers, system, t0, t_end, n_steps // every + 2)
-    stats = RunStats("rk4 (native, compiled)", h)
-    w0 = time.perf_counter()
+    stats = RunStats("rk4 (native, compiled)")
     x = np.array(x0, dtype=float)
     steps_per_chunk = max(every * max(int(round(chunk_s / (h * every))), 1), every)
     t_rec = np.empty(steps_per_chunk // every + 2)
@@ -222,7 +220,7 @@ def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses
         for ob in observers:
             ob.on_end()
     stats.n_rhs = 4 * stats.n_steps
-    return x, sink.finish(stats, w0, float(t_rec[max(m - 1, 0)]) if stats.n_steps else t0)
+    return x, sink.finish(stats, float(t_rec[max(m - 1, 0)]) if stats.n_steps else t0)
 
 
 __all__ = ["CompiledRK4", "rk4_for", "can_run_fast", "run_fast_rk4"]
