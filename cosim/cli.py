@@ -741,7 +741,7 @@ def docs_markdown() -> str:
     return "\n".join(lines) + "\n"
 
 
-def _terminated(signum, frame):
+def _terminated(_signum, _frame):
     """SIGTERM (schedulers, `kill`) is handled like Ctrl-C: the run keeps what it computed."""
     raise KeyboardInterrupt("SIGTERM")
 
