@@ -242,11 +242,11 @@ def test_missing_connection_target_lists_close_matches(built):
 
 
 def test_fmu_that_does_not_exist_or_is_not_an_fmu(tmp_path):
-    with pytest.raises(FmuError, match="model description"):
+    with pytest.raises(FmuError, match="none.fmu: cannot read .No such file"):
         FmuBlock("w", tmp_path / "none.fmu")
     bad = tmp_path / "bad.fmu"
     bad.write_text("not a zip")
-    with pytest.raises(FmuError):
+    with pytest.raises(FmuError, match="bad.fmu"):
         FmuBlock("w", bad)
 
 
