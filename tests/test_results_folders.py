@@ -127,10 +127,19 @@ def test_a_second_run_on_a_folder_in_use_is_refused(tmp_path):
 
 # ---- item 5: interruption at four moments ---------------------------------------------------------------------
 
+@pytest.fixture
+def default_sigint():
+    """Ctrl-C as a terminal delivers it: a shell without job control (CI, a script's background job)
+    starts the tests with SIGINT ignored, and this process would keep ignoring the signal the run sends."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
 @pytest.mark.parametrize("stage,sig", [("startup", "SIGINT"), ("integration", "SIGTERM"),
                                        ("postprocess", "SIGINT"), ("writing", "SIGTERM")])
 def test_an_interrupted_rerun_leaves_one_run_complete_or_marked_incomplete(complete_run, tmp_path, monkeypatch,
-                                                                             stage, sig):
+                                                                             default_sigint, stage, sig):
     out = old_folder(complete_run, tmp_path)
     monkeypatch.setenv("COSIM_TEST_SIGNAL_AT", f"{stage}:{sig}")
     rc = main([*RUN, "--out", out, "--no-plots"])          # no plots: none of the older run's may remain
