@@ -7,6 +7,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from components.generated import write_or_check
 from cosim.cli import docs_markdown
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "commands.md"
@@ -14,15 +15,7 @@ OUT = Path(__file__).resolve().parents[1] / "docs" / "commands.md"
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    text = docs_markdown()
-    if "--check" in argv:
-        if not OUT.exists() or OUT.read_text() != text:
-            print("docs/commands.md is out of date: python -m cosim.commands_doc")
-            return 1
-        return 0
-    OUT.write_text(text)
-    return 0
-
+    return write_or_check({OUT: docs_markdown()}, check="--check" in argv)
 
 if __name__ == "__main__":
     sys.exit(main())

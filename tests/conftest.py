@@ -17,3 +17,19 @@ needs_shared = pytest.mark.skipif(
 @pytest.fixture
 def repo():
     return REPO
+
+
+def unchecked(scenario, **changes):
+    """The scenario with fields changed past the input checks (``section__field=value``): what the
+    analysis makes of values the schema may or may not let through."""
+    import copy
+
+    from cosim.input.scenario import Scenario
+
+    data = copy.deepcopy(scenario.data)
+    for key, value in changes.items():
+        section, name = key.split("__")
+        data[section][name] = value
+    out = Scenario(data, scenario.path, scenario.text)
+    out._doc = scenario._doc
+    return out

@@ -13,7 +13,7 @@ from cosim.frequency.loop import LoopBlocks, g_matrix, h2_matrix, open_loop, sis
 from cosim.frequency.nyquist import analyse, count_unstable
 from cosim.input.scenario import Scenario
 
-from .conftest import SCENARIOS
+from .conftest import SCENARIOS, unchecked
 
 ALL_SCENARIOS = sorted(p.name for p in SCENARIOS.glob("*.yaml")
                        if yaml.safe_load(p.read_text()).get("kind", "contact") == "contact")
@@ -147,18 +147,6 @@ def test_wheel_only_and_full_roots_can_differ_as_in_case_5():
     assert count_unstable(r.roots_wheel_only) == 0
 
 
-def _unchecked(scenario, **changes):
-    """The scenario with fields changed past the input checks (``section__field=value``)."""
-    import copy
-
-    data = copy.deepcopy(scenario.data)
-    for key, value in changes.items():
-        section, name = key.split("__")
-        data[section][name] = value
-    out = Scenario(data, scenario.path, scenario.text)
-    out._doc = scenario._doc
-    return out
-
 
 def test_an_absurd_operating_point_gets_no_stable_verdict(tmp_path):
     """At N0 = 1e300 N the linearised loop (friction forces of a few 1e5 N on a 1e300 N load) says
@@ -170,8 +158,8 @@ def test_an_absurd_operating_point_gets_no_stable_verdict(tmp_path):
 
     base = Scenario.load(SCENARIOS / "case01.yaml")
     assert operating_point_problems(base, blocks_from_scenario(base)) == []
-    for name, sc, words in (("load", _unchecked(base, contact__normal_load_N=1e300), "compresses the contact"),
-                            ("stiffness", _unchecked(base, contact__hertz_stiffness_N_m=float("nan")), "not finite")):
+    for name, sc, words in (("load", unchecked(base, contact__normal_load_N=1e300), "compresses the contact"),
+                            ("stiffness", unchecked(base, contact__hertz_stiffness_N_m=float("nan")), "not finite")):
         with pytest.raises(StabilityUntrusted, match=words):
             run_stability(sc, tmp_path / name, plots=False)
         s = yaml.safe_load((tmp_path / name / "summary.json").read_text())

@@ -15,7 +15,7 @@ from cosim.master.manipulators import ForcePulse
 from cosim.master.native_fast import CompiledRK4
 from cosim.master.observers import LimitCycleDetector, Recorder
 
-from .conftest import REPO, SCENARIOS
+from .conftest import REPO, SCENARIOS, unchecked
 
 
 def run(system, duration, fast=True, h=1e-5, out=5e-5, pulse=100.0, observers=()):
@@ -170,19 +170,6 @@ def test_a_non_finite_or_stopped_envelope_is_diverged_never_decaying():
     assert classify_response(decay, w, False).kind == "decaying"
 
 
-def _unchecked(scenario, **changes):
-    """The scenario with fields changed past the input checks (``section__field=value``): what the
-    analysis makes of values the schema may or may not let through."""
-    import copy
-
-    data = copy.deepcopy(scenario.data)
-    for key, value in changes.items():
-        section, name = key.split("__")
-        data[section][name] = value
-    out = Scenario(data, scenario.path, scenario.text)
-    out._doc = scenario._doc
-    return out
-
 
 def test_a_run_whose_state_overflows_is_diverged_never_stable(tmp_path):
     """RK4 at 1 ms on Case 1 (far beyond the stiffest mode's step limit) without a velocity bound: the
@@ -192,9 +179,9 @@ def test_a_run_whose_state_overflows_is_diverged_never_stable(tmp_path):
     from cosim.analyses.time_domain import RunFailed, run_time_domain
 
     base = Scenario.load(SCENARIOS / "case01.yaml")
-    for name, sc in (("step", _unchecked(base, time_domain__time_step_s=1e-3, time_domain__output_interval_s=1e-3,
+    for name, sc in (("step", unchecked(base, time_domain__time_step_s=1e-3, time_domain__output_interval_s=1e-3,
                                          time_domain__max_velocity_m_s=float("inf"))),
-                     ("load", _unchecked(base, contact__normal_load_N=1e300))):
+                     ("load", unchecked(base, contact__normal_load_N=1e300))):
         with pytest.raises(RunFailed, match="divergence"):
             run_time_domain(sc, tmp_path / name, duration=0.05, blocks="native", quiet=True, plots=False,
                             write_sound=False)

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from components.definitions import MODAL_SCHEMA, RATIONAL_SCHEMA
+from components.generated import write_or_check
 from components.schema import describe
 from cosim.input.bogie import BOGIE_SQUEAL_SCHEMA
 from cosim.input.curving import CURVING_SCHEMA
@@ -99,15 +100,7 @@ def render() -> str:
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    text = render()
-    if "--check" in argv:
-        if not OUT.exists() or OUT.read_text() != text:
-            print("docs/scenarios.md is out of date: python -m cosim.input.schema_doc")
-            return 1
-        return 0
-    OUT.write_text(text)
-    return 0
-
+    return write_or_check({OUT: render()}, check="--check" in argv)
 
 if __name__ == "__main__":
     sys.exit(main())
