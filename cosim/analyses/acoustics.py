@@ -178,10 +178,11 @@ def band_plot(res, scenario, sound):
 
 
 def pressure_signal(scenario, t, wheel_lateral, wheel_vertical) -> tuple[float, np.ndarray]:
-    """(sample rate, sound pressure at the receiver [Pa]) over the whole run: each band of the axial and
-    the radial contact velocity (the bands of wheel_sound, cut sharply in the frequency domain) times its
-    band's pressure gain (band_pressure_gains), summed. Over the analysis window its mean square in each
-    band is that of wheel_sound (Parseval), so the levels agree."""
+    """(sample rate, sound pressure at the receiver [Pa]) over the whole run, the same model as wheel_sound:
+    each band of the axial and the radial contact velocity (the bands of wheel_sound, cut sharply in the
+    frequency domain) times its band's pressure gain (band_pressure_gains), the two parts combined by power
+    at every frequency line, as the band SPL combines them (combine_by_power). Over the analysis window its
+    mean square in each band is that of wheel_sound (Parseval), so the levels agree."""
     axial, radial = _axial_radial(scenario, wheel_lateral, wheel_vertical)
     t = np.asarray(t, dtype=float)
     dt = float(np.median(np.diff(t)))
@@ -191,11 +192,33 @@ def pressure_signal(scenario, t, wheel_lateral, wheel_vertical) -> tuple[float, 
     band = np.searchsorted(gains["high_hz"], f, side="right")          # the band of each frequency line
     inside = (band < len(gains["centre_hz"])) & (f >= gains["low_hz"][0])
     band = np.where(inside, band, 0)
-    p_spec = np.zeros(len(f), dtype=complex)
-    for kind, v in (("axial", axial), ("radial", radial)):
-        amp = np.where(inside, np.sqrt(gains[kind][band]), 0.0)
-        p_spec += amp * np.fft.rfft(np.asarray(v, dtype=float) - np.mean(v))
-    return 1.0 / dt, np.fft.irfft(p_spec, n)
+    parts = [np.where(inside, np.sqrt(gains[kind][band]), 0.0) * np.fft.rfft(np.asarray(v, dtype=float) - np.mean(v))
+             for kind, v in (("axial", axial), ("radial", radial))]
+    return 1.0 / dt, np.fft.irfft(combine_by_power(*parts), n)
+
+
+def combine_by_power(axial_spectrum: np.ndarray, radial_spectrum: np.ndarray) -> np.ndarray:
+    """The pressure spectrum at the receiver from its axial and radial parts, line by line: the magnitude
+    sqrt(|P_axial|^2 + |P_radial|^2), the phase of their coherent sum (of the larger part where that sum
+    vanishes).
+
+    Why by power: the axial part is radiated by the web's bending (a dipole along the axle, antisymmetric
+    about the wheel plane), the radial part by the tyre's radial motion (symmetric about it). Their
+    directivity patterns are orthogonal, so over the directions around the wheel their cross term
+    integrates to zero and the sound powers add (Appendix G, Eq G.10-G.14: the band SPL is a power sum).
+    The model gives each part's level at the receiver from its sound power and a directivity index, not
+    its phase there, so the coherent sum of the two velocities has no physical meaning at 7.5 m; it can
+    read up to 3 dB above the power sum or cancel far below it (docs/sound.md). The phase of the sum is kept
+    only so that the signal's waveform follows the vibration's."""
+    a = np.asarray(axial_spectrum, dtype=complex)
+    r = np.asarray(radial_spectrum, dtype=complex)
+    magnitude = np.sqrt(np.abs(a) ** 2 + np.abs(r) ** 2)
+    coherent = a + r
+    larger = np.where(np.abs(a) >= np.abs(r), a, r)
+    phase_of = np.where(np.abs(coherent) > 1e-6 * magnitude, coherent, larger)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        unit = np.where(np.abs(phase_of) > 0, phase_of / np.abs(phase_of), 0.0)
+    return magnitude * unit
 
 
 def _loop(x: np.ndarray, fs: float, fade_s: float = 0.01) -> np.ndarray:
@@ -209,18 +232,29 @@ def _loop(x: np.ndarray, fs: float, fade_s: float = 0.01) -> np.ndarray:
     return y
 
 
+def _file_signal(scenario, t, wheel_lateral, wheel_vertical) -> np.ndarray:
+    """The pressure signal of sound.wav at 44.1 kHz [Pa] (pressure_signal, resampled)."""
+    fs, p = pressure_signal(scenario, t, wheel_lateral, wheel_vertical)
+    return resample(p, fs)
+
+
+def file_level_dba(scenario, t, wheel_lateral, wheel_vertical) -> float:
+    """The A-weighted Leq [dB(A)] that sound.wav has over the last time_domain.spectrum.last_s (IEC A-filter on
+    the 44.1 kHz signal): what a sound level meter would read from the file, beside wheel_sound's spl_dba."""
+    p44 = _file_signal(scenario, t, wheel_lateral, wheel_vertical)
+    return leq_db(a_weighted(p44, 44100)[-int(scenario.time_domain.spectrum.last_s * 44100):])
+
+
 def sound_files(scenario, t, wheel_lateral, wheel_vertical, res, pass_by_settings=None,
                 spectrogram: bool = True) -> dict:
     """Write sound.wav (the pressure at the receiver over the run, 16-bit PCM at 44.1 kHz) and, when asked,
     sound_passby.wav (the limit cycle passing the receiver at the rolling speed); returns what the summary
     needs to play them at their true level and the A-weighted levels measured back from the signals.
     ``spectrogram``: also draw sound_spectrogram.png (not with --no-plots)."""
-    fs, p = pressure_signal(scenario, t, wheel_lateral, wheel_vertical)
-    p44 = resample(p, fs)
+    p44 = _file_signal(scenario, t, wheel_lateral, wheel_vertical)
     data, full_scale = wav_bytes(p44)
     res.write_bytes("sound.wav", data)
-    last = scenario.time_domain.spectrum.last_s
-    seg = p44[-int(last * 44100):]
+    seg = p44[-int(scenario.time_domain.spectrum.last_s * 44100):]
     peak = float(np.max(np.abs(p44))) if p44.size else 0.0
     out = {"file": "sound.wav", "sample_rate_hz": 44100, "bits": 16, "duration_s": len(p44) / 44100,
            "full_scale_pa": full_scale,
@@ -264,4 +298,4 @@ def _spectrogram(res, scenario, p44) -> None:
 
 
 __all__ = ["band_mean_squares", "band_pressure_gains", "stretch_level_dba", "loudest_stretch", "wheel_sound",
-           "band_plot", "pressure_signal", "sound_files"]
+           "band_plot", "pressure_signal", "combine_by_power", "file_level_dba", "sound_files"]

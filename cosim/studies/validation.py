@@ -22,6 +22,7 @@ from cosim.input.bogie import load_bogie_squeal
 from cosim.input.scenario import Scenario
 from cosim.studies.bogie_squeal import cell, run_bogie_squeal, tables_markdown
 from cosim.studies.executor import execute
+from cosim.studies.validation_sound import sound_file_section, stored_velocities
 from scenarios import SCENARIO_DIR as SCEN
 
 W = "withheld from our copy"
@@ -132,22 +133,16 @@ SOUND_SENSITIVITY = {
 
 def sound_sensitivity(out_dir, cases: list[dict]) -> list[tuple]:
     """(case, change, SPL dB, SPL dB(A), distance) for SOUND_SENSITIVITY, from each case's stored run."""
-    import numpy as np
-
-
     by_id = {c["id"]: c for c in cases}
     rows = []
     for cid, changes in SOUND_SENSITIVITY.items():
         npz = Path(out_dir) / "cases" / cid / "run" / "time_histories.npz"
         if cid not in by_id or not npz.exists():
             continue
-        z = np.load(npz)
-        names = [str(n) for n in z["names"]]
-        lat = z["y"][:, names.index("wheel.velocity_lateral")]
-        ver = z["y"][:, names.index("wheel.velocity_normal")]
+        t, lat, ver = stored_velocities(npz)
         for label, extra in (("(as shipped)", {}),) + changes:
             sc = Scenario.load(by_id[cid]["base"], overrides={**by_id[cid]["set"], **extra})
-            snd = wheel_sound(sc, z["t"], lat, ver)
+            snd = wheel_sound(sc, t, lat, ver)
             rows.append((cid, label, snd["spl_db"], snd["spl_dba"], snd["distance_m"]))
     return rows
 
@@ -416,6 +411,7 @@ def write_validation(doc_dir, out_dir, scheduler=None, workers=None, quiet=False
                   "| case | change | SPL | SPL A-weighted |", "|---|---|---|---|"]
         lines += [f"| {c} | {label} | {db:.1f} dB | {dba:.1f} dB(A) at {dist:g} m |" for c, label, db, dba, dist in snd]
     lines += _bogie_section(out_dir, figs, scheduler, workers, quiet)
+    lines += sound_file_section(out_dir)
     lines += ["", "## Notes", "",
               "- Material: Table 5-1 does not give G and nu; the scenarios use Table C-1's (79 GPa, 0.27) with "
               "Kalker's coefficients from his table for the actual ellipse (a = b = 5 mm). Table C-1's coefficients "
@@ -446,4 +442,5 @@ def write_validation(doc_dir, out_dir, scheduler=None, workers=None, quiet=False
 
 
 __all__ = ["W", "C1", "THESIS", "validation_cases", "SENSITIVITY", "SENSITIVITY_BASES", "sensitivity_cases",
-           "SOUND_SENSITIVITY", "sound_sensitivity", "CURVING_COLUMNS", "SECTION_7_6", "write_validation"]
+           "SOUND_SENSITIVITY", "sound_sensitivity", "CURVING_COLUMNS", "SECTION_7_6",
+           "write_validation"]
