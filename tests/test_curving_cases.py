@@ -90,8 +90,9 @@ def test_a_study_plans_its_curving_cases_and_reads_their_summaries(tmp_path, fak
 
 
 def test_the_studys_contact_model_reaches_every_curving_and_its_report(tmp_path, fake_curving):
-    """contact_model: non_hertzian runs each curve's curving with the patches (contact.model of the curving
-    scenario), whatever the curving file says; a curving scenario run as a study keeps its own model."""
+    """contact_model: hertz runs each curve's curving with one Hertz ellipse per wheel (contact.model of the
+    curving scenario), whatever the curving file says; a study without it runs the patches (the default);
+    a curving scenario run as a study keeps its own model."""
     from dask.distributed import Client
 
     import cosim.analyses.curving as curving
@@ -100,16 +101,18 @@ def test_the_studys_contact_model_reaches_every_curving_and_its_report(tmp_path,
 
     study = tmp_path / "study.yaml"
     study.write_text(f"title: t\nsource: test\nkind: bogie_squeal\ncurves: [{SCENARIOS / 'curving_R150_V6.yaml'}]\n"
-                     "frictions: [0.3]\ncontact_model: non_hertzian\n")
+                     "frictions: [0.3]\ncontact_model: hertz\n")
     with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0") as client:
         study_curvings(load_bogie_squeal(study), tmp_path / "out", client, quiet=True)
-        assert curving.fake_models == ["non_hertzian"]
-        single = load_bogie_squeal(SCENARIOS / "curving_R150_V6.yaml", {"contact.model": "non_hertzian"})
-        assert single.contact_model == "non_hertzian"
+        assert curving.fake_models == ["hertz"]
+        single = load_bogie_squeal(SCENARIOS / "curving_R150_V6.yaml", {"contact.model": "hertz"})
+        assert single.contact_model == "hertz"
         study_curvings(single, tmp_path / "out2", client, quiet=True)
-    assert curving.fake_models == ["non_hertzian", "non_hertzian"]
+        study.write_text(study.read_text().replace("contact_model: hertz\n", ""))
+        study_curvings(load_bogie_squeal(study), tmp_path / "out3", client, quiet=True)
+    assert curving.fake_models == ["hertz", "hertz", "non_hertzian"]
     with pytest.raises(InputError):
-        study.write_text(study.read_text().replace("non_hertzian", "kalker"))
+        study.write_text(study.read_text() + "contact_model: kalker\n")
         load_bogie_squeal(study)
 
 

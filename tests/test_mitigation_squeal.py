@@ -150,7 +150,7 @@ def test_a_study_case_records_its_curving_and_re_solved_at_its_own_friction_is_i
     study_file = tmp_path / "study.yaml"
     study_file.write_text("title: one wheel\nsource: test\nkind: bogie_squeal\n"
                           f"curves: [{SCENARIOS / 'curving_R150_V6.yaml'}]\nfrictions: [0.4]\n"
-                          "contacts: [leading_inner]\n"
+                          "contacts: [leading_inner]\ncontact_model: hertz\n"
                           "squeal: {wheel_definition: single_mode_wheel.yaml, rail_definition: null}\n")
     study = load_bogie_squeal(study_file)
     path = str(study.curve_paths[0])

@@ -106,7 +106,8 @@ def test_curving_scenarios_load_and_refuse_bad_fields(tmp_path):
 def test_a_curving_without_equilibrium_keeps_its_settling_history_marked_incomplete(tmp_path, monkeypatch):
     """No Newton equilibrium near the RK4 state (here forced: the solver fails as fsolve does when the
     settle was too short): `cosim curving` exits 1 and the folder holds the settling history, the thesis
-    row and a summary marked incomplete that says why (it used to leave no folder at all)."""
+    row and a summary marked incomplete that says why (it used to leave no folder at all). On the Hertz
+    path: the failure handling is the same on both, and the Hertz table is the quicker to build."""
     import components.curving.vehicle as vehicle_module
     from cosim.cli import main
 
@@ -115,7 +116,8 @@ def test_a_curving_without_equilibrium_keeps_its_settling_history_marked_incompl
 
     monkeypatch.setattr(vehicle_module.Vehicle, "steady_state", no_equilibrium)
     out = tmp_path / "curv"
-    assert main(["curving", "curving_R150_V6", "--settle", "0.01", "--out", str(out), "--quiet"]) == 1
+    assert main(["curving", "curving_R150_V6", "--settle", "0.01", "--contact-model", "hertz", "--out", str(out),
+                 "--quiet"]) == 1
     s = json.loads((out / "summary.json").read_text())
     assert s["complete"] is False and "no vehicle equilibrium" in s["reason"] and "--settle" in s["reason"]
     assert s["thesis_tables_7_1_7_2"]["leading_outer"]["delta_deg"] == 39.0

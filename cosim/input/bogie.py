@@ -64,12 +64,12 @@ BOGIE_SQUEAL_SCHEMA = Section({
                                "contacts (creepages, N, a, b, delta, ly, lz per wheel) read from `contact_table` "
                                "for each curve's radius, speed and friction, so that the squeal half of the "
                                "pipeline runs on given contacts"),
-    "contact_model": Field("str", default="hertz", choices=("hertz", "non_hertzian"),
+    "contact_model": Field("str", default="non_hertzian", choices=("hertz", "non_hertzian"),
                            doc="contacts_from curving: the curving's contact model (a curving scenario's "
-                               "contact.model, docs/contact-patches.md): hertz, one Hertz ellipse per wheel; "
-                               "non_hertzian, the patches of the half-space solution on the profiles (two-point "
-                               "contact), each wheel's squeal contact its patch of the largest normal force, as "
-                               "its equivalent ellipse"),
+                               "contact.model, docs/contact-patches.md): non_hertzian, the patches of the "
+                               "half-space solution on the profiles (two-point contact), each wheel's squeal "
+                               "contact its patch of the largest normal force, as its equivalent ellipse; hertz, "
+                               "one Hertz ellipse per wheel"),
     "contact_table": Field("str", nullable=True, default=None,
                            doc="a curving-results file (kind: curving_results, the layout of "
                                "components/data/thesis_curving_results.yaml) relative to this file; null: the "

@@ -48,10 +48,10 @@ CURVING_SCHEMA = Section({
                                       doc="cut-off wavelength of the smoothing spline of the measured profiles"),
     }, doc="profiles: S1002 wheel on UIC 60 unless measured ones are given"),
     "contact": Section({
-        "model": Field("str", default="hertz", choices=("hertz", "non_hertzian"),
-                       doc="hertz: one Hertz ellipse per wheel at the rigid contact point (Hertz-validity flags); "
-                           "non_hertzian: the contact patches of the profiles, tread and flange together "
-                           "(two-point contact; docs/contact-patches.md, Curving with the patches)"),
+        "model": Field("str", default="non_hertzian", choices=("hertz", "non_hertzian"),
+                       doc="non_hertzian: the contact patches of the profiles, tread and flange together "
+                           "(two-point contact; docs/contact-patches.md, Curving with the patches); hertz: one "
+                           "Hertz ellipse per wheel at the rigid contact point (Hertz-validity flags)"),
     }, doc="wheel/rail contact model"),
     "integration": Section({
         "settle_s": Field("float", default=0.5, minimum=0.0, exclusive_minimum=True, maximum=60.0, unit="s",

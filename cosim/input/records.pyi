@@ -411,9 +411,9 @@ class CurvingFieldsTrack:
 class CurvingFieldsContact:
     """wheel/rail contact model (a record of cosim.input.curving)"""
     model: str
-    """hertz: one Hertz ellipse per wheel at the rigid contact point (Hertz-validity flags); non_hertzian: the
-    contact patches of the profiles, tread and flange together (two-point contact; docs/contact-patches.md,
-    Curving with the patches)
+    """non_hertzian: the contact patches of the profiles, tread and flange together (two-point contact;
+    docs/contact-patches.md, Curving with the patches); hertz: one Hertz ellipse per wheel at the rigid contact
+    point (Hertz-validity flags)
     """
     def as_dict(self) -> dict[str, Any]: ...
 
@@ -515,9 +515,9 @@ class BogieStudyFields:
     """
     contact_model: str
     """contacts_from curving: the curving's contact model (a curving scenario's contact.model, docs/contact-
-    patches.md): hertz, one Hertz ellipse per wheel; non_hertzian, the patches of the half-space solution on the
-    profiles (two-point contact), each wheel's squeal contact its patch of the largest normal force, as its
-    equivalent ellipse
+    patches.md): non_hertzian, the patches of the half-space solution on the profiles (two-point contact), each
+    wheel's squeal contact its patch of the largest normal force, as its equivalent ellipse; hertz, one Hertz
+    ellipse per wheel
     """
     contact_table: str | None
     """a curving-results file (kind: curving_results, the layout of components/data/thesis_curving_results.yaml)

@@ -304,54 +304,53 @@ def _bogie_section(out_dir, figs: Path, scheduler=None, workers=None, quiet=Fals
     if (tab_folder / "squeal_table.png").exists():
         shutil.copy2(tab_folder / "squeal_table.png", figs / "bogie_table_squeal_table.png")
         lines += ["Plot: `validation/bogie_table_squeal_table.png` (the thesis' contacts).", ""]
-    return lines + _non_hertzian_section(out_dir, figs, study, ours, theirs, counts, tab_counts, scheduler, workers,
-                                         quiet)
+    return lines + _hertz_section(out_dir, figs, study, ours, theirs, counts, tab_counts, scheduler, workers, quiet)
 
 
-def _non_hertzian_section(out_dir, figs: Path, study, ours: dict, theirs: dict, counts: dict, tab_counts: dict,
-                          scheduler, workers, quiet) -> list[str]:
-    """The base bogie study again with the curving's non-Hertzian patches (issue 23, docs/contact-patches.md),
-    side by side with the Hertz curving and the thesis' contacts."""
-    nh_study = load_bogie_squeal(SCEN / "bogie_squeal_class158_non_hertzian.yaml")
-    nh_folder = Path(out_dir) / "bogie_non_hertzian"
-    sn = run_bogie_squeal(nh_study, nh_folder, scheduler=scheduler, workers=workers, quiet=quiet)
-    nh = {(e["curve_id"], e["friction"], e["contact"]): e for e in sn["cases"] if e["variant"] == "base"}
-    nh_counts = _squeal_counts(sn["cases"])
+def _hertz_section(out_dir, figs: Path, study, ours: dict, theirs: dict, counts: dict, tab_counts: dict,
+                   scheduler, workers, quiet) -> list[str]:
+    """The base bogie study again with one Hertz ellipse per wheel (contact_model hertz), side by side with
+    the non-Hertzian patches (the shipped study) and the thesis' contacts (issue 23, docs/contact-patches.md)."""
+    h_study = load_bogie_squeal(SCEN / "bogie_squeal_class158_hertz.yaml")
+    h_folder = Path(out_dir) / "bogie_hertz"
+    sh = run_bogie_squeal(h_study, h_folder, scheduler=scheduler, workers=workers, quiet=quiet)
+    hertz = {(e["curve_id"], e["friction"], e["contact"]): e for e in sh["cases"] if e["variant"] == "base"}
+    h_counts = _squeal_counts(sh["cases"])
     curves = list(dict.fromkeys((k[0], k[1]) for k in ours))
-
-    lines = ["", "## The same squeal analysis on non-Hertzian contact patches", "",
-             "`cosim bogie-squeal bogie_squeal_class158_non_hertzian`: the curving's contacts come from the "
-             "half-space patches on the S1002 / UIC 60 profiles (two-point contact where tread and flange both touch; "
-             "docs/contact-patches.md, \"Curving with the patches\"), and each wheel's squeal contact is its patch "
-             "of the largest normal force, as its equivalent ellipse (the other patches of a two-point contact "
-             "do not excite the wheel in the squeal model yet). Base case only.", "",
-             f"Squeal per wheel position (base case): Hertz curving {_per_wheel(counts)}; non-Hertzian patches "
-             f"{_per_wheel(nh_counts)}; the thesis' contacts {_per_wheel(tab_counts)}. "
-             f"{sn['n_complete']}/{sn['n_cases']} cases complete.", "",
+    agree = {name: sum(bool(m.get((k[0], k[1], c), {}).get("squeal")) == bool(theirs.get((k[0], k[1], c), {})
+                                                                               .get("squeal"))
+                       for k in curves for c in study.contacts) for name, m in (("hertz", hertz), ("patches", ours))}
+    lines = ["", "## The two contact models and the thesis' contacts side by side", "",
+             "The study above takes each wheel's contact from the half-space patches on the S1002 / UIC 60 profiles "
+             "(`contact_model: non_hertzian`, the default: two-point contact where tread and flange both touch; "
+             "docs/contact-patches.md, \"Curving with the patches\"); each wheel's squeal contact is its patch of "
+             "the largest normal force, as its equivalent ellipse (the other patch of a two-point contact does not "
+             "excite the wheel in the squeal model yet). `cosim bogie-squeal bogie_squeal_class158_hertz` is the "
+             "same base case with one Hertz ellipse per wheel at the rigid contact point, the thesis' own contact "
+             "model, which on new profiles is outside Hertz's assumptions at every contact.", "",
+             f"Squeal per wheel position (base case): Hertz ellipses {_per_wheel(h_counts)}; non-Hertzian patches "
+             f"{_per_wheel(counts)}; the thesis' contacts {_per_wheel(tab_counts)}. The same verdict as on the "
+             f"thesis' contacts: Hertz {agree['hertz']}/{len(curves) * len(study.contacts)}, patches "
+             f"{agree['patches']}/{len(curves) * len(study.contacts)}. "
+             f"{sh['n_complete']}/{sh['n_cases']} Hertz cases complete.", "",
              "| curve | mu0 | " + " | ".join(c.replace("_", " ") for c in study.contacts) + " |",
              "|---|---|" + "---|" * len(study.contacts)]
     for cid, mu in curves:
         lines.append(f"| {cid} | {mu:g} | " + " | ".join(
-            f"{cell(ours.get((cid, mu, c)))} / {cell(nh.get((cid, mu, c)))} / {cell(theirs.get((cid, mu, c)))}"
+            f"{cell(hertz.get((cid, mu, c)))} / {cell(ours.get((cid, mu, c)))} / {cell(theirs.get((cid, mu, c)))}"
             for c in study.contacts) + " |")
-    lines += ["", "Each cell: Hertz curving / non-Hertzian patches / the thesis' contacts."]
-    md = tables_markdown(nh_study, sn["cases"]).splitlines()
-    if any(ln.startswith("Multi-point contact") for ln in md):
-        start = next(i for i, ln in enumerate(md) if ln.startswith("Multi-point contact"))
-        end = next((i for i in range(start + 2, len(md)) if not md[i].startswith("- ")), len(md))
-        lines += [""] + md[start:end]
-    lines += ["",
+    lines += ["", "Each cell: Hertz ellipse / non-Hertzian patches / the thesis' contacts.", "",
               "The leading outer (flanging) wheel's contact per curve, Hertz -> non-Hertzian (main patch): ", ""]
     for cid, mu in curves:
-        h, n = ours.get((cid, mu, "leading_outer")), nh.get((cid, mu, "leading_outer"))
+        h, n = hertz.get((cid, mu, "leading_outer")), ours.get((cid, mu, "leading_outer"))
         if h and n and h.get("normal_load_N") and n.get("normal_load_N"):
             lines.append(f"- {cid}, mu0 {mu:g}: N {h['normal_load_N'] / 1e3:.1f} -> {n['normal_load_N'] / 1e3:.1f} kN, "
                          f"contact angle {h['contact_angle_deg']:.1f} -> {n['contact_angle_deg']:.1f} deg; "
                          f"{cell(h)} -> {cell(n)}")
     lines.append("")
-    if (nh_folder / "squeal_table.png").exists():
-        shutil.copy2(nh_folder / "squeal_table.png", figs / "bogie_non_hertzian_squeal_table.png")
-        lines += ["Plot: `validation/bogie_non_hertzian_squeal_table.png`.", ""]
+    if (h_folder / "squeal_table.png").exists():
+        shutil.copy2(h_folder / "squeal_table.png", figs / "bogie_hertz_squeal_table.png")
+        lines += ["Plot: `validation/bogie_hertz_squeal_table.png`.", ""]
     return lines
 
 
@@ -433,10 +432,12 @@ def write_validation(doc_dir, out_dir, scheduler=None, workers=None, quiet=False
               "the lateral creepage at a contact angle delta is -psi / cos(delta), not the OCR's -psi cos(delta), "
               "which makes the leading outer flange contact's 1.6 times larger at 37 deg; the longitudinal one uses "
               "the contact's own lateral position (the thesis' l0 is its approximation).",
-              "- Bogie: ‡ marks contacts outside Hertz or Kalker's table (docs/curving.md); on new S1002 / UIC 60 "
-              "all are (nearly conformal flange roots; tread contacts beside the R80/R300 junction of the rail). "
-              "The leading outer wheel's squeal is decided by its contact ellipse (docs/bogie-squeal.md), which is "
-              "why it squeals on the thesis' contacts and not on ours.", ""]
+              "- Bogie: on the Hertz path ‡ marks contacts outside Hertz or Kalker's table (docs/curving.md); on "
+              "new S1002 / UIC 60 all are (nearly conformal flange roots; tread contacts beside the R80/R300 "
+              "junction of the rail). The non-Hertzian path flags only what it cannot do (a patch wide against the "
+              "profile's radius of curvature, docs/contact-patches.md). The leading outer wheel's squeal is decided "
+              "by its contact patch (docs/bogie-squeal.md): the side-by-side section gives it per contact model.",
+              ""]
     Path(doc_path).write_text("\n".join(lines))
     return Path(doc_path)
 
