@@ -91,6 +91,21 @@ def real_axis_crossings(f: np.ndarray, loci: np.ndarray) -> list[dict]:
     return out
 
 
+def max_modulus_crossings(f: np.ndarray, loci: np.ndarray, crossings: list[dict]) -> list[dict]:
+    """The ``crossings`` (real_axis_crossings) made by the eigenlocus of the largest modulus at their frequency.
+
+    The thesis' reading of the eigenloci (Section 5.6.2: "only the eigenvalue with maximum modulus at each
+    frequency is chosen to judge the stability"). A crossing beyond 1 by a smaller eigenvalue is an unstable
+    closed-loop pole all the same (the encirclement count and the roots have it); this reading misses it.
+    """
+    out = []
+    for c in crossings:
+        i = min(max(int(np.searchsorted(f, c["frequency_hz"])), 1), len(f) - 1)
+        if all(int(np.argmax(np.abs(loci[j]))) == c["locus"] for j in (i - 1, i)):
+            out.append(c)
+    return out
+
+
 def nyquist_unstable_count(f: np.ndarray, det: np.ndarray) -> tuple[int, float]:
     """Clockwise encirclements of 0 by det(I - Q) over the whole frequency axis.
 
@@ -227,5 +242,5 @@ def count_unstable(lam: np.ndarray, tol: float = 1e-9) -> int:
     return int(np.sum(lam.real > tol * np.maximum(np.abs(lam), 1.0)))
 
 
-__all__ = ["TYPICAL_SQRT_AB_M", "track_eigenloci", "real_axis_crossings", "nyquist_unstable_count",
-           "StabilityResult", "analyse", "unstable_roots", "count_unstable"]
+__all__ = ["TYPICAL_SQRT_AB_M", "track_eigenloci", "real_axis_crossings", "max_modulus_crossings",
+           "nyquist_unstable_count", "StabilityResult", "analyse", "unstable_roots", "count_unstable"]
