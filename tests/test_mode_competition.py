@@ -7,9 +7,9 @@ the full linearised loop, two independent paths (the non-linear co-simulation, a
 that grows faster, (4,0), wins from the contact pulse; a head start in (6,0) lets it win instead, and its
 limit cycle then holds the faster (4,0) down: two stable limit cycles, the initial condition decides.
 
-Case 6: the every-eigenlocus reading, the encirclement count and the closed-loop roots agree on unstable
-poles at (0,c); the thesis' reading (the largest-modulus eigenvalue only, Section 5.6.2) finds none there,
-while it keeps every unstable flexible mode of Case 1.
+Case 6: the every-eigenlocus reading, the encirclement count, the closed-loop roots and the time domain's
+growth agree on an unstable (0,c); the thesis' reading (the largest-modulus eigenvalue only, Section 5.6.2)
+finds none there, while it keeps every unstable flexible mode of Case 1.
 """
 
 import numpy as np
@@ -86,8 +86,14 @@ def test_case06_only_the_largest_modulus_reading_calls_it_stable():
     assert "(0,c)" in modes
     # the encirclements and the roots of the full linearised loop side with every-eigenlocus reading
     assert r["encirclements"] == r["unstable_roots"] == 2 * len(r["unstable"]) > 0
-    assert mode_root(sc, "(0,c)").growth_rate_per_s > 0
     assert r["max_modulus_unstable"] == []
+    # and so does the time domain: (0,c) grows from the pulse at the rate of its root
+    root = mode_root(sc, "(0,c)")
+    assert root.growth_rate_per_s > 0
+    run = competition_run(sc.with_overrides(SHORT_SPECTRUM), DURATION_S)
+    assert run["summary"]["dominant_mode"] == "(0,c)"
+    fit = mode_growth(run, {"(0,c)": root.frequency_hz}, "wheel.velocity_longitudinal")["(0,c)"]
+    assert fit.growth_rate_per_s == pytest.approx(root.growth_rate_per_s, rel=GROWTH_TOLERANCE)
 
 
 def test_case01_the_two_readings_agree_where_the_crossing_locus_is_the_largest():

@@ -7,7 +7,8 @@ Two paths to the growth rate of an unstable mode, independent of each other:
   (zero-phase Butterworth, +-``half_width_hz``), its envelope (Hilbert), and a least-squares line through
   the logarithm of the envelope over the linear growth phase. An exponentially growing oscillation
   e^(sigma t) sin(omega t) passes a linear filter with a constant gain, so the slope is sigma whatever the
-  band, once the filter's transient (about 1 / half_width_hz) is over.
+  band, once the filter's transient is over: its poles must decay faster than the mode grows (2 pi
+  half_width_hz well above sigma; 20 Hz measures Case 6's (0,c), 47 1/s, to 1 %, 10 Hz 30 % low).
 
 The linear growth phase runs from ``start_s`` (the well-damped modes the pulse excites have died away)
 to where the vibration as a whole first reaches ``saturation_fraction`` of its largest amplitude (from
