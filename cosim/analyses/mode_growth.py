@@ -125,6 +125,8 @@ def competition_run(scenario, duration: float, *, pulse: tuple[str, float] | Non
         sl = system.state_slices["wheel"]          # [modal velocities, modal displacements]
         for mode, velocity in (head_start or {}).items():
             i = wheel.labels.index(mode)
+            if abs(lateral[i]) < 1e-9:
+                raise ValueError(f"the wheel mode {mode} does not move the contact laterally: no head start in it")
             x0[sl.start + i] += velocity / lateral[i]
         lc = td.limit_cycle
         detectors = [LimitCycleDetector(f"wheel.{VEL[d]}", lc.window_s, lc.windows, lc.tolerance, min_rms=1e-7)
