@@ -11,76 +11,42 @@ import sys
 from pathlib import Path
 
 from components.io.errors import InputError, short_repr
-from components.io.schema import Field, check_value, field_at
-from components.io.yamlio import read_yaml, read_yaml_value
+from components.io.yamlio import read_yaml
+from cosim.cli_args import (
+    POSITIVE,
+    QUIET_HELP,
+    AnalysisError,
+    DefaultsShown,
+    Given,
+    curving_field,
+    number,
+    parse_sets,
+    results_folder,
+    scenario_field,
+    scenario_file,
+    shows_default,
+    subcommand,
+    worker_options,
+)
+from cosim.cli_curve import (
+    CURVING_OPTIONS,
+    add_curve_options,
+    cmd_bogie_squeal,
+    cmd_curving,
+    curve_fields,
+    curve_out,
+    parser_bogie_squeal,
+    parser_curving,
+    print_curve_values,
+    refuse_options_with_file,
+    write_curve_study,
+)
 from cosim.tools.bench import BENCHES
 from cosim.version import __version__
-
-
-class AnalysisError(RuntimeError):
-    """The analysis could not be completed (exit status 1)."""
-
-
-def _number(kind: str = "float", option_field: Field | None = None, **bounds):
-    """An argparse type: a number of ``kind`` within ``bounds`` (those of a schema Field), so that a
-    bad option value exits with status 2 and a message naming the option, like a bad scenario field."""
-    spec = option_field or Field(kind, **bounds)
-
-    def convert(text: str):
-        try:
-            value = float(text) if spec.kind == "float" else int(text)
-        except ValueError:
-            word = "a number" if spec.kind == "float" else "a whole number"
-            raise argparse.ArgumentTypeError(f"must be {word} (got {short_repr(text)})") from None
-        try:
-            return check_value(spec, value, "")
-        except InputError as exc:
-            raise argparse.ArgumentTypeError(exc.reason) from None
-
-    convert.__name__ = spec.kind
-    convert.field = spec                  # the accepted domain, for --help texts and the tests
-    return convert
-
-
-def _curving_field(dotted: str) -> Field:
-    from cosim.input.curving import CURVING_SCHEMA
-
-    return field_at(CURVING_SCHEMA, dotted)
-
-
-def _scenario_field(dotted: str):
-    """An argparse type checked against the contact scenario's own field (one range, one place)."""
-    from cosim.input.scenario import CONTACT_SCHEMA
-
-    return _number(option_field=field_at(CONTACT_SCHEMA, dotted))
-
-
-def _scenario_file(arg: str) -> Path:
-    """A scenario argument: a file, or the name of a shipped scenario (``case01``; `cosim scenarios`)."""
-    from scenarios import shipped_scenario
-
-    p = Path(arg)
-    if p.exists():
-        return p
-    shipped = shipped_scenario(arg)
-    if shipped is not None:
-        return shipped
-    raise InputError("file not found, and no shipped scenario has this name (`cosim scenarios` lists them)",
-                     file=arg)
-
 
 #: the commands whose --out is a results folder (replaced as a whole by each run, cosim/output/results.py)
 RESULTS_COMMANDS = ("friction", "stability", "run", "mitigate", "sweep", "track", "geometry", "curving",
                     "bogie-squeal", "fit")
-
-
-def _results(out, analysis: str, replace: bool = True):
-    """The folder a command writes into for its results folder ``out`` (cosim.output.results.results_run):
-    a fresh one that replaces ``out`` at the end (``replace``), or ``out`` itself for a study that resumes
-    its cases; locked for the run either way."""
-    from cosim.output.results import results_run
-
-    return results_run(out, analysis, option="--out", replace=replace)
 
 
 def _check_out(args) -> None:
@@ -110,26 +76,10 @@ def _check_out(args) -> None:
         raise InputError(f"cannot create the folder {target} ({reason})", field="--out") from None
 
 
-def _parse_sets(items) -> dict:
-    out = {}
-    for item in items or []:
-        if "=" not in item:
-            raise InputError(f"--set needs PATH=VALUE (got {short_repr(item)})", field="--set")
-        k, v = item.split("=", 1)
-        val = read_yaml_value(v, k.strip())      # bounded: size, aliases, nesting; errors name the path
-        if isinstance(val, str):          # PyYAML reads 1e-5 as text: a number is meant
-            try:
-                val = float(val)
-            except ValueError:
-                pass
-        out[k.strip()] = val
-    return out
-
-
 def _load(args):
     from cosim.input.scenario import Scenario
 
-    return Scenario.load(_scenario_file(args.scenario), overrides=_parse_sets(getattr(args, "set", None)))
+    return Scenario.load(scenario_file(args.scenario), overrides=parse_sets(getattr(args, "set", None)))
 
 
 def _default_out(args, what: str) -> Path:
@@ -143,7 +93,7 @@ def cmd_friction(args) -> int:
     out = _default_out(args, "friction")
     from cosim.analyses.friction_characteristic import run_friction_characteristic, summary_text
 
-    with _results(out, "friction") as work:
+    with results_folder(out, "friction") as work:
         summary = run_friction_characteristic(sc, work, points=args.points)
     if not args.quiet:
         print(summary_text(summary, out))
@@ -156,7 +106,7 @@ def cmd_stability(args) -> int:
     sc = _load(args)
     out = _default_out(args, "stability")
     try:
-        with _results(out, "stability") as work:
+        with results_folder(out, "stability") as work:
             s = run_stability(sc, work, plots=not args.no_plots, density=args.density)
     except StabilityUntrusted as exc:
         raise AnalysisError(f"{exc} (summary in {out})") from None
@@ -169,25 +119,15 @@ def cmd_mitigate(args) -> int:
     from cosim.analyses.stability import StabilityUntrusted
     from cosim.studies.mitigation import run_mitigation, summary_text
 
-    path = _scenario_file(args.scenario)
-    kind = (read_yaml(path).data or {}).get("kind") if path.suffix in (".yaml", ".yml") else None
-    if kind in ("bogie_squeal", "curving"):
-        from cosim.input.bogie import load_bogie_squeal
-        from cosim.studies.bogie_mitigation import run_bogie_mitigation
-        from cosim.studies.bogie_mitigation import summary_text as study_text
-
-        study = load_bogie_squeal(path, _parse_sets(args.set))
-        out = _default_out(args, f"mitigate-{args.lever}")
-        with _results(out, "bogie_mitigation", replace=False) as work:
-            s = run_bogie_mitigation(study, args.lever, work, value_range=args.range, scheduler=args.scheduler,
-                                     workers=args.workers, quiet=args.quiet, confirm=not args.no_confirm)
-        if not args.quiet:
-            print(study_text(s, out))
-        return 0 if not s["failed"] else 1
+    refuse_options_with_file(args)
+    path = scenario_file(args.scenario) if args.scenario else None
+    kind = (read_yaml(path).data or {}).get("kind") if path is not None and path.suffix in (".yaml", ".yml") else None
+    if path is None or kind in ("bogie_squeal", "curving"):
+        return _mitigate_study(args, path)
     sc = _load(args)
     out = _default_out(args, f"mitigate-{args.lever}")
     try:
-        with _results(out, "mitigate") as work:
+        with results_folder(out, "mitigate") as work:
             s = run_mitigation(sc, args.lever, work, value_range=args.range, confirm=not args.no_confirm,
                                quiet=args.quiet)
     except StabilityUntrusted as exc:
@@ -195,6 +135,28 @@ def cmd_mitigate(args) -> int:
     if not args.quiet:
         print(summary_text(s, out))
     return 0
+
+
+def _mitigate_study(args, path: Path | None) -> int:
+    """`cosim mitigate` on every wheel of a bogie squeal study (or curving scenario) file, or, without a file,
+    of the study of the curve's options (cosim/cli_curve.py)."""
+    from cosim.input.bogie import load_bogie_squeal
+    from cosim.studies.bogie_mitigation import run_bogie_mitigation, summary_text
+
+    if path is None:
+        curve_fields(args, "mitigate")             # the curve given, before the results folder is made
+        out = curve_out(args, f"mitigate-{args.lever}")
+    else:
+        out = _default_out(args, f"mitigate-{args.lever}")
+    with results_folder(out, "bogie_mitigation", replace=False) as work:
+        study = load_bogie_squeal(path or write_curve_study(args, Path(work), "mitigate"), parse_sets(args.set))
+        if path is None:
+            print_curve_values(args, study, "mitigate")
+        s = run_bogie_mitigation(study, args.lever, work, value_range=args.range, scheduler=args.scheduler,
+                                 workers=args.workers, quiet=args.quiet, confirm=not args.no_confirm)
+    if not args.quiet:
+        print(summary_text(s, out))
+    return 0 if not s["failed"] else 1
 
 
 def cmd_run(args) -> int:
@@ -210,7 +172,7 @@ def cmd_run(args) -> int:
     out = _default_out(args, "run")
     blocks = "native" if args.native else ("fmu" if args.fmu else None)
     try:
-        with _results(out, "run") as work:
+        with results_folder(out, "run") as work:
             s = run_time_domain(sc, work, duration=args.duration, until=until, max_duration=args.max_duration,
                                 blocks=blocks, quiet=args.quiet, plots=not args.no_plots)
     except RunFailed as exc:
@@ -226,7 +188,7 @@ def cmd_fmus(args) -> int:
             from cosim.input.scenario import Scenario
             from fmus.builder import build_scenario_fmus
 
-            paths = list(build_scenario_fmus(Scenario.load(_scenario_file(args.scenario))).values())
+            paths = list(build_scenario_fmus(Scenario.load(scenario_file(args.scenario))).values())
         else:
             from fmus.builder import build_default
 
@@ -260,8 +222,8 @@ def cmd_sweep(args) -> int:
     from cosim.studies.sweep import failures_text, run_sweep, summary_text
 
     out = Path(args.out) if args.out else Path("results") / f"{Path(args.sweep).stem}-sweep"
-    path = _scenario_file(args.sweep)
-    with _results(out, "sweep", replace=False) as work:
+    path = scenario_file(args.sweep)
+    with results_folder(out, "sweep", replace=False) as work:
         s = run_sweep(path, work, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
     if not args.quiet:
         print(summary_text(s, out))
@@ -277,7 +239,7 @@ def cmd_track(args) -> int:
 
     track = Path(args.track) if args.track else SHIPPED_TRACK
     out = Path(args.out or ("results/track" if not args.track else f"results/{track.stem}-track"))
-    with _results(out, "track") as work:
+    with results_folder(out, "track") as work:
         s = run_track(work, track, max_error_db=args.max_error_db)
     if not args.quiet:
         print(track_text(s, out))
@@ -298,7 +260,7 @@ def cmd_geometry(args) -> int:
                          field="--vertical-load-kN, --yaw-mrad-per-mm, --patch-step-mm, --patch-grid")
     poisson = args.poisson if args.poisson is not None else POISSON_DEFAULT
     try:
-        with _results(out, "geometry") as work:
+        with results_folder(out, "geometry") as work:
             s = run_geometry(work, rail_inclination=1.0 / args.inclination, rail_variant=args.rail,
                              max_shift=args.max_shift_mm * 1e-3, normal_load=args.normal_load,
                              nominal_rolling_radius=args.wheel_radius_mm * 1e-3,
@@ -314,76 +276,11 @@ def cmd_geometry(args) -> int:
     return 0
 
 
-def _curving_from_options(args):
-    """The curving scenario of `cosim curving` without a scenario file: the options' fields."""
-    from cosim.input.curving import curving_from_fields
-
-    fields = {path: getattr(args, option[2:].replace("-", "_")) for option, (path, _) in CURVING_OPTIONS.items()}
-    missing = [option for option, (path, _) in CURVING_OPTIONS.items()
-               if fields[path] is None and _curving_field(path).required]
-    if missing:
-        raise InputError("needed without a scenario: give the curve (--radius, --speed) or a curving scenario, "
-                         "e.g. `cosim curving curving_R150_V6`", field=", ".join(missing))
-    return curving_from_fields(fields)
-
-
-def cmd_curving(args) -> int:
-    from cosim.analyses.curving import NoEquilibrium, run_curving, summary_text
-
-    if args.scenario:
-        from cosim.input.curving import load_curving
-
-        path_of = {o[2:].replace("-", "_"): path for o, (path, _) in CURVING_OPTIONS.items()}
-        given = {path_of[d]: getattr(args, d) for d in getattr(args, "given", ())}
-        curving = load_curving(_scenario_file(args.scenario), {**given, **_parse_sets(args.set)})
-        default_out = f"results/{Path(args.scenario).stem}"
-    else:
-        curving = _curving_from_options(args)
-        default_out = f"results/curving-{args.vehicle}-R{args.radius:g}-V{args.speed:g}-mu{args.friction:g}"
-    out = Path(args.out or default_out)
-    if not args.quiet and not args.scenario:          # a scenario file says its own values
-        print(curving_values_text(curving, getattr(args, "given", ())), flush=True)
-    try:
-        with _results(out, "curving") as work:
-            s = run_curving(curving, work)
-    except NoEquilibrium as exc:         # the settling history is in place, marked incomplete
-        raise AnalysisError(f"{exc}; the settling history is in {out}") from None
-    if not args.quiet:
-        print(summary_text(s, out))
-    return 0 if s["roll_balance"] else 1
-
-
-def curving_values_text(curving, given) -> str:
-    """The line `cosim curving` without a scenario prints before it runs: each option's value in the
-    scenario it runs, the ones not given marked as defaults (so that no value is used unsaid)."""
-    parts = []
-    for option, (path, _) in CURVING_OPTIONS.items():
-        value = curving
-        for key in path.split("."):
-            value = getattr(value, key)
-        text = f"{value:g}" if isinstance(value, (int, float)) else str(value)
-        parts.append(f"{option} {text}" + ("" if option[2:].replace("-", "_") in given else " (default)"))
-    return "curving with " + ", ".join(parts)
-
-
-def cmd_bogie_squeal(args) -> int:
-    from cosim.input.bogie import load_bogie_squeal
-    from cosim.studies.bogie_squeal import run_bogie_squeal, summary_text
-
-    study = load_bogie_squeal(_scenario_file(args.scenario), _parse_sets(args.set), contacts_from=args.contacts_from)
-    out = Path(args.out or f"results/{Path(args.scenario).stem}-bogie-squeal")
-    with _results(out, "bogie_squeal", replace=False) as work:
-        s = run_bogie_squeal(study, work, scheduler=args.scheduler, workers=args.workers, quiet=args.quiet)
-    if not args.quiet:
-        print(summary_text(s, out))
-    return 0 if not s["failed"] else 1
-
-
 def cmd_fit(args) -> int:
     from cosim.analyses.track import fit_text, run_fit
 
     out = Path(args.out or f"results/{Path(args.csv).stem}-fit")
-    with _results(out, "fit") as work:
+    with results_folder(out, "fit") as work:
         s = run_fit(args.csv, args.direction, work, args.max_error_db)
     if not args.quiet:
         print(fit_text(s, out))
@@ -443,79 +340,45 @@ def cmd_bench(args) -> int:
     return 0
 
 
-QUIET_HELP = "print nothing but errors"
-POSITIVE = {"minimum": 0.0, "exclusive_minimum": True}
-
-
-class _DefaultsShown(argparse.HelpFormatter):
-    """--help says each option's default: a help text that does not name it (``%(default)``) gets
-    "(default: ...)" appended, unless the default is nothing (None, an empty list, a flag's False)."""
-
-    def _get_help_string(self, action):
-        text = action.help or ""
-        if "%(default)" not in text and shows_default(action):
-            text += " (default: %(default)s)"
-        return text
-
-
-def shows_default(action: argparse.Action) -> bool:
-    """Whether the option has a default worth showing (by identity: 0 and 0.0 are shown, a flag's False is not)."""
-    default = action.default
-    return not (default is None or default is argparse.SUPPRESS or default == []
-                or (default is False and action.nargs == 0) or isinstance(action, argparse._HelpAction))
-
-
-def _command(sub, name, help_, func, description=None, aliases=(), command=None):
-    sp = sub.add_parser(name, help=help_, description=description or help_, aliases=list(aliases),
-                        formatter_class=_DefaultsShown)
-    # SUPPRESS: a sub-command's --quiet adds to the global one instead of resetting it
-    sp.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS, help=QUIET_HELP)
-    sp.set_defaults(func=func, command=command or name)   # command: the name, also when called by an alias
-    return sp
-
-
-def _scenario_command(sub, name, help_, func, aliases=()):
-    sp = _command(sub, name, help_, func, aliases=aliases)
-    sp.add_argument("scenario", help="scenario YAML file (docs/scenarios.md), or the name of a shipped one "
-                    "(`cosim scenarios`)")
-    sp.add_argument("--out", help="results folder (default results/<scenario>-<command>)")
+def _scenario_command(sub, name, help_, func, aliases=(), without: str | None = None):
+    """A command on a scenario; ``without``: what it runs without one (the scenario is then optional)."""
+    sp = subcommand(sub, name, help_, func, aliases=aliases)
+    sp.add_argument("scenario", nargs="?" if without else None, help="scenario YAML file (docs/scenarios.md), or "
+                    "the name of a shipped one (`cosim scenarios`)" + (f"; without it {without}" if without else ""))
+    sp.add_argument("--out", help="results folder (default results/<scenario>-<command>" + (
+        ", without one results/mitigate-<lever>-<vehicle>-R<radius>-V<speed>-cant<cant>-mu<friction>)" if without
+        else ")"))
     sp.add_argument("--set", action="append", metavar="PATH=VALUE",
                     help="override a scenario field for this run, e.g. contact.friction.mu0=0.4")
     return sp
-
-
-def _worker_options(sp):
-    sp.add_argument("--scheduler", help="address of an existing Dask scheduler (default: a local cluster)")
-    sp.add_argument("--workers", type=_number("int", minimum=1, maximum=1024),
-                    help="worker processes of the local cluster (default: one per core)")
 
 
 def _parser_friction(sub):
     c = _scenario_command(sub, "friction", "draw the friction characteristic (the creep/friction curves) of the "
                           "scenario's contact; `cosim curve`, its old name, still works", cmd_friction,
                           aliases=["curve"])
-    c.add_argument("--points", type=_scenario_field("curve.points"), help="number of creepage points")
+    c.add_argument("--points", type=scenario_field("curve.points"), help="number of creepage points")
 
 
 def _parser_stability(sub):
     st = _scenario_command(sub, "stability", "frequency-domain stability: unstable frequencies, Nyquist count, roots",
                            cmd_stability)
     st.add_argument("--no-plots", action="store_true", help="write no PNG plots")
-    st.add_argument("--density", type=_number(minimum=0.05, maximum=20.0), default=1.0,
+    st.add_argument("--density", type=number(minimum=0.05, maximum=20.0), default=1.0,
                     help="multiply the frequency-grid density (0.05-20)")
 
 
 def _parser_run(sub):
     r = _scenario_command(sub, "run", "time-domain co-simulation of the self-excited loop (limit cycle, spectra)",
                           cmd_run)
-    r.add_argument("--duration", type=_scenario_field("time_domain.duration_s"),
+    r.add_argument("--duration", type=scenario_field("time_domain.duration_s"),
                    help="simulated time [s] (default: the scenario's; a run of this duration whatever the "
                         "scenario's time_domain.until)")
     r.add_argument("--until", choices=["duration", "limit_cycle"],
                    help="duration: the scenario's (or --duration's) simulated time; limit_cycle: until the "
                         "vibration has saturated or died out, at most --max-duration (default: the scenario's "
                         "time_domain.until)")
-    r.add_argument("--max-duration", type=_scenario_field("time_domain.max_duration_s"),
+    r.add_argument("--max-duration", type=scenario_field("time_domain.max_duration_s"),
                    help="the longest run until the limit cycle [s] (implies --until limit_cycle; default: the "
                         "scenario's time_domain.max_duration_s)")
     g = r.add_mutually_exclusive_group()
@@ -526,34 +389,36 @@ def _parser_run(sub):
 
 def _parser_mitigate(sub):
     m = _scenario_command(sub, "mitigate", "the least damping or friction change that stops a contact squealing",
-                          cmd_mitigate)
+                          cmd_mitigate, without="every wheel of the leading bogie on the curve of the options "
+                          "below (the squeal model of the shipped bogie_squeal_class158 study)")
     m.add_argument("--lever", required=True, metavar="LEVER",
                    help="damping (factor on the flexible modes' damping ratios, with the scenario's cap), "
                         "falling_ratio, friction (mu0), or a numeric scenario field path")
-    m.add_argument("--range", nargs=2, type=_number(), metavar=("LO", "HI"),
+    m.add_argument("--range", nargs=2, type=number(), metavar=("LO", "HI"),
                    help="the lever's range (default: damping 1-1000, falling_ratio 0-0.9, friction 0.05-0.6)")
     m.add_argument("--no-confirm", action="store_true", help="skip the time-domain runs either side of the threshold")
-    _worker_options(m)
+    worker_options(m)
+    add_curve_options(m, "only without a scenario: the curving, then every wheel of the leading bogie")
 
 
 def _parser_scenarios(sub):
-    sc = _command(sub, "scenarios", "list the shipped scenarios (usable by name, e.g. `cosim run case01`)",
-                  cmd_scenarios)
+    sc = subcommand(sub, "scenarios", "list the shipped scenarios (usable by name, e.g. `cosim run case01`)",
+                    cmd_scenarios)
     sc.add_argument("--paths", action="store_true", help="print each file's path too")
 
 
 def _parser_fmus(sub):
-    fm = _command(sub, "fmus", "build (or check) the FMUs", cmd_fmus,
-                  "build the FMUs (`cosim fmus build`), or check an FMU against docs/fmu-interface.md "
-                  "(`cosim fmus check`)")
+    fm = subcommand(sub, "fmus", "build (or check) the FMUs", cmd_fmus,
+                    "build the FMUs (`cosim fmus build`), or check an FMU against docs/fmu-interface.md "
+                    "(`cosim fmus check`)")
     actions = fm.add_subparsers(dest="action", required=True, metavar="{build,check}")
-    build = _command(actions, "build", "build the FMUs into the user's cache folder (reused while their content "
-                     "is the same)", cmd_fmus, command="fmus")
+    build = subcommand(actions, "build", "build the FMUs into the user's cache folder (reused while their content "
+                       "is the same)", cmd_fmus, command="fmus")
     build.add_argument("--scenario", help="build only what this scenario needs")
     build.add_argument("--wheel", action="append", help="wheel definition file(s)")
     build.add_argument("--rail", action="append", help="rail definition file(s)")
-    check = _command(actions, "check", "test an FMU against the wheel, rail or contact interface of "
-                     "docs/fmu-interface.md", cmd_fmus, command="fmus")
+    check = subcommand(actions, "check", "test an FMU against the wheel, rail or contact interface of "
+                       "docs/fmu-interface.md", cmd_fmus, command="fmus")
     check.add_argument("fmu", help="the FMU file")
     check.add_argument("--role", choices=["wheel", "rail", "contact"], required=True,
                        help="the interface the FMU is held to")
@@ -562,20 +427,21 @@ def _parser_fmus(sub):
 
 
 def _parser_sweep(sub):
-    sw = _command(sub, "sweep", "run many cases of a base scenario in parallel on Dask", cmd_sweep,
-                 "run the cases of a sweep file (docs/scenarios.md) on Dask; re-running resumes")
+    sw = subcommand(sub, "sweep", "run many cases of a base scenario in parallel on Dask", cmd_sweep,
+                    "run the cases of a sweep file (docs/scenarios.md) on Dask; re-running resumes")
     sw.add_argument("sweep", help="sweep YAML file")
     sw.add_argument("--out", help="results folder (default results/<sweep>-sweep)")
-    _worker_options(sw)
+    worker_options(sw)
 
 
 def _parser_track(sub):
-    tk = _command(sub, "track", "analytical track mobilities, their rational fits and a fitted rail", cmd_track,
-                 "analytical track mobilities (default: the UIC 60 track of Table E-1), vector fits, rail_fitted.yaml")
+    tk = subcommand(sub, "track", "analytical track mobilities, their rational fits and a fitted rail", cmd_track,
+                    "analytical track mobilities (default: the UIC 60 track of Table E-1), vector fits, "
+                    "rail_fitted.yaml")
     tk.add_argument("track", nargs="?", help="a track definition like components/data/uic60_track.yaml "
                     "(docs/track.md); default the shipped UIC 60 track")
     tk.add_argument("--out", help="results folder (default results/track)")
-    tk.add_argument("--max-error-db", type=_number(minimum=0.01, maximum=20.0), default=1.0,
+    tk.add_argument("--max-error-db", type=number(minimum=0.01, maximum=20.0), default=1.0,
                     help="fit tolerance over 50 Hz-5 kHz (dB)")
 
 
@@ -589,130 +455,76 @@ def _parser_geometry(sub):
     from components.geometry.contact_geometry import TrackGeometry
 
     wheel_radius_mm = TrackGeometry().nominal_rolling_radius * 1e3
-    ge = _command(sub, "geometry", "S1002 / UIC 60 wheel-rail contact geometry against the lateral shift", cmd_geometry,
-                 "rigid contact search with the roll iteration (thesis 3.2.1): contact positions, rolling radii, "
-                 "contact angles, roll, Hertz semi-axes, conicity")
-    ge.add_argument("--inclination", type=_number(option_field=_curving_field("track.rail_inclination")),
-                    default=_curving_field("track.rail_inclination").default,
+    ge = subcommand(sub, "geometry", "S1002 / UIC 60 wheel-rail contact geometry against the lateral shift",
+                    cmd_geometry, "rigid contact search with the roll iteration (thesis 3.2.1): contact positions, "
+                    "rolling radii, contact angles, roll, Hertz semi-axes, conicity")
+    ge.add_argument("--inclination", type=number(option_field=curving_field("track.rail_inclination")),
+                    default=curving_field("track.rail_inclination").default,
                     help="rail inclination 1:N (default %(default)g; 40 common)")
     ge.add_argument("--rail", default="uic60", choices=["uic60", "uic60_manchester"],
                     help="rail head profile: UIC 60, or UIC 60 with the Manchester benchmark's centres")
-    ge.add_argument("--max-shift-mm", type=_number(**POSITIVE, maximum=15.0), default=10.0,
+    ge.add_argument("--max-shift-mm", type=number(**POSITIVE, maximum=15.0), default=10.0,
                     help="largest lateral shift of the wheelset [mm]")
-    ge.add_argument("--normal-load", type=_number(**POSITIVE, maximum=1e6), default=42500.0,
+    ge.add_argument("--normal-load", type=number(**POSITIVE, maximum=1e6), default=42500.0,
                     help="for the Hertz semi-axes [N]")
     ge.add_argument("--wheel-profile", metavar="FILE.csv", help="measured wheel profile instead of S1002 (CSV: "
                     "S from the taping line + field side, F = r - r0, mm; docs/contact-geometry.md)")
     ge.add_argument("--rail-profile", metavar="FILE.csv", help="measured rail head profile instead of --rail (CSV: "
                     "y from the head centre + field side, height - below the crown, mm)")
-    ge.add_argument("--profile-smoothing", type=_number(option_field=_curving_field("track.profile_smoothing_mm")),
-                    default=_curving_field("track.profile_smoothing_mm").default,
+    ge.add_argument("--profile-smoothing", type=number(option_field=curving_field("track.profile_smoothing_mm")),
+                    default=curving_field("track.profile_smoothing_mm").default,
                     help="cut-off wavelength of the measured profiles' smoothing spline [mm] (default %(default)g)")
-    ge.add_argument("--wheel-radius-mm", type=_number(minimum=200.0, maximum=700.0), default=wheel_radius_mm,
+    ge.add_argument("--wheel-radius-mm", type=number(minimum=200.0, maximum=700.0), default=wheel_radius_mm,
                     help="nominal rolling radius r0 of the wheels [mm] (default %(default)g, Class 158; the "
                          "Manchester benchmark A-2.2 has 460)")
-    ge.add_argument("--shear-modulus-GPa", type=_number(minimum=1.0, maximum=1000.0),
+    ge.add_argument("--shear-modulus-GPa", type=number(minimum=1.0, maximum=1000.0),
                     help="shear modulus of wheel and rail steel [GPa] for the patches and the Hertz semi-axes "
                          "(default: Young's modulus 210 GPa; A-2.2 has 82)")
-    ge.add_argument("--poisson", type=_number(minimum=0.0, maximum=0.49),
+    ge.add_argument("--poisson", type=number(minimum=0.0, maximum=0.49),
                     help=f"Poisson's ratio of the steel (default {POISSON_DEFAULT:g}; A-2.2 has 0.28)")
     ge.add_argument("--patches", action="store_true",
                     help="also the non-Hertzian contact patches of both wheels from the profiles at shifts 0 to "
                          "--max-shift-mm (docs/contact-patches.md): contact_patches.csv, one row per patch per "
                          "shift, and plots of the patches' pressures and of pmax, area and contact angle against "
                          "the shift")
-    ge.add_argument("--vertical-load-kN", type=_number(**POSITIVE, maximum=500.0), default=PATCH_LOAD_KN, action=_Given,
+    ge.add_argument("--vertical-load-kN", type=number(**POSITIVE, maximum=500.0), default=PATCH_LOAD_KN, action=Given,
                     help=f"--patches: vertical load on each wheel [kN] (default {PATCH_LOAD_KN:g})")
-    ge.add_argument("--yaw-mrad-per-mm", type=_number(minimum=-20.0, maximum=20.0), default=0.0, action=_Given,
+    ge.add_argument("--yaw-mrad-per-mm", type=number(minimum=-20.0, maximum=20.0), default=0.0, action=Given,
                     help="--patches: yaw angle of the wheelset per mm of lateral shift [mrad/mm] (+ anticlockwise "
                          "seen from above; A-2.2 has 2.4; default 0)")
-    ge.add_argument("--patch-step-mm", type=_number(**POSITIVE, maximum=15.0), default=PATCH_STEP_MM, action=_Given,
+    ge.add_argument("--patch-step-mm", type=number(**POSITIVE, maximum=15.0), default=PATCH_STEP_MM, action=Given,
                     help=f"--patches: step of the lateral shifts [mm] (default {PATCH_STEP_MM:g})")
-    ge.add_argument("--patch-grid", type=_number("int", minimum=8, maximum=256), default=PATCH_GRID, action=_Given,
+    ge.add_argument("--patch-grid", type=number("int", minimum=8, maximum=256), default=PATCH_GRID, action=Given,
                     help=f"--patches: elements of each patch's grid along and across (default {PATCH_GRID})")
     ge.add_argument("--out", help="results folder (default results/contact-geometry)")
 
 
-#: the options of `cosim curving` without a scenario: option -> (field of the curving scenario, help); their
-#: defaults and domains are the fields' (cosim/input/curving.py), none is required but the curve's radius and speed
-CURVING_OPTIONS = {
-    "--vehicle": ("vehicle.parameters", "vehicle of Table D-1: the Class 158 or the Wickens column"),
-    "--radius": ("curve.radius_m", "curve radius [m] (right-hand curve); needed without a scenario"),
-    "--speed": ("curve.speed_m_s", "vehicle speed [m/s]; needed without a scenario"),
-    "--cant-deg": ("curve.cant_deg", "track cant [deg]"),
-    "--friction": ("curve.friction", "wheel/rail friction coefficient"),
-    "--inclination": ("track.rail_inclination", "rail inclination 1:N"),
-    "--settle": ("integration.settle_s", "seconds of RK4 before the Newton iteration"),
-    "--contact-model": ("contact.model", "contact model: Hertz ellipses or the non-Hertzian patches"),
-}
-
-
-class _Given(argparse.Action):
-    """Stores the option's value and remembers that it was given (``namespace.given``): with a scenario
-    an option given overrides the scenario's field, one left at its default does not."""
-
-    def __call__(self, parser, namespace, values, _option_string=None):
-        setattr(namespace, self.dest, values)
-        namespace.given = (*getattr(namespace, "given", ()), self.dest)
-
-
-def _parser_curving(sub):
-    cv = _command(sub, "curving", "steady-state curving of the 17-DOF vehicle (Tables 7-1/7-2)", cmd_curving,
-                 "RK4 from rest, then Newton to the steady state of Eq 3.21; per contact of the leading bogie the "
-                 "columns of Tables 7-1/7-2")
-    cv.add_argument("scenario", nargs="?", help="a curving scenario (kind: curving), or a shipped one by name; "
-                    "without it the options below")
-    cv.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override a scenario field")
-    for option, (path, help_) in CURVING_OPTIONS.items():
-        spec = _curving_field(path)
-        kind = {"choices": spec.choices} if spec.choices else {"type": _number(option_field=spec)}
-        default = "" if spec.default is None else " (default without a scenario: %(default)s)"
-        cv.add_argument(option, default=spec.default, help=help_ + default + "; with a scenario it overrides the "
-                        "scenario's", action=_Given, **kind)
-    cv.add_argument("--out", help="results folder (default results/<scenario>, without one "
-                    "results/curving-<vehicle>-R<radius>-V<speed>-mu<friction>)")
-
-
-def _parser_bogie_squeal(sub):
-    bs = _command(sub, "bogie-squeal", "squeal of the four wheels of the leading bogie on curves (Tables 7-4 to 7-6)",
-                 cmd_bogie_squeal, "curving -> four contacts as squeal cases -> stability, time domain and SPL per "
-                 "wheel, on Dask; re-running resumes")
-    bs.add_argument("scenario", help="a bogie squeal study (kind: bogie_squeal) or one curving scenario, or a "
-                    "shipped one by name")
-    bs.add_argument("--out", help="results folder (default results/<file>-bogie-squeal)")
-    bs.add_argument("--set", action="append", metavar="PATH=VALUE", help="override a field of the file")
-    bs.add_argument("--contacts-from", choices=("curving", "table"), default=None,
-                    help="curving: contacts from our steady-state curving (default of the study); table: from "
-                         "the study's contact_table (default the thesis' Tables 7-1/7-2), no curving run")
-    _worker_options(bs)
-
-
 def _parser_fit(sub):
-    ft = _command(sub, "fit", "fit a measured mobility (CSV: frequency_hz, real, imag)", cmd_fit,
-                 "rational fit of a measured mobility to a stable model, with a fit report")
+    ft = subcommand(sub, "fit", "fit a measured mobility (CSV: frequency_hz, real, imag)", cmd_fit,
+                    "rational fit of a measured mobility to a stable model, with a fit report")
     ft.add_argument("csv", help="the measured mobility: CSV with columns frequency_hz, real, imag")
     ft.add_argument("--direction", default="lateral", choices=["longitudinal", "lateral", "vertical", "spin"],
                     help="the direction the mobility was measured in")
-    ft.add_argument("--max-error-db", type=_number(minimum=0.01, maximum=20.0), default=1.0,
+    ft.add_argument("--max-error-db", type=number(minimum=0.01, maximum=20.0), default=1.0,
                     help="fit tolerance over 50 Hz-5 kHz (dB)")
     ft.add_argument("--out", help="results folder (default results/<csv>-fit)")
 
 
 def _parser_report(sub):
-    rp = _command(sub, "report", "(re)write the one-page HTML report of a results folder", cmd_report,
-                 "(re)write report.html of a results folder from its summary.json and plots")
+    rp = subcommand(sub, "report", "(re)write the one-page HTML report of a results folder", cmd_report,
+                    "(re)write report.html of a results folder from its summary.json and plots")
     rp.add_argument("folder", help="a results folder written by run, stability, friction or sweep; or 'validation': "
                     "run the thesis' cases and write validation.md with its plots")
     rp.add_argument("--out", help="validation: the folder for validation.md and its plots (default "
                     "results/validation; `--out docs` regenerates docs/validation.md)")
     rp.add_argument("--work", help="validation: where the case results go (default results/validation); complete "
                     "cases there are reused")
-    _worker_options(rp)
+    worker_options(rp)
     rp.add_argument("--no-sensitivity", action="store_true", help="validation: skip the sensitivity study")
 
 
 def _parser_bench(sub):
-    b = _command(sub, "bench", "speed figures as JSON", cmd_bench)
+    b = subcommand(sub, "bench", "speed figures as JSON", cmd_bench)
     b.add_argument("--only", action="append", choices=sorted(BENCHES),
                    help="run only this benchmark (bogie: the whole bogie squeal table; sweep: cases per minute "
                         "on 1 and 2 workers; both only when named)")
@@ -721,13 +533,13 @@ def _parser_bench(sub):
 
 #: one small function per sub-command, in the order of `cosim --help`
 SUBCOMMAND_PARSERS = (_parser_friction, _parser_stability, _parser_run, _parser_mitigate, _parser_scenarios,
-                      _parser_fmus, _parser_sweep, _parser_track, _parser_geometry, _parser_curving,
-                      _parser_bogie_squeal, _parser_fit, _parser_report, _parser_bench)
+                      _parser_fmus, _parser_sweep, _parser_track, _parser_geometry, parser_curving,
+                      parser_bogie_squeal, _parser_fit, _parser_report, _parser_bench)
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="cosim", description="Railway curve squeal: co-simulation of wheel, rail "
-                                "and contact (after Huang, ISVR 2007).", formatter_class=_DefaultsShown)
+                                "and contact (after Huang, ISVR 2007).", formatter_class=DefaultsShown)
     p.add_argument("--version", action="version", version=f"%(prog)s {__version__}",
                    help="print the package's version and exit")
     p.add_argument("--quiet", action="store_true", help=QUIET_HELP)
@@ -844,4 +656,4 @@ if __name__ == "__main__":
 
 __all__ = ["AnalysisError", "cmd_friction", "cmd_stability", "cmd_run", "cmd_fmus", "cmd_sweep", "cmd_track",
            "cmd_geometry", "cmd_curving", "cmd_bogie_squeal", "cmd_fit", "cmd_report", "cmd_scenarios", "cmd_bench",
-           "QUIET_HELP", "POSITIVE", "build_parser", "shows_default", "main", "parse_args"]
+           "QUIET_HELP", "POSITIVE", "CURVING_OPTIONS", "build_parser", "shows_default", "main", "parse_args"]

@@ -1,6 +1,7 @@
 """Open an HTML report in a real headless browser (Debian's Chromium, driven by Playwright) and say
 what a person would see: which images loaded, which requests failed, what the console reported;
-a full-page screenshot is saved next to the report (report.png)."""
+a full-page screenshot is saved next to the report (report.png). The window is 1280 x 900 px: the page
+must fit its width (no horizontal scrollbar) and show its verdict (``#verdict``) on the first screen."""
 
 from __future__ import annotations
 
@@ -25,6 +26,8 @@ class PageCheck:
     title: str = ""
     screenshot: Path | None = None
     text: str = ""
+    scroll_width: int = 0                # of the document, px
+    verdict_bottom: float | None = None  # of the verdict banner from the page's top, px; None: no banner
 
 
 def chromium() -> str:
@@ -41,6 +44,8 @@ def chromium() -> str:
 #: a generous bound for the browser's start, the page's load and every step (milliseconds): the test
 #: must pass with other jobs beside it, which playwright's default of 30 s did not
 LOAD_TIMEOUT_MS = 300_000
+#: the browser window of the checks (px)
+WINDOW = {"width": 1280, "height": 900}
 
 
 def check_report(html_file: Path, screenshot: Path | None = None) -> PageCheck:
@@ -52,7 +57,7 @@ def check_report(html_file: Path, screenshot: Path | None = None) -> PageCheck:
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=chromium(), args=FLAGS, headless=True, timeout=LOAD_TIMEOUT_MS)
         try:
-            page = browser.new_page(viewport={"width": 1280, "height": 900})
+            page = browser.new_page(viewport=WINDOW)
             page.set_default_timeout(LOAD_TIMEOUT_MS)      # playwright's 30 s ran out on a loaded 2-core machine
             page.on("console", lambda m: out.console_errors.append(m.text) if m.type == "error" else None)
             page.on("pageerror", lambda e: out.console_errors.append(f"page error: {e}"))
@@ -63,6 +68,10 @@ def check_report(html_file: Path, screenshot: Path | None = None) -> PageCheck:
             out.images = page.evaluate(
                 "() => Array.from(document.images).map(i => [i.alt, i.naturalWidth, i.naturalHeight])")
             out.text = page.inner_text("body")
+            out.scroll_width = page.evaluate("() => document.documentElement.scrollWidth")
+            out.verdict_bottom = page.evaluate(
+                "() => { const v = document.getElementById('verdict'); "
+                "return v ? v.getBoundingClientRect().bottom + window.scrollY : null; }")
             page.screenshot(path=str(screenshot), full_page=True)
             out.screenshot = screenshot
         finally:
@@ -71,7 +80,8 @@ def check_report(html_file: Path, screenshot: Path | None = None) -> PageCheck:
 
 
 def assert_report_renders(html_file: Path, expect_images: int = 1) -> PageCheck:
-    """Every image loaded, no request failed, no console error; returns what was seen."""
+    """Every image loaded, no request failed, no console error, the page as wide as the window at most, its
+    verdict banner (if it has one) within the first screen; returns what was seen."""
     seen = check_report(html_file)
     assert not seen.failed_requests, seen.failed_requests
     assert not seen.console_errors, seen.console_errors
@@ -79,4 +89,7 @@ def assert_report_renders(html_file: Path, expect_images: int = 1) -> PageCheck:
     broken = [alt for alt, w, h in seen.images if not (w > 0 and h > 0)]
     assert not broken, f"images that did not load: {broken}"
     assert seen.screenshot is not None and seen.screenshot.stat().st_size > 0
+    assert seen.scroll_width <= WINDOW["width"], f"{html_file}: {seen.scroll_width} px wide, a horizontal scrollbar"
+    if seen.verdict_bottom is not None:
+        assert seen.verdict_bottom <= WINDOW["height"], f"the verdict ends at {seen.verdict_bottom:.0f} px"
     return seen

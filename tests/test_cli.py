@@ -47,7 +47,7 @@ def test_the_old_command_name_curve_still_runs_the_friction_characteristic(tmp_p
     assert doc.count("## `cosim friction`") == 1 and "## `cosim curve`" not in doc
     r = cosim("report", tmp_path / "old", "--quiet")
     assert r.returncode == 0, r.stderr
-    assert "turning_point" in (tmp_path / "old" / "report.html").read_text()
+    assert "turning point" in (tmp_path / "old" / "report.html").read_text()
 
 
 def test_the_python_facade_names_the_friction_characteristic(tmp_path):

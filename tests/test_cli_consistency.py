@@ -116,6 +116,7 @@ def test_curving_says_every_value_it_uses(monkeypatch, tmp_path, capsys):
     """`cosim curving --radius 150 --speed 6` prints, before it runs, every option's value in the
     scenario it runs, the ones left out marked as defaults (a scenario file says its own values)."""
     from cosim.cli import CURVING_OPTIONS
+    from cosim.cli_curve import NOMINAL_PROFILES
 
     ran = []
 
@@ -135,6 +136,9 @@ def test_curving_says_every_value_it_uses(monkeypatch, tmp_path, capsys):
         value = ran[-1]
         for key in path.split("."):
             value = getattr(value, key)
-        shown, *mark = said[option].split(" ", 1)
+        shown = said[option].removesuffix(" (default)")
+        mark = ["(default)"] if said[option] != shown else []
+        if value is None:                       # a measured profile not given: the nominal one, said
+            value = NOMINAL_PROFILES[path]
         assert (float(shown) == value) if isinstance(value, float) else (shown == str(value)), option
         assert mark == ([] if option in given else ["(default)"]), option

@@ -51,7 +51,8 @@ def test_curve(tmp_path, monkeypatch, capsys):
 STABILITY_UNSTABLE = {"title": CASE01, "unstable": [
     {"frequency_hz": 1234.56, "loop_gain": 3.14159, "mode": "(0, 2) axial"},
     {"frequency_hz": 456.7, "loop_gain": 1.2, "mode": "(0, 1) radial"}],
-    "nyquist_unstable_count": 2, "unstable_root_count": {"full": 3}}
+    "nyquist_unstable_count": 2, "unstable_root_count": {"full": 3},
+    "verdict": {"text": "UNSTABLE (the verdict line)"}}
 
 
 def test_stability_unstable(tmp_path, monkeypatch, capsys):
@@ -62,7 +63,8 @@ def test_stability_unstable(tmp_path, monkeypatch, capsys):
                    "  unstable    1234.6 Hz  loop gain     3.14  mode (0, 2) axial\n"
                    "  unstable     456.7 Hz  loop gain     1.20  mode (0, 1) radial\n"
                    "  generalised Nyquist: 2 unstable closed-loop poles (full linearised model: 3)\n"
-                   "  results: OUT\n")
+                   "  results: OUT\n"
+                   "UNSTABLE (the verdict line)\n")
 
 
 def test_stability_stable(tmp_path, monkeypatch, capsys):
@@ -152,16 +154,18 @@ def test_mitigate_bogie(tmp_path, monkeypatch, capsys):
 def test_run(tmp_path, monkeypatch, capsys):
     s = {"title": CASE01, "dominant_frequency_hz": 1234.56, "dominant_mode": "(0, 2) axial",
          "dominant_direction": "lateral", "limit_cycle": {"reached": True}, "stable": False,
-         "simulated_s": 0.25, "blocks": "native", "integration": {"wall_s": 3.456}}
+         "simulated_s": 0.25, "blocks": "native", "integration": {"wall_s": 3.456},
+         "verdict": {"text": "SQUEAL: (the verdict line)"}}
     rc, out, _ = _command(tmp_path, monkeypatch, capsys, "cosim.analyses.time_domain.run_time_domain", s,
                           ["run", "case01", "--native"])
     assert rc == 0
     assert out == (f"{CASE01}\n"
                    "  dominant 1234.6 Hz, mode (0, 2) axial, lateral; limit cycle: True; stable: False\n"
                    "  0.250 s simulated with native blocks in 3.5 s\n"
-                   "  results: OUT\n")
+                   "  results: OUT\n"
+                   "SQUEAL: (the verdict line)\n")
     rc, out, _ = _command(tmp_path, monkeypatch, capsys, "cosim.analyses.time_domain.run_time_domain",
-                          {**s, "dominant_frequency_hz": None}, ["run", "case01"])
+                          {**s, "dominant_frequency_hz": None, "verdict": None}, ["run", "case01"])
     assert out == f"{CASE01}\n  0.250 s simulated with native blocks in 3.5 s\n  results: OUT\n"
 
 
@@ -265,15 +269,27 @@ def test_curving_without_roll_balance_exits_1(tmp_path, monkeypatch, capsys):
 
 
 def test_bogie_squeal(tmp_path, monkeypatch, capsys):
-    s = {"n_complete": 31, "n_cases": 32, "n_squeal": 5, "wall_time_s": 123.4,
+    """The study prints its verdict table (one row per wheel: squeals, frequency, mode, level; "-" for a wheel
+    that does not squeal), where its thesis tables are, the counts and the failed cases."""
+    from cosim.studies.bogie_verdict import bogie_verdict
+
+    curve = {"curve_id": "c", "radius_m": 150.0, "speed_m_s": 6.0, "cant_deg": 1.4, "friction": 0.3, "variant": "base"}
+    table = [{**curve, "contact": "leading_outer", "status": "failed", "reason": "diverged"},
+             {**curve, "contact": "leading_inner", "status": "complete", "run.spl_dba": 92.54, "run.stable": False,
+              "run.response": "limit cycle", "run.dominant_frequency_hz": 1102.4, "run.dominant_mode": "(3,0)",
+              "run.dominant_direction": "lateral"}]
+    s = {"n_complete": 31, "n_cases": 32, "n_squeal": 5, "wall_time_s": 123.4, "verdict": bogie_verdict(table, 80.0),
          "failed": [{"id": "curving_R150_V6_mu0.3_leading_outer", "reason": "diverged"}]}
 
-    def write(args, kwargs):
-        (tmp_path / "out" / "tables.md").write_text("# Table 7-4\n\n| a | b |\n")
-
     rc, out, _ = _command(tmp_path, monkeypatch, capsys, "cosim.studies.bogie_squeal.run_bogie_squeal", s,
-                          ["bogie-squeal", "bogie_squeal_class158"], write)
+                          ["bogie-squeal", "bogie_squeal_class158"])
     assert rc == 1
-    assert out == ("# Table 7-4\n\n| a | b |\n\n"
-                   "31/32 cases complete, 5 squeal; 123 s; OUT\n"
-                   "  failed curving_R150_V6_mu0.3_leading_outer: diverged\n")
+    assert out == (
+        "SQUEAL at 1 of 2 wheels on R 150 m, 6 m/s, cant 1.4 deg, mu0 0.3: leading inner\n"
+        "  wheel          squeals  frequency  wheel mode  direction  SPL at 7.5 m (point source)  why not / note\n"
+        "  leading outer  failed   -          -           -          -                            diverged\n"
+        "  leading inner  yes      1102 Hz    (3,0)       lateral    92.5 dB(A)\n"
+        "  (a time-domain run squeals when it does not decay and its SPL at the receiver exceeds 80 dB(A))\n"
+        "Table 7-4 layout, variants and contact cases: OUT/tables.md; report: OUT/report.html\n"
+        "31/32 cases complete, 5 squeal; 123 s; OUT\n"
+        "  failed curving_R150_V6_mu0.3_leading_outer: diverged\n")

@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from components.contact import friction_derivatives
+from cosim.analyses.verdict import stability_verdict
 from cosim.frequency.loop import LoopBlocks
 from cosim.frequency.nyquist import analyse, count_unstable, unstable_roots
 from cosim.output.plotting import figure
@@ -205,6 +206,7 @@ def run_stability(scenario, out_dir, *, plots: bool = True, density: float = 1.0
     if not all(_finite(x) for x in (r.loci, r.det, r.roots_full, r.roots_wheel_only)):
         _untrusted(res, scenario, ["the open loop or the closed-loop roots are not finite"])
     summary = stability_summary(scenario, blocks, r)
+    summary["verdict"] = stability_verdict(summary)
     res.write_npz("eigenloci.npz", frequency_hz=r.frequency_hz, eigenloci=r.loci, det_i_minus_q=r.det,
                   roots_full=r.roots_full, roots_wheel_only=r.roots_wheel_only, q_siso_lateral=r.siso_lateral)
     res.write_csv("eigenloci.csv", ["frequency_hz"] + [f"{p}_q{k + 1}" for k in range(3) for p in ("re", "im")],
@@ -230,6 +232,8 @@ def summary_text(summary: dict, out) -> str:
     lines.append(f"  generalised Nyquist: {summary['nyquist_unstable_count']} unstable closed-loop poles "
                  f"(full linearised model: {summary['unstable_root_count']['full']})")
     lines.append(f"  results: {out}")
+    if summary.get("verdict"):
+        lines.append(summary["verdict"]["text"])
     return "\n".join(lines)
 
 

@@ -24,6 +24,7 @@ from components.io.errors import InputError
 from cosim.analyses.acoustics import band_plot, loudest_stretch, sound_files, stretch_level_dba, wheel_sound
 from cosim.analyses.response import DIED_OUT, classify_response
 from cosim.analyses.spectra import amplitude_spectrum
+from cosim.analyses.verdict import DEFAULT_SQUEAL_THRESHOLD_DBA, run_verdict
 from cosim.input.scenario import describe_blocks
 from cosim.master.assembly import has_rail_block, loop_system
 from cosim.master.compiled_rk4 import rk4_for
@@ -353,9 +354,11 @@ def level_source(summary: dict, detectors, until: UntilLimitCycle | None, last_s
 
 def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: str | None = None,
                     max_duration: float | None = None, blocks: str | None = None, quiet: bool = False,
-                    plots: bool = True, outputs: str = "full", write_sound: bool = True) -> dict:
+                    plots: bool = True, outputs: str = "full", write_sound: bool = True,
+                    squeal_threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA) -> dict:
     """A run (module docstring) into ``out_dir``: ``duration`` s, or ``until`` "limit_cycle" at most
-    ``max_duration`` s (run_length); returns the summary."""
+    ``max_duration`` s (run_length); returns the summary, with its verdict (cosim/analyses/verdict.py, at
+    ``squeal_threshold_dba``)."""
     td = scenario.time_domain
     blocks = scenario.block_kinds(blocks)              # {role: "fmu" | "native"}
     label = describe_blocks(blocks)
@@ -440,6 +443,7 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: 
             sound = wheel_sound(scenario, t, lateral, vertical)
             summary["spl_db"], summary["spl_dba"] = sound["spl_db"], sound["spl_dba"]
             summary["sound"] = sound
+            summary["verdict"] = run_verdict(summary, squeal_threshold_dba)
             summary["loudest"] = loudest_stretch(scenario, t, lateral, vertical, td.spectrum.window_s, LOUDER_BEFORE_DB)
             if write_sound and reason is None:          # sound.wav (and sound_passby.wav), docs/sound.md
                 summary["sound_wav"] = sound_files(scenario, t, lateral, vertical, res, scenario.acoustics.pass_by,
@@ -479,6 +483,8 @@ def summary_text(summary: dict, out) -> str:
     lines.append(f"  {s['simulated_s']:.3f} s simulated with {s['blocks']} blocks in "
                  f"{s['integration']['wall_s']:.1f} s")
     lines.append(f"  results: {out}")
+    if s.get("verdict"):
+        lines.append(s["verdict"]["text"])
     return "\n".join(lines)
 
 
@@ -495,8 +501,10 @@ def study_run_settings() -> dict:
 
 
 def run_case(scenario, out_dir, outputs: str, options: dict) -> dict:
-    """The run of a study case (cosim/studies/executor.py), quiet; ``options``: ``sounds`` (write sound.wav)."""
-    return run_time_domain(scenario, out_dir, quiet=True, outputs=outputs, write_sound=bool(options.get("sounds")))
+    """The run of a study case (cosim/studies/executor.py), quiet; ``options``: ``sounds`` (write sound.wav),
+    ``squeal_threshold_dBA`` (the study's, for the run's verdict)."""
+    return run_time_domain(scenario, out_dir, quiet=True, outputs=outputs, write_sound=bool(options.get("sounds")),
+                           squeal_threshold_dba=options.get("squeal_threshold_dBA", DEFAULT_SQUEAL_THRESHOLD_DBA))
 
 
 def summary_row(summary: dict) -> dict:

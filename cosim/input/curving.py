@@ -12,7 +12,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from components.geometry.measured_profiles import DEFAULT_SMOOTHING_MM, as_rail, as_wheel, read_profile_csv
-from components.io.errors import InputError
 from components.io.schema import Field, Section, record_class, set_path, typed, validate, validate_at
 from components.io.yamlio import YamlDocument, read_yaml
 from cosim.input.scenario import apply_overrides
@@ -103,45 +102,65 @@ def _check_vehicle_overrides(doc, vehicle: str, overrides: dict) -> None:
         validate_at(doc, path, spec, value)
 
 
+def _profile_points(doc, track: dict, base: Path) -> dict:
+    """The measured profiles' points of a curving scenario's track section ({wheel,rail}_profile_points, None for
+    the nominal profiles), the files relative to ``base``; read, checked (a folded profile is refused)."""
+    points = {}
+    for kind, build in (("wheel", as_wheel), ("rail", as_rail)):
+        name = track[f"{kind}_profile"]
+        points[f"{kind}_profile_points"] = None
+        if name is not None:
+            p = base / name
+            if not p.is_file():
+                raise doc.error(("track", f"{kind}_profile"), f"profile file not found: {name} (relative to "
+                                f"{'the scenario file' if doc.file != OPTIONS else 'the current folder'})")
+            points[f"{kind}_profile_points"] = read_profile_csv(p, kind)
+            build(points[f"{kind}_profile_points"], track["profile_smoothing_mm"])   # refuses a folded profile
+    return points
+
+
 def load_curving(path, overrides: dict | None = None) -> CurvingScenario:
     """A validated curving scenario; measured profiles read, checked and kept as points."""
 
     doc = apply_overrides(read_yaml(path), overrides)
     data = validate(doc, CURVING_SCHEMA)
     _check_vehicle_overrides(doc, data["vehicle"]["parameters"], data["vehicle"]["overrides"])
-    track = data["track"]
-    points = {}
-    for kind, build in (("wheel", as_wheel), ("rail", as_rail)):
-        name = track[f"{kind}_profile"]
-        points[f"{kind}_profile_points"] = None
-        if name is not None:
-            p = Path(path).parent / name
-            if not p.is_file():
-                raise doc.error(("track", f"{kind}_profile"), f"profile file not found: {name} (relative to the "
-                                                               "scenario file)")
-            points[f"{kind}_profile_points"] = read_profile_csv(p, kind)
-            build(points[f"{kind}_profile_points"], track["profile_smoothing_mm"])   # refuses a folded profile
-    return typed(CURVING_SCHEMA, data, CurvingScenario, **points)
+    return typed(CURVING_SCHEMA, data, CurvingScenario, **_profile_points(doc, data["track"], Path(path).parent))
 
 
-def curving_from_fields(fields: dict, source: str = "command-line options") -> CurvingScenario:
-    """A validated curving scenario of the nominal profiles from field values {dotted path: value}
-    (``{"curve.radius_m": 150.0, "curve.speed_m_s": 6.0}``; `cosim curving` without a scenario file):
-    what a file with just these fields gives, the schema's defaults for the rest. Its title names the
-    vehicle and the curve."""
+#: the "file" of a curving scenario made from field values (error messages name it)
+OPTIONS = "command-line options"
+
+
+def curving_document(fields: dict, source: str = OPTIONS) -> dict:
+    """The validated fields of a curving scenario (a mapping, as a file of these fields would hold it) from
+    field values {dotted path: value} (``{"curve.radius_m": 150.0, "curve.speed_m_s": 6.0}``), the schema's
+    defaults for the rest; measured profiles (track.wheel_profile, track.rail_profile) are made absolute,
+    relative to the current folder, so that the mapping written anywhere is the same scenario. Its title
+    names the vehicle and the curve."""
     data = {"title": "", "source": source, "kind": "curving"}
     for path, value in fields.items():
         set_path(data, path, value)
     doc = YamlDocument(data, {}, source)
     data = validate(doc, CURVING_SCHEMA)
     _check_vehicle_overrides(doc, data["vehicle"]["parameters"], data["vehicle"]["overrides"])
-    if any(data["track"][f"{kind}_profile"] is not None for kind in ("wheel", "rail")):
-        raise InputError("measured profiles are read from a curving scenario file (track.wheel_profile, "
-                         "track.rail_profile)", file=source)
+    track = data["track"]
+    for kind in ("wheel", "rail"):
+        if track[f"{kind}_profile"] is not None:
+            track[f"{kind}_profile"] = str(Path(track[f"{kind}_profile"]).resolve())
     curve = data["curve"]
     data["title"] = data["title"] or (f"Steady-state curving, {data['vehicle']['parameters']}, "
                                       f"R {curve['radius_m']:g} m, {curve['speed_m_s']:g} m/s")
-    return typed(CURVING_SCHEMA, data, CurvingScenario)
+    return data
 
 
-__all__ = ["CURVING_SCHEMA", "VEHICLE_PARAMETER_RANGES", "CurvingScenario", "load_curving", "curving_from_fields"]
+def curving_from_fields(fields: dict, source: str = OPTIONS) -> CurvingScenario:
+    """The validated curving scenario of field values (`cosim curving` without a scenario file): what a file with
+    just these fields gives (:func:`curving_document`), measured profiles read as from a file."""
+    data = curving_document(fields, source)
+    doc = YamlDocument(data, {}, source)
+    return typed(CURVING_SCHEMA, data, CurvingScenario, **_profile_points(doc, data["track"], Path.cwd()))
+
+
+__all__ = ["CURVING_SCHEMA", "VEHICLE_PARAMETER_RANGES", "CurvingScenario", "load_curving", "OPTIONS",
+           "curving_document", "curving_from_fields"]

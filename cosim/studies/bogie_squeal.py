@@ -31,9 +31,9 @@ from components.curving.wheelset import STEEL_POISSON, STEEL_SHEAR_MODULUS
 from cosim.analyses.time_domain import study_run_settings
 from cosim.input.bogie import BogieStudy
 from cosim.input.curving import load_curving
-from cosim.output.report import table as html_table
 from cosim.output.results import ResultsFolder
 from cosim.studies.bogie_cases import SIDES, contact_scenario
+from cosim.studies.bogie_verdict import bogie_verdict, cases_html, verdict_text
 from cosim.studies.criteria import squeals
 from cosim.studies.executor import dask_client, execute, run_curving_cases
 
@@ -197,15 +197,13 @@ def run_bogie_squeal(study: BogieStudy, out_dir, scheduler: str | None = None, w
     md = tables_markdown(study, table)
     res.write_text("tables.md", md)
 
-    cols = ["curve_id", "contact", "variant", "status", "stability.nyquist_unstable_count", "stability.max_gain_hz",
-            "stability.max_gain_mode", "run.dominant_frequency_hz", "run.dominant_mode", "run.spl_dba", "run.stable",
-            "squeal"]
-    res.write_text("table.html", html_table([[_fmt(e.get(k)) for k in cols] for e in table], cols))
+    res.write_text("table.html", cases_html(table, thr))
     plot_squeal_tables(res, study, table)
     plot_example(res, study, table, out)
     plot_curving_comparison(res, study, curvings, out)
     failed = [{"id": e["id"], "reason": e.get("reason")} for e in table if e.get("status") != "complete"]
     summary = {"analysis": "bogie_squeal", "title": study.title, "squeal_threshold_dBA": thr,
+               "verdict": bogie_verdict(table, thr),
                "contacts_from": study.contacts_from if study.contacts_from == "curving"
                else f"table: {study.contact_rows.source}",
                "contact_model": study.contact_model if study.contacts_from == "curving" else None,
@@ -224,12 +222,6 @@ def run_bogie_squeal(study: BogieStudy, out_dir, scheduler: str | None = None, w
                "wall_time_s_curving": t_curving, "wall_time_s": time.perf_counter() - t0}
     res.write_summary(summary, complete=not failed, reason=f"{len(failed)} case(s) failed" if failed else None)
     return summary
-
-
-def _fmt(v):
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return "" if v is None else v
 
 
 def cell(e: dict | None) -> str:
@@ -472,9 +464,11 @@ def plot_curving_comparison(res: ResultsFolder, study: BogieStudy, curvings: dic
 
 def summary_text(summary: dict, out) -> str:
     """What `cosim bogie-squeal` prints for a summary of run_bogie_squeal written to the folder ``out``:
-    its tables (tables.md), the counts, the failed cases."""
+    the verdict table of its wheels, where the thesis' tables are, the counts, the failed cases."""
     s = summary
-    lines = [(Path(out) / "tables.md").read_text(),
+    lines = [verdict_text(s["verdict"]),
+             f"Table 7-4 layout, variants and contact cases: {Path(out) / 'tables.md'}; report: "
+             f"{Path(out) / 'report.html'}",
              f"{s['n_complete']}/{s['n_cases']} cases complete, {s['n_squeal']} squeal; {s['wall_time_s']:.0f} s; "
              f"{out}"]
     lines += [f"  failed {f['id']}: {f['reason']}" for f in s["failed"]]
