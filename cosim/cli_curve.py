@@ -47,6 +47,8 @@ CURVING_OPTIONS = {
 }
 #: what a profile option left out stands for
 NOMINAL_PROFILES = {"track.wheel_profile": "S1002", "track.rail_profile": "UIC 60"}
+#: the vehicles of Table D-1 as the titles name them
+VEHICLE_NAMES = {"class158": "Class 158", "wickens": "Wickens vehicle"}
 #: older names of options, still accepted
 ALIASES = {"--rail-inclination": ("--inclination",)}
 #: the study the curve's options are run on (scenarios/bogie_squeal_class158.yaml)
@@ -162,7 +164,8 @@ def write_curve_study(args, folder: Path, command: str) -> Path:
     (folder / f"{stem}.yaml").write_text(header + yaml.safe_dump(curve, sort_keys=False))
     shipped = shipped_scenario(SHIPPED_STUDY)
     study = dict(read_yaml(shipped).data)
-    study.update({"title": f"Leading bogie of the {curve['vehicle']['parameters']}: R {c['radius_m']:g} m, "
+    vehicle = VEHICLE_NAMES.get(curve["vehicle"]["parameters"], curve["vehicle"]["parameters"])
+    study.update({"title": f"Leading bogie of the {vehicle}: R {c['radius_m']:g} m, "
                            f"{c['speed_m_s']:g} m/s, cant {c['cant_deg']:g} deg, mu0 {c['friction']:g}",
                   "source": f"the options of `cosim {command}` on the squeal model of {shipped.name}",
                   "description": f"{shipped.name} on one curve (the curving of {stem}.yaml) at its friction, "
@@ -247,7 +250,7 @@ def parser_bogie_squeal(sub):
     worker_options(bs)
 
 
-__all__ = ["CURVING_OPTIONS", "NOMINAL_PROFILES", "ALIASES", "SHIPPED_STUDY", "add_curve_options", "given_fields",
-           "curve_fields",
-           "curving_values_text", "cmd_curving", "curve_out", "refuse_options_with_file", "write_curve_study",
-           "print_curve_values", "cmd_bogie_squeal", "parser_curving", "parser_bogie_squeal"]
+__all__ = ["CURVING_OPTIONS", "NOMINAL_PROFILES", "VEHICLE_NAMES", "ALIASES", "SHIPPED_STUDY", "add_curve_options",
+           "given_fields", "curve_fields", "curving_values_text", "cmd_curving", "curve_out",
+           "refuse_options_with_file", "write_curve_study", "print_curve_values", "cmd_bogie_squeal", "parser_curving",
+           "parser_bogie_squeal"]

@@ -131,26 +131,21 @@ def test_left_wheel_case_is_the_mirror_image_of_a_right_wheel_case(table):
 
 
 def test_bogie_squeal_pipeline_time_domain_frequency_is_unstable_in_frequency_domain(tmp_path):
-    """End to end on Dask: curving -> leading inner contact -> stability + time domain, base and a
-    damping variant. The squeal case file is a plain contact scenario with the flipped creepages."""
-    study = tmp_path / "study.yaml"
-    study.write_text(f"""title: one contact
-source: test
-kind: bogie_squeal
-curves: [{SCENARIOS / 'curving_R150_V10.yaml'}]
-frictions: [0.3]
-contacts: [leading_inner]
-squeal: {{set: {{time_domain.duration_s: 0.4}}}}
-variants:
-  - {{name: damping_x50, set: {{wheel.damping_factor: 50.0, wheel.damping_cap: 0.01}}}}
-""")
+    """End to end on Dask, from the curve's options (`cosim bogie-squeal --radius 150 --speed 10 ...`, the shipped
+    study's squeal model): curving -> leading inner contact -> stability + time domain, base and a damping
+    variant; the verdict table. The squeal case file is a plain contact scenario with the flipped creepages."""
     out = tmp_path / "out"
-    r = subprocess.run([sys.executable, "-m", "cosim.cli", "bogie-squeal", str(study), "--out", str(out),
-                        "--workers", "2", "--quiet"], cwd=REPO, capture_output=True, text=True, timeout=900)
+    r = subprocess.run([sys.executable, "-m", "cosim.cli", "bogie-squeal", "--radius", "150", "--speed", "10",
+                        "--cant-deg", "1.4", "--friction", "0.3", "--set", "contacts=[leading_inner]",
+                        "--set", "squeal.set={time_domain.duration_s: 0.4}",
+                        "--set", "variants=[{name: damping_x50, set: {wheel.damping_factor: 50.0, "
+                                 "wheel.damping_cap: 0.01}}]",
+                        "--out", str(out), "--workers", "2"], cwd=REPO, capture_output=True, text=True, timeout=900)
     assert r.returncode == 0, r.stderr
+    study = out / "study.yaml"
     s = json.loads((out / "summary.json").read_text())
     assert s["n_cases"] == 2 and s["n_complete"] == 2
-    folder = out / "curving" / "curving_R150_V10_mu0.3"
+    folder = out / "curving" / "curve_R150_V10_cant1.4_mu0.3"
     cur = json.loads((folder / "summary.json").read_text())
     row = cur["contacts"]["leading_inner"]
     # the nearly conformal flange root of new S1002 on UIC 60 is outside Hertz, and says so
@@ -170,7 +165,7 @@ variants:
         assert first[f"{contact}.gamma2_pct"] == pytest.approx(0.0, abs=1e-9)
     for name in ("curving_behaviour.png", "creepages.png", "normal_forces.png", "contact_positions.png"):
         assert (folder / name).stat().st_size > 0
-    sc = Scenario.load(out / "scenarios" / "curving_R150_V10_mu0.3_leading_inner.yaml")
+    sc = Scenario.load(out / "scenarios" / "curve_R150_V10_cant1.4_mu0.3_leading_inner.yaml")
     assert sc.wheel.side == "right"
     np.testing.assert_allclose(sc.steady_creepages(), (-row["gamma1_pct"] / 100, -row["gamma2_pct"] / 100,
                                                        -row["gamma6_per_m"]))
@@ -186,8 +181,14 @@ variants:
         assert (out / name).stat().st_size > 0
     # the study's report as a person sees it: every plot loaded in a real browser, the case table on the page
     plots = [p for p in out.glob("*.png") if p.name != "report.png"]
-    seen = assert_report_renders(out / "report.html", expect_images=len(plots))
-    assert base["curve_id"] in seen.text and "leading_inner" in seen.text    # the case table is on the page
+    seen = assert_report_renders(out / "report.html", expect_images=len(plots))      # 1280 px, verdict first
+    assert "leading inner" in seen.text and "R 150 m, 10 m/s, cant 1.4 deg" in seen.text  # the case table
+    # the verdict: the console's last table row and the report's banner say the leading inner wheel squeals
+    # at the time domain's frequency
+    assert s["verdict"]["squeal"] and s["verdict"]["text"].endswith(": leading inner")
+    line = next(ln for ln in r.stdout.splitlines() if ln.startswith("  leading inner"))
+    assert line.split()[2:5] == ["yes", f"{base['run.dominant_frequency_hz']:.0f}", "Hz"]
+    assert s["verdict"]["text"] in seen.text and seen.verdict_bottom is not None
     damped = next(c for c in s["cases"] if c["variant"] == "damping_x50")
     assert damped["stability.nyquist_unstable_count"] <= base["stability.nyquist_unstable_count"]
     # a curving solution is reused for the same file and overrides, recomputed for others
@@ -197,10 +198,11 @@ variants:
 
     overrides = curving_overrides(load_bogie_squeal(study), 0.3)          # what the study gave the curving
     stamp = (folder / "summary.json").stat().st_mtime_ns
-    again = run_curving_case(*curving_task(str(SCENARIOS / "curving_R150_V10.yaml"), overrides), str(folder))
+    curve = str(out / "curve_R150_V10_cant1.4.yaml")                     # the curving the options wrote
+    again = run_curving_case(*curving_task(curve, overrides), str(folder))
     assert (folder / "summary.json").stat().st_mtime_ns == stamp and again["contacts"] == cur["contacts"]
     # another speed is another case: its key differs, and the finished folder is no answer for it
-    slower, slower_key = curving_task(str(SCENARIOS / "curving_R150_V10.yaml"), {**overrides, "curve.speed_m_s": 9.0})
+    slower, slower_key = curving_task(curve, {**overrides, "curve.speed_m_s": 9.0})
     assert slower.curve.speed_m_s == 9.0 and completed(folder, slower_key) is None
 
 

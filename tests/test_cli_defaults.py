@@ -24,6 +24,12 @@ SCHEMA_OPTIONS = [
     ("curving", "--friction", "curving", "curve.friction", "default"),
     ("curving", "--inclination", "curving", "track.rail_inclination", "default"),
     ("curving", "--settle", "curving", "integration.settle_s", "default"),
+    ("curving", "--rail-inclination", "curving", "track.rail_inclination", "default"),
+    *((command, option, "curving", path, "default") for command in ("bogie-squeal", "mitigate")
+      for option, path in (("--vehicle", "vehicle.parameters"), ("--radius", "curve.radius_m"),
+                           ("--speed", "curve.speed_m_s"), ("--cant-deg", "curve.cant_deg"),
+                           ("--friction", "curve.friction"), ("--rail-inclination", "track.rail_inclination"),
+                           ("--contact-model", "contact.model"))),
 ]
 IDS = [f"{c} {o}" for c, o, *_ in SCHEMA_OPTIONS]
 

@@ -131,6 +131,7 @@ def test_the_command_line_runs_until_the_limit_cycle_and_refuses_a_duration_with
     s = json.loads((out / "summary.json").read_text())
     assert s["until"] == "limit_cycle" and s["max_duration_s"] == 3.0 and s["simulated_s"] < 3.0
     assert "levels of the last 0.5 s: decaying (died out at t = " in r.stdout
+    assert r.stdout.splitlines()[-1] == "no squeal: the vibration decays (stable)"      # the run's verdict, last
     r = subprocess.run([sys.executable, "-m", "cosim.cli", "run", "single_mode_wheel_stable", "--native",
                         "--until", "limit_cycle", "--duration", "2", "--out", str(tmp_path / "bad")], cwd=REPO,
                        capture_output=True, text=True, timeout=600)

@@ -15,7 +15,7 @@ half holds the response to the pulse, often dominated by well-damped low modes):
 * diverged, before all of these, when the run was stopped by a divergence or the envelope is not
   finite (an overflowed window has an RMS of inf or NaN: no envelope that died out).
 
-Only "decaying" counts as stable (cosim/studies/criteria.py); a diverged run is never stable.
+Only "decaying" counts as stable (cosim/analyses/verdict.py); a diverged run is never stable.
 """
 
 from __future__ import annotations

@@ -86,18 +86,20 @@ def stability_verdict(summary: dict) -> dict:
     n = s["nyquist_unstable_count"]
     mg = s.get("max_gain") or {}
     if mg.get("loop_gain"):
-        largest = f"largest loop gain {mg['loop_gain']:.2f} at {_mode(mg)}"
+        largest = f"largest loop gain {mg['loop_gain']:.3g} at {_mode(mg)}"
     else:
         largest = "no eigenlocus crosses the positive real axis"
-    modes = ", ".join(f"{_mode(u)} (loop gain {u['loop_gain']:.2f})" for u in s["unstable"])
+    modes = ", ".join(f"{u.get('mode') or '?'} {u['frequency_hz']:.0f} Hz" for u in s["unstable"])
+    k = len(s["unstable"])
     poles = f"generalised Nyquist: {n} unstable closed-loop pole{'s' if n != 1 else ''}"
     if n > 0:
-        what = f"unstable modes {modes}" if modes else "no eigenlocus crosses beyond 1 in the frequency range"
-        text = f"UNSTABLE ({poles}): {what}; {largest}"
+        what = (f"{k} unstable mode{'s' if k != 1 else ''}, {modes}" if k
+                else "no eigenlocus crosses beyond 1 in the frequency range")
+        text = f"UNSTABLE: {what}; {largest}; {poles}"
     elif modes:
         text = f"stable ({poles}), though eigenloci cross beyond 1 at {modes}; {largest}"
     else:
-        text = f"stable: no unstable mode ({poles}); {largest}"
+        text = f"stable: no unstable mode; {largest}; {poles}"
     return {"squeal": n > 0, "text": text,
             "criterion": "unstable when the generalised Nyquist count finds unstable closed-loop poles"}
 

@@ -568,5 +568,5 @@ class SweepFields:
     case_sounds: bool
     """write sound.wav (docs/sound.md) into the run folder of every squealing case"""
     squeal_threshold_dBA: float
-    """[dB(A)] a case with a run squeals above this SPL if it does not decay (cosim/studies/criteria.py)"""
+    """[dB(A)] a case with a run squeals above this SPL if it does not decay (cosim/analyses/verdict.py)"""
     def as_dict(self) -> dict[str, Any]: ...

@@ -29,7 +29,7 @@ SWEEP_SCHEMA = Section({
                                                     "squealing case"),
     "squeal_threshold_dBA": Field("float", default=DEFAULT_SQUEAL_THRESHOLD_DBA, unit="dB(A)",
                                   doc="a case with a run squeals above this SPL if it does not decay "
-                                      "(cosim/studies/criteria.py)"),
+                                      "(cosim/analyses/verdict.py)"),
 })
 #: the analyses a sweep's cases can run (cosim/studies/executor.py runs them by name)
 ANALYSES = ("stability", "run", "curve")

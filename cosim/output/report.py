@@ -10,7 +10,7 @@ from pathlib import Path
 STYLE = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
 h1{font-size:1.4em}h2{font-size:1.1em;border-bottom:1px solid #ccc;margin-top:1.6em}
 table{border-collapse:collapse;font-size:.85em;max-width:100%}
-td,th{border:1px solid #ddd;padding:3px 8px;text-align:left;overflow-wrap:anywhere}
+td,th{border:1px solid #ddd;padding:3px 8px;text-align:left;overflow-wrap:break-word}
 th{background:#f4f4f4}img{max-width:100%;border:1px solid #eee;margin:.5em 0}.bad{color:#b00}
 code{word-break:break-all}.note{font-size:.85em;color:#444;max-width:60em}
 .verdict{border:2px solid #999;border-radius:4px;padding:.5em 1em;margin:1em 0}

@@ -2,7 +2,7 @@
 
 Linear stability asks every mode to be stable; the studies call a contact squealing only when its
 time-domain run does not decay and its A-weighted SPL at the receiver exceeds the squeal threshold
-(cosim/studies/criteria.py). A mode that stays unstable may be an 80 Hz axle mode at 47 dB(A): not
+(cosim/analyses/verdict.py). A mode that stays unstable may be an 80 Hz axle mode at 47 dB(A): not
 squeal. So the lever's "no audible squeal" threshold comes from time-domain runs (native blocks):
 
 1. a run at the scenario's own value: if it does not squeal, nothing is needed;

@@ -62,13 +62,21 @@ def verdict_text(verdict: dict) -> str:
     return "\n".join(lines + [f"  ({verdict['criterion']})"])
 
 
+def _gain(e: dict) -> str:
+    g = e.get("stability.max_gain")
+    if g is None:
+        return "-"
+    if not g:                       # no eigenlocus crosses the positive real axis
+        return "no crossing"
+    return f"{g:.3g} at {e['stability.max_gain_hz']:.0f} Hz {e.get('stability.max_gain_mode') or ''}".strip()
+
+
 #: the columns of the report's cases table: (header, value of a case entry as text)
 CASE_COLUMNS = (
     ("curve", lambda e, _v: _curve(e)), ("mu0", lambda e, _v: f"{e['friction']:g}"),
     ("wheel", lambda e, _v: _wheel(e["contact"])), ("variant", lambda e, _v: e["variant"]),
     ("unstable poles (Nyquist)", lambda e, _v: e.get("stability.nyquist_unstable_count")),
-    ("largest loop gain", lambda e, _v: "-" if e.get("stability.max_gain") is None else
-     f"{e['stability.max_gain']:.3g} at {e['stability.max_gain_hz']:.0f} Hz {e.get('stability.max_gain_mode') or ''}"),
+    ("largest loop gain", lambda e, _v: _gain(e)),
     ("response", lambda e, _v: e.get("run.response") or "-"),
     ("squeals", lambda _e, v: v["squeal"]), ("frequency", lambda _e, v: v["frequency"]),
     ("mode", lambda _e, v: v["mode"]), (f"SPL {RECEIVER}", lambda _e, v: v["spl"]),

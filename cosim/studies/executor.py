@@ -124,7 +124,7 @@ def register_case_analysis(name: str, run: Callable, row: Callable, finish: Call
 
 def keep_squealing_sounds(folder: Path, row: dict, options: dict) -> None:
     """With the study's ``sounds`` option, a run's sound files stay only in a squealing case's folder
-    (cosim/studies/criteria.py, at the study's ``squeal_threshold_dBA``)."""
+    (cosim/analyses/verdict.py, at the study's ``squeal_threshold_dBA``)."""
     from cosim.studies.criteria import squeals
 
     if options.get("sounds") and not squeals({"status": "complete", **row}, options.get("squeal_threshold_dBA")):
