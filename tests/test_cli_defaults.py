@@ -175,3 +175,27 @@ def test_curving_options_given_with_a_scenario_override_its_fields(tmp_path, mon
     assert seen[0].curve.cant_deg == 2.0 and seen[0].curve.radius_m == base.curve.radius_m
     assert seen[1].curve.cant_deg == base.curve.cant_deg           # not the schema's default
     assert seen[2].curve.friction == 0.25
+
+
+def test_the_profile_options_make_the_scenario_of_a_file_with_those_profiles(monkeypatch, tmp_path):
+    """`cosim curving --radius 150 --speed 6 --cant-deg 1.4 --settle 1 --wheel-profile W --rail-profile R` (the files
+    relative to the current folder) runs what the shipped worn-profile scenario runs: the same profile points."""
+    import shutil
+
+    import numpy as np
+
+    from cosim.input.curving import load_curving
+    from scenarios import shipped_scenario
+
+    shutil.copytree(shipped_scenario("curving_R150_V6_worn").parent / "profiles", tmp_path / "p")
+    cur = _captured(monkeypatch, tmp_path, ["curving", "--radius", "150", "--speed", "6", "--cant-deg", "1.4",
+                                            "--settle", "1", "--wheel-profile", "p/s1002_hollow_worn.csv",
+                                            "--rail-profile", "p/uic60_worn.csv"])
+    worn = load_curving(shipped_scenario("curving_R150_V6_worn"))
+    for mine, theirs in ((cur.wheel_profile_points, worn.wheel_profile_points),
+                         (cur.rail_profile_points, worn.rail_profile_points)):
+        assert mine.kind == theirs.kind
+        np.testing.assert_array_equal(mine.lateral_mm, theirs.lateral_mm)
+        np.testing.assert_array_equal(mine.vertical_mm, theirs.vertical_mm)
+    assert cur.curve == worn.curve and cur.integration == worn.integration
+    assert cur.track.wheel_profile == str((tmp_path / "p" / "s1002_hollow_worn.csv").resolve())   # absolute: any folder

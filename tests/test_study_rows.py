@@ -87,7 +87,8 @@ def test_the_row_of_each_analysis_has_its_columns_in_order(fake_analyses):
     # how each analysis was called: into its own folder, with the study's settings
     assert calls == {
         "stability": ("Scenario", "stability", (), {"outputs": "compact"}),
-        "run": ("Scenario", "run", (), {"quiet": True, "outputs": "compact", "write_sound": True}),
+        "run": ("Scenario", "run", (), {"quiet": True, "outputs": "compact", "write_sound": True,
+                                        "squeal_threshold_dba": 80.0}),      # the study's, for the run's verdict
         "mitigate": ("Scenario", "mitigate", ("friction",), {"value_range": [0.1, 0.5], "confirm": False,
                                                             "quiet": True, "squeal_threshold_dba": 80.0}),
         "curve": ("Scenario", "curve", (), {"outputs": "compact"})}
@@ -113,15 +114,18 @@ def test_missing_fields_are_empty_cells_and_quiet_cases_lose_their_sounds(fake_a
         ("run.spl_dba", 62.0)]
     assert calls["mitigate"] == ("Scenario", "mitigate", ("damping",), {"value_range": None, "confirm": True,
                                                                         "quiet": True, "squeal_threshold_dba": 80.0})
-    assert calls["run"][3] == {"quiet": True, "outputs": "full", "write_sound": True}
+    assert calls["run"][3] == {"quiet": True, "outputs": "full", "write_sound": True, "squeal_threshold_dba": 80.0}
     assert "run/summary.json" in got["files"] and not any(f.endswith(".wav") for f in got["files"])
 
 
 def test_without_the_sounds_option_a_run_writes_none_and_keeps_what_it_wrote(fake_analyses):
+    from cosim.analyses.verdict import DEFAULT_SQUEAL_THRESHOLD_DBA
+
     summaries, calls = fake_analyses
     summaries.update(run=RUN_QUIET)
     got = _case(["run"])
-    assert calls["run"][3] == {"quiet": True, "outputs": "full", "write_sound": False}
+    assert calls["run"][3] == {"quiet": True, "outputs": "full", "write_sound": False,
+                               "squeal_threshold_dba": DEFAULT_SQUEAL_THRESHOLD_DBA}
     assert "run/sound.wav" in got["files"]        # the option is off: the executor deletes nothing
 
 
