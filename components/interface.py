@@ -76,6 +76,10 @@ CONTACT_FLOAT_PARAMETERS = (
     ("saturation_coefficient", "1", "kappa of Eq 2.28", 0.005),
     ("shear_modulus", "Pa", "shear modulus G", 7.9e10),
     ("poisson_ratio", "1", "Poisson's ratio", 0.27),
+    ("kalker_c11", "1", "Kalker's C11 instead of his table (0: the table for the ellipse and nu)", 0.0),
+    ("kalker_c22", "1", "Kalker's C22 instead of his table (0: the table)", 0.0),
+    ("kalker_c23", "1", "Kalker's C23 instead of his table (0: the table)", 0.0),
+    ("kalker_c33", "1", "Kalker's C33 instead of his table (0: the table)", 0.0),
 )
 #: (name, description, default); the codes index components.contact.friction.VARIANTS, CREEP_MODELS and
 #: components.contact.fastsim.BOUNDS, SLIP_RULES

@@ -72,11 +72,19 @@ class SquealContact(FastScalarIO, Fmi3SlaveBase, ModelExchange):
                              ny=int(self.fastsim_ny), bound=("parabolic", "elliptic")[int(self.traction_bound)],
                              slip_rule=("bound_scaling", "directional")[int(self.slip_rule)],
                              creep_model=("fastsim", "shen_hedrick_elkins")[int(self.creep_model)],
-                             ellipse_scaling="hertz" if self.ellipse_follows_load else "fixed")
+                             ellipse_scaling="hertz" if self.ellipse_follows_load else "fixed",
+                             creep_coefficients_override=self._creep_coefficients())
         self.dynamics = ContactDynamics(model, (self.steady_creepage_longitudinal, self.steady_creepage_lateral,
                                                 self.steady_creepage_spin), self.rolling_speed, self.hertz_stiffness)
         self.p = self.dynamics.parameters()
         self._y_valid = False
+
+    def _creep_coefficients(self):
+        """(C11, C22, C23[, C33]) given as parameters, or None (0: Kalker's table)."""
+        c = (self.kalker_c11, self.kalker_c22, self.kalker_c23)
+        if not any(c):
+            return None
+        return c + ((self.kalker_c33,) if self.kalker_c33 else ())
 
     def exit_initialization_mode(self):
         self._rebuild()

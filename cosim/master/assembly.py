@@ -63,10 +63,10 @@ def contact_fmu_parameters(scenario) -> dict:
     m = scenario.contact_model()
     g = scenario.steady_creepages()
     c = scenario.contact
-    if c.creep_coefficients is not None:
-        raise ValueError("the contact FMU takes Kalker's coefficients from its table; a scenario that overrides "
-                         "them runs natively only")
-    return {"steady_creepage_longitudinal": g[0], "steady_creepage_lateral": g[1], "steady_creepage_spin": g[2],
+    cc = c.creep_coefficients                     # 0: Kalker's table for the ellipse (the FMU's default)
+    kalker = (cc.C11, cc.C22, cc.C23, cc.C33 or 0.0) if cc is not None else (0.0, 0.0, 0.0, 0.0)
+    return {**dict(zip(("kalker_c11", "kalker_c22", "kalker_c23", "kalker_c33"), kalker, strict=True)),
+            "steady_creepage_longitudinal": g[0], "steady_creepage_lateral": g[1], "steady_creepage_spin": g[2],
             "steady_normal_load": m.nominal_normal_load, "rolling_speed": c.rolling_speed_m_s,
             "hertz_stiffness": scenario.hertz_stiffness(), "semi_axis_a": m.semi_axes[0], "semi_axis_b": m.semi_axes[1],
             "mu0": m.friction.mu0, "falling_ratio": m.friction.falling_ratio,
