@@ -32,3 +32,37 @@ def test_stable_case_decays_in_the_time_domain(name, tmp_path):
     r, s = both(name, tmp_path)
     assert r.nyquist_unstable_count == 0
     assert s["response"] == "decaying"
+
+
+def test_case_2_squeals_only_with_the_kalker_coefficients_chapter_5_used(tmp_path):
+    """Section 5.7.3.1: Case 2 (gamma20 = 0.005) is unstable, its largest loop gain at (2,0) and greater than
+    Case 1's, "due to the higher slope of the friction curve close to the turning point". With Table C-1's
+    coefficients (shipped) 0.005 lies past the turning point and it is so; with Kalker's table for the actual
+    ellipse (a = b = 5 mm) the curve still rises there and Case 2 is stable. The section of docs/validation.md
+    that sets the two readings side by side reads the same runs."""
+    import json
+
+    from cosim.studies import validation, validation_kalker
+    from cosim.studies.executor import case_analysis, run_analyses
+
+    steps = [case_analysis("stability"), case_analysis("run")]
+    short = {"time_domain.blocks": "native", "time_domain.duration_s": 0.2}
+    case = {"id": "case02", "base": str(SCENARIOS / "case02.yaml"), "set": short}
+    runs = [(case["id"], case["set"])] + [(c["id"], c["set"]) for c in validation_kalker.kalker_cases([case], [])]
+    for cid, overrides in runs:
+        run_analyses(Scenario.load(case["base"], overrides=overrides), tmp_path / "cases" / cid, steps,
+                     outputs="compact")
+
+    def load(cid, analysis):
+        p = tmp_path / "cases" / cid / analysis / "summary.json"
+        return json.loads(p.read_text()) if p.exists() else None
+
+    shipped, table = load("case02", "stability"), load("kalker_table_case02", "stability")
+    assert not table["unstable"]
+    top = max(shipped["unstable"], key=lambda u: u["loop_gain"])
+    case1 = analyse(blocks_from_scenario(Scenario.load(SCENARIOS / "case01.yaml")), (0.0, 5000.0))
+    assert top["mode"] == "(2,0)" and top["loop_gain"] > max(u["loop_gain"] for u in case1.unstable)
+    row = next(ln for ln in validation_kalker.kalker_section(load, [case], [], validation.THESIS)
+               if ln.startswith("| case02 |"))
+    cells = [c.strip() for c in row.split("|")[1:-1]]
+    assert cells[2].startswith("stable") and cells[3].startswith(f"{len(shipped['unstable'])} unstable")

@@ -5,7 +5,8 @@ Runs every case (stability and 1 s of time domain, or the time domain until the 
 complete cases are reused) and writes ``validation.md`` (``--out docs``: the checkout's ``docs/validation.md``)
 with, per case, what the thesis text states (section and figure numbers; outcomes withheld from our
 copy are marked so and ours reported without comment) next to our unstable modes, closed-loop roots,
-time-domain dominant frequency, mode and direction, and sound pressure level; and a sensitivity
+time-domain dominant frequency, mode and direction, and sound pressure level; the Chapter 5 cases again
+with the other reading of Kalker's coefficients (cosim/studies/validation_kalker.py); and a sensitivity
 study of what moves the answer. Plots are copied next to the document (``validation/``).
 """
 
@@ -22,10 +23,10 @@ from cosim.input.bogie import load_bogie_squeal
 from cosim.input.scenario import Scenario
 from cosim.studies.bogie_squeal import cell, run_bogie_squeal, tables_markdown
 from cosim.studies.executor import execute
+from cosim.studies.validation_kalker import TABLE_LABEL, TABLE_SET, kalker_cases, kalker_section
 from scenarios import SCENARIO_DIR as SCEN
 
 W = "withheld from our copy"
-C1 = {"C11": 5.2, "C22": 5.0, "C23": 2.7, "C33": 0.82}
 
 # what the thesis text says (Section 5.7, Chapter 6), quoted in short; None = not stated
 THESIS = {
@@ -95,7 +96,7 @@ SENSITIVITY = {
     "rigid rail": {"rail.definition": None},
     "contact stiffness x 0.1": {"contact.hertz_stiffness_N_m": 1.5e8},
     "contact stiffness x 10": {"contact.hertz_stiffness_N_m": 1.5e10},
-    "Kalker coefficients of Table C-1": {"contact.creep_coefficients": C1},
+    TABLE_LABEL: TABLE_SET,
     "FASTSIM directional slip rule": {"contact.slip_rule": "directional"},
     "3 s simulated instead of 1 s": {"time_domain.duration_s": 3.0},
 }
@@ -366,7 +367,8 @@ def write_validation(doc_dir, out_dir, scheduler=None, workers=None, quiet=False
     doc_path = Path(doc_dir) / "validation.md"
     cases = validation_cases()
     sens = sensitivity_cases() if with_sensitivity else []
-    rows = execute(cases + sens, None, out_dir, ["stability", "run"], scheduler, workers, quiet)
+    kalker = kalker_cases(cases, sens)            # the other reading of Chapter 5's coefficients
+    rows = execute(cases + sens + kalker, None, out_dir, ["stability", "run"], scheduler, workers, quiet)
     figs = Path(doc_path).parent / "validation"
     figs.mkdir(parents=True, exist_ok=True)
     lines = ["# Validation against the thesis", "",
@@ -393,6 +395,7 @@ def write_validation(doc_dir, out_dir, scheduler=None, workers=None, quiet=False
             p = Path(out_dir) / "cases" / cid / src
             if p.exists():
                 shutil.copy2(p, figs / f"{cid}_{dst}.png")
+    lines += kalker_section(lambda cid, analysis: _load(out_dir, cid, analysis), cases, sens, THESIS)
     if sens:
         lines += ["", "## What moves the answer", "",
                   "Each line changes one thing in one case (nothing is tuned to the thesis).", "",
@@ -417,10 +420,11 @@ def write_validation(doc_dir, out_dir, scheduler=None, workers=None, quiet=False
         lines += [f"| {c} | {label} | {db:.1f} dB | {dba:.1f} dB(A) at {dist:g} m |" for c, label, db, dba, dist in snd]
     lines += _bogie_section(out_dir, figs, scheduler, workers, quiet)
     lines += ["", "## Notes", "",
-              "- Material: Table 5-1 does not give G and nu; the scenarios use Table C-1's (79 GPa, 0.27) with "
-              "Kalker's coefficients from his table for the actual ellipse (a = b = 5 mm). Table C-1's coefficients "
-              "belong to a = 10 mm, b = 5 mm; with them the friction curve turns earlier and Case 2 changes from "
-              "stable to unstable (sensitivity table).",
+              "- Material: Table 5-1 does not give G and nu; the scenarios use Table C-1's (79 GPa, 0.27), and "
+              "Table C-1's Kalker coefficients (those of his table for a = 10 mm, b = 5 mm) with the ellipse a = b = "
+              "5 mm: the reading the outcomes of Cases 2, 4 and 7 decide (\"Which Kalker coefficients Chapter 5 "
+              "used\"). With his table for a = b = 5 mm the friction curve turns later and Cases 2 and 4 are "
+              "stable. The bogie and twin-disc scenarios keep his table for their own ellipse.",
               "- Time step: the default 1e-5 s gives the same limit cycle as 5e-6 s (sensitivity table); 2e-5 s "
               "keeps the dominant mode but lowers the amplitude by about 5 %.",
               ("- Each time-domain run goes on until its limit cycle (`time_domain.until: limit_cycle`): the SPL "
@@ -445,5 +449,5 @@ def write_validation(doc_dir, out_dir, scheduler=None, workers=None, quiet=False
     return Path(doc_path)
 
 
-__all__ = ["W", "C1", "THESIS", "validation_cases", "SENSITIVITY", "SENSITIVITY_BASES", "sensitivity_cases",
+__all__ = ["W", "THESIS", "validation_cases", "SENSITIVITY", "SENSITIVITY_BASES", "sensitivity_cases",
            "SOUND_SENSITIVITY", "sound_sensitivity", "CURVING_COLUMNS", "SECTION_7_6", "write_validation"]
