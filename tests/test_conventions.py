@@ -26,7 +26,9 @@ V0, N0, A, B, G, NU = 10.0, 62e3, 0.005, 0.005, 7.9e10, 0.27
 def contact():
     sc = Scenario.load(SCENARIOS / "case01.yaml", overrides={"contact.creepages.lateral": 0.0,
                                                             "contact.creepages.spin_per_m": 0.0,
-                                                            "contact.friction.falling_ratio": 0.0})
+                                                            "contact.friction.falling_ratio": 0.0,
+                                                            # Kalker's table for a = b = 5 mm, not Table C-1's
+                                                            "contact.creep_coefficients": None})
     return ContactDynamics(sc.contact_model(), sc.steady_creepages(), V0, sc.hertz_stiffness())
 
 

@@ -140,11 +140,20 @@ def test_rigid_rail_without_vertical_coupling_reduces_to_eq_5_92():
 
 
 def test_wheel_only_and_full_roots_can_differ_as_in_case_5():
-    """Section 5.7.3.3: Case 5 unstable in the MIMO analysis, stable in the reduced lateral loop."""
-    sc, b = load_blocks("case05.yaml")
+    """Section 5.7.3.3: Case 5 unstable in the MIMO analysis, stable in the reduced lateral loop, where the
+    longitudinal creepage 0.005 has removed the lateral falling slope at the steady point. So it is with Kalker's
+    table for the actual ellipse; with Table C-1's coefficients (shipped, docs/validation.md "Which Kalker
+    coefficients Chapter 5 used") a slight falling slope is left and the reduced loop is just unstable."""
+    table = {"contact.creep_coefficients": None}
+    sc, b = load_blocks("case05.yaml", **table)
     r = analyse(b, sc.frequency.range_hz)
     assert r.nyquist_unstable_count > 0
     assert count_unstable(r.roots_wheel_only) == 0
+    from components.contact import friction_derivatives
+
+    shipped = Scenario.load(SCENARIOS / "case05.yaml")
+    slope = [friction_derivatives(s.contact_model(), s.steady_creepages()).d_mu_d_gamma[1, 1] for s in (sc, shipped)]
+    assert slope[0] < 0 < slope[1]          # mu2 < 0: |mu2| rising with the table, falling with Table C-1's
 
 
 
