@@ -62,7 +62,8 @@ def test_case_2_squeals_only_with_the_kalker_coefficients_chapter_5_used(tmp_pat
     top = max(shipped["unstable"], key=lambda u: u["loop_gain"])
     case1 = analyse(blocks_from_scenario(Scenario.load(SCENARIOS / "case01.yaml")), (0.0, 5000.0))
     assert top["mode"] == "(2,0)" and top["loop_gain"] > max(u["loop_gain"] for u in case1.unstable)
-    row = next(ln for ln in validation_kalker.kalker_section(load, [case], [], validation.THESIS)
-               if ln.startswith("| case02 |"))
+    section = validation_kalker.kalker_section(load, [case], [], validation.THESIS, tmp_path)
+    row = next(ln for ln in section if ln.startswith("| case02 |"))
+    assert "Case 2 with Table C-1's is a stick-slip" in section[-1]       # its stored spectra were read
     cells = [c.strip() for c in row.split("|")[1:-1]]
     assert cells[2].startswith("stable") and cells[3].startswith(f"{len(shipped['unstable'])} unstable")

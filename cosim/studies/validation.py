@@ -395,7 +395,7 @@ def write_validation(doc_dir, out_dir, scheduler=None, workers=None, quiet=False
             p = Path(out_dir) / "cases" / cid / src
             if p.exists():
                 shutil.copy2(p, figs / f"{cid}_{dst}.png")
-    lines += kalker_section(lambda cid, analysis: _load(out_dir, cid, analysis), cases, sens, THESIS)
+    lines += kalker_section(lambda cid, analysis: _load(out_dir, cid, analysis), cases, sens, THESIS, out_dir)
     if sens:
         lines += ["", "## What moves the answer", "",
                   "Each line changes one thing in one case (nothing is tuned to the thesis).", "",

@@ -8,6 +8,8 @@ sensitivity line of the same name where the validation report runs one.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 #: the other reading: Kalker's table for the case's own ellipse (the default of a user scenario)
 TABLE_LABEL = "Kalker's table for the actual ellipse"
 TABLE_SET = {"contact.creep_coefficients": None}
@@ -59,9 +61,37 @@ def _case5_text(load, sens: list[dict]) -> str:
     return (" (" + "; ".join(out) + "; mu2 is negative here, so a falling |mu2| is a positive d mu2/d gamma2)")
 
 
-def decision(table: dict, c1: dict, case5: str = "") -> str:
-    """The decision paragraph, with the friction curves of either reading (:func:`friction_curve`) and Case 5's
-    slope and roots (:func:`_case5_text`)."""
+def spectral_lines(f, amplitude, n: int = 3) -> list[float]:
+    """The frequencies of the ``n`` largest local maxima of an amplitude spectrum, largest first."""
+    a = amplitude
+    peaks = [i for i in range(1, len(a) - 1) if a[i] > a[i - 1] and a[i] >= a[i + 1]]
+    return [float(f[i]) for i in sorted(peaks, key=lambda i: -a[i])[:n]]
+
+
+def _case2_text(out_dir) -> str:
+    """Case 2's lateral lines, rail and wheel, in the last 0.5 s of its stored run ('' without it)."""
+    import numpy as np
+
+    from cosim.analyses.spectra import amplitude_spectrum
+
+    npz = None if out_dir is None else Path(out_dir) / "cases" / "case02" / "run" / "time_histories.npz"
+    if npz is None or not npz.exists():
+        return ""
+    z = np.load(npz)
+    names = [str(x) for x in z["names"]]
+    rail, wheel = (spectral_lines(*amplitude_spectrum(z["t"], z["y"][:, names.index(f"{body}.velocity_lateral")]))
+                   for body in ("rail", "wheel"))
+    return (" Case 2 with Table C-1's is a stick-slip like the thesis' (lines 3011-3015: \"a fundamental frequency "
+            "at 140 Hz, corresponding to the (1,0) mode [...] The wheel response at the first two harmonics is also "
+            "large; these correspond closely to the (0,0) mode and the (2,0) mode\"): the largest lines of the "
+            "lateral velocity in the last 0.5 s are, for the rail, " + ", ".join(f"{x:.0f}" for x in rail)
+            + " Hz, for the wheel " + ", ".join(f"{x:.0f}" for x in wheel) + " Hz (the (1,0), (0,0) and (2,0) "
+            "modes are at 149, 273 and 418 Hz); the table's dominant line is the wheel's largest.")
+
+
+def decision(table: dict, c1: dict, case5: str = "", case2: str = "") -> str:
+    """The decision paragraph, with the friction curves of either reading (:func:`friction_curve`), Case 5's
+    slope and roots (:func:`_case5_text`) and Case 2's lines (:func:`_case2_text`)."""
     return (
         "**Decision: Chapter 5 used the coefficients of Table C-1** (C11 5.2, C22 5.0, C23 2.7, C33 0.82, which "
         "are Kalker's table for a = 10 mm, b = 5 mm) with the ellipse a = b = 5 mm of Section 5.7.1; the "
@@ -92,9 +122,7 @@ def decision(table: dict, c1: dict, case5: str = "") -> str:
         "(stable against unstable, slopes of several units) and Case 7 (7 against 3 unstable modes); we read it "
         "as the weaker evidence. Not "
         "decided by this, and open (issue 26 item 3): Case 6, stable by the thesis' Nyquist and unstable at "
-        "(0,c) in ours with either reading, and Case 8's dominant mode; Case 2's time domain is dominated by "
-        "(0,0) at about 270 Hz, where the thesis has a 140 Hz (1,0) stick-slip with harmonics near (0,0) and "
-        "(2,0). The bogie study "
+        "(0,c) in ours with either reading, and Case 8's dominant mode." + case2 + " The bogie study "
         "(scenarios/bogie_squeal_class158*.yaml, Chapter 7) and the twin-disc rig (scenarios/twin_disc_*.yaml, "
         "Chapter 6) keep Kalker's table for their own ellipse (from the curving; from Hertz at 2.2 kN): their "
         "chapters give or imply each contact's ellipse (Tables 7-1/7-2; the discs of Section 6.2) and no "
@@ -140,10 +168,10 @@ def reading_text(s: dict | None, r: dict | None) -> str:
     return f"{stab}; {r['dominant_frequency_hz']:.0f} Hz {r['dominant_mode']} ({r['dominant_direction']}), {state}{spl}"
 
 
-def kalker_section(load, cases: list[dict], sens: list[dict], thesis: dict) -> list[str]:
+def kalker_section(load, cases: list[dict], sens: list[dict], thesis: dict, out_dir=None) -> list[str]:
     """The section's lines: per Chapter 5 case the thesis' statement and ours with either reading, and the
     decision. ``load(case_id, analysis)``: a case's summary or None; ``cases``: the report's, each with
-    ``base`` and ``set``."""
+    ``base`` and ``set``; ``out_dir``: the report's results, for Case 2's spectra."""
     lines = ["", "## Which Kalker coefficients Chapter 5 used", "",
              "Each case of Table 5-1 twice: with Kalker's table for the actual ellipse, a = b = 5 mm (C11 4.19, "
              "C22 3.69, C23 1.48, C33 1.19), and with Table C-1's coefficients (C11 5.2, C22 5.0, C23 2.7, C33 0.82; "
@@ -164,8 +192,9 @@ def kalker_section(load, cases: list[dict], sens: list[dict], thesis: dict) -> l
                      f"{reading_text(load(cid, 'stability'), load(cid, 'run'))} |")
     first = next(c for c in cases if c["id"].startswith("case"))
     table = friction_curve(first["base"], {**first["set"], **TABLE_SET})
-    return lines + ["", decision(table, friction_curve(first["base"], first["set"]), _case5_text(load, sens))]
+    return lines + ["", decision(table, friction_curve(first["base"], first["set"]), _case5_text(load, sens),
+                                 _case2_text(out_dir))]
 
 
-__all__ = ["TABLE_LABEL", "TABLE_SET", "friction_curve", "decision", "kalker_cases", "table_reading_id",
-           "reading_text", "kalker_section"]
+__all__ = ["TABLE_LABEL", "TABLE_SET", "friction_curve", "spectral_lines", "decision", "kalker_cases",
+           "table_reading_id", "reading_text", "kalker_section"]
