@@ -346,7 +346,7 @@ def test_curving_with_the_worn_samples_runs_from_the_data_alone(tmp_path, monkey
     """The shipped curving scenario with the sample worn profiles: its profile paths resolve next to
     the scenario file, the loaded scenario carries the points (so a Dask worker elsewhere needs no
     file: the files are deleted before the run here), and the vehicle reaches its steady state with
-    the leading outer wheel in flange contact. About 15 s."""
+    the leading outer wheel in flange contact. About 15 s with the patch table cached, 60 s to build it."""
     from cosim.analyses.curving import run_curving
     from cosim.input.curving import load_curving
 
@@ -361,8 +361,11 @@ def test_curving_with_the_worn_samples_runs_from_the_data_alone(tmp_path, monkey
     assert cur.wheel_profile_points.source.endswith("s1002_hollow_worn.csv")
     s = run_curving(cur, tmp_path / "out")
     assert s["roll_balance"] and s["residual_max_N"] < 1e-3
-    lead = s["contacts"]["leading_outer"]
-    assert lead["delta_deg"] > 30
+    # the leading outer wheel touches with its flange: on the worn pair's patches (the default contact model)
+    # in two-point contact, a tread-side patch near 15 deg and a flange patch near 69 deg
+    lead = s["patches"]["leading_outer"]
+    assert s["contact_model"] == "non_hertzian" and max(p["contact_angle_deg"] for p in lead) > 30
+    assert sum(p["share"] for p in lead) == pytest.approx(1.0)
     assert s["profiles"]["wheel"] == describe(read_wheel_profile(PROFILES / "s1002_hollow_worn.csv"))
 
 
