@@ -17,8 +17,14 @@ manifest; an FMU without a valid manifest, or whose bytes differ, is never loade
 (with a warning). Builds are atomic (a temporary file renamed into place) and, where file locks
 exist, one process at a time builds a key while the others wait and reuse it.
 
-The FMU binary needs a Python host (it does not link libpython): run these FMUs under FMPy from a
-Python that has numpy, scipy, numba and pyyaml (``pip install -e .``).
+On Linux the FMU's binary is a small loader (fmus/native_loader.py, fmus/native/fmu_loader.c, compiled
+here with the C compiler) beside pythonfmu3's binary: it starts the building interpreter (recorded in
+``resources/python_runtime.txt``; ``SQUEAL_FMU_PYTHON`` and ``SQUEAL_FMU_LIBPYTHON`` override it) in a
+host without Python, so any FMI 3.0 importer can load the FMU, and it works around pythonfmu3's
+heap corruption at exit. The target machine needs that Python with numpy, scipy, numba and pyyaml
+(``pip install -e .``; docs/fmu-interface.md). Without a compiler, Python headers or a shared
+libpython the builder warns and ships pythonfmu3's binary alone: the FMU then loads in Python hosts
+only (FMPy, our master).
 """
 
 from __future__ import annotations
@@ -52,6 +58,10 @@ DEFAULT_RAILS = ("uic60_rail", "twin_disc_rail_adjusted", "twin_disc_rail_origin
 
 class FmuCacheWarning(UserWarning):
     """A cached FMU did not match its manifest (or had none) and was rebuilt."""
+
+
+class FmuLoaderWarning(UserWarning):
+    """The loader could not be built here: the FMU loads in Python hosts only."""
 
 
 def build_dir() -> Path:
@@ -116,8 +126,11 @@ def _tool_key() -> str:
     """The part of every FMU's key that does not depend on its definition: the FMU scripts,
     squeal_fmu_common.py, this builder, every file of components/ copied into the FMU, the
     pythonfmu3 version (its binaries and Python files go into the FMU), the Python version and the
-    platform. Read once per process."""
+    platform, the loader's source and the runtime it records (fmus/native_loader.py). Read once per
+    process."""
     from importlib.metadata import version
+
+    from fmus.native_loader import loader_key
 
     h = hashlib.sha256()
     for rel, f in [(n, HERE / n) for n in (*sorted(SCRIPTS.values()), "squeal_fmu_common.py", "builder.py")] + \
@@ -125,6 +138,7 @@ def _tool_key() -> str:
         h.update(rel.encode() + b"\0" + hashlib.sha256(f.read_bytes()).digest())
     h.update(f"pythonfmu3 {version('pythonfmu3')}\0python {sys.implementation.cache_tag} {platform.python_version()}"
              f"\0{sys.platform} {platform.machine()}".encode())
+    h.update(loader_key())
     return h.hexdigest()
 
 
@@ -177,17 +191,51 @@ def build_fmu(kind: str, definition: str | Path | None = None, out_dir: str | Pa
         try:
             with os.fdopen(fd, "wb") as fh, zipfile.ZipFile(built) as zin, \
                     zipfile.ZipFile(fh, "w", zipfile.ZIP_DEFLATED) as zout:
+                loader = _loader_files(zin, td / "loader")
                 for item in zin.infolist():
                     data = zin.read(item.filename)
                     if item.filename == "modelDescription.xml":
                         data = add_dependencies(data, kind)
+                    if item.filename in loader:           # pythonfmu3's binary: renamed, the loader in its place
+                        zout.writestr(_entry(loader[item.filename][0], item), data, zipfile.ZIP_DEFLATED)
+                        data = loader[item.filename][1]
                     zout.writestr(item, data)
+                if loader:
+                    from fmus.native_loader import RUNTIME_FILE, runtime_record
+
+                    zout.writestr(_entry(f"resources/{RUNTIME_FILE}", zin.getinfo("modelDescription.xml")),
+                                  runtime_record(), zipfile.ZIP_DEFLATED)
             os.chmod(part, 0o644)
             os.replace(part, final)                    # atomic: readers see the old or the new FMU
         except BaseException:
             Path(part).unlink(missing_ok=True)
             raise
     return final
+
+
+def _entry(name: str, like: zipfile.ZipInfo) -> zipfile.ZipInfo:
+    """A zip entry ``name`` with the date and attributes of ``like`` (written deflated: the zip's default)."""
+    info = zipfile.ZipInfo(name, like.date_time)
+    info.external_attr = like.external_attr
+    return info
+
+
+def _loader_files(fmu: zipfile.ZipFile, work: Path) -> dict:
+    """{pythonfmu3's Linux binary in ``fmu``: (its new name, the loader's bytes)}; empty, with a
+    :class:`FmuLoaderWarning`, when the loader cannot be built here (fmus/native_loader.py)."""
+    from fmus.native_loader import REAL_SUFFIX, build_loader, loader_problem
+
+    ident = ET.fromstring(fmu.read("modelDescription.xml")).find("ModelExchange").get("modelIdentifier")
+    binary = f"binaries/x86_64-linux/{ident}.so"
+    if platform.machine() not in ("x86_64", "AMD64") or binary not in fmu.namelist():
+        return {}
+    problem = loader_problem()
+    if problem:
+        warnings.warn(f"{ident}: no loader in the FMU ({problem}): it loads in Python hosts only (FMPy, the "
+                      "master), not in a C importer", FmuLoaderWarning, stacklevel=3)
+        return {}
+    out = build_loader(ident, work / f"{ident}.so", work)
+    return {binary: (f"binaries/x86_64-linux/{ident}{REAL_SUFFIX}", out.read_bytes())}
 
 
 def _sha256_file(path: Path) -> str:
