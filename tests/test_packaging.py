@@ -275,6 +275,13 @@ def test_the_wheel_ships_the_typed_records_stub(built_wheel):
     assert {"cosim/input/records.pyi", "cosim/input/records.py", "cosim/py.typed"} <= names
 
 
+def test_the_wheel_ships_the_fmu_loader_source(built_wheel):
+    """The FMU builder compiles fmus/native/fmu_loader.c into every FMU (fmus/native_loader.py): an
+    installed package must carry it, or its FMUs load only in Python hosts."""
+    with zipfile.ZipFile(built_wheel) as z:
+        assert {"fmus/native/fmu_loader.c", "fmus/native_loader.py"} <= set(z.namelist())
+
+
 def _package_files(site: Path) -> set[str]:
     """The files of the installed package's folders in site-packages, relative to it."""
     return {p.relative_to(site).as_posix() for pkg in ("components", "cosim", "fmus", "scenarios")
