@@ -7,6 +7,7 @@ import ctypes
 import os
 import shutil
 import subprocess
+import tempfile
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -38,16 +39,22 @@ def host(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def fmus(tmp_path_factory):
-    """{role: (the .fmu, its unpacked folder)} from the build cache (fmus/builder.py)."""
+def fmus():
+    """{role: (the .fmu, its unpacked folder)} from the build cache (fmus/builder.py). Each FMU is
+    unpacked once, beside it in the cache, into a folder named by its content key: numba's cache of
+    the kernels in its resources (keyed by their path and date) then serves the next runs too."""
     from fmus.builder import cached_fmu
 
     out = {}
     for role, d in (("wheel", "class158_wheel_right"), ("rail", "uic60_rail"), ("contact", None)):
         fmu = cached_fmu(role, DATA_DIR / f"{d}.yaml" if d else None)
-        folder = tmp_path_factory.mktemp(role)
-        with zipfile.ZipFile(fmu) as z:
-            z.extractall(folder)
+        folder = fmu.with_name(f".{fmu.stem}.c_host")
+        if not (folder / "modelDescription.xml").is_file():      # renamed into place whole: complete
+            part = Path(tempfile.mkdtemp(prefix=folder.name, dir=fmu.parent))
+            with zipfile.ZipFile(fmu) as z:
+                z.extractall(part)
+            shutil.rmtree(folder, ignore_errors=True)
+            os.replace(part, folder)
         out[role] = (fmu, folder)
     return out
 

@@ -7,7 +7,8 @@ usage: host FMU_DIR MODEL_IDENTIFIER TOKEN N_STATES N_EVENT_INDICATORS IN_VRS OU
 
 It loads binaries/x86_64-linux/<id>.so with dlopen and, checking every status and the counts the
 model description gives:
-  instance a: instantiate; GetNumberOfContinuousStates (instantiated); initialise; UpdateDiscreteStates;
+  instance a: instantiate; GetNumberOfContinuousStates (instantiated, and in every later mode:
+    initialisation, event, continuous-time, terminated, after Reset); initialise; UpdateDiscreteStates;
     EnterContinuousTimeMode; the state and event-indicator counts; GetNominalsOfContinuousStates
     (positive, finite); SetTime, SetContinuousStates, SetFloat64 (inputs), GetFloat64 (outputs),
     GetContinuousStateDerivatives (finite); CompletedIntegratorStep;
@@ -111,6 +112,10 @@ static void initialise_and_evaluate(fmi3Instance inst, const char *name, double 
     if (n != nx)
         FAIL("%s: %zu continuous states in initialization mode, expected %zu", name, n, nx);
     OK(fmi.ExitInitializationMode(inst));
+    n = 12345;
+    OK(fmi.GetNumberOfContinuousStates(inst, &n));
+    if (n != nx)
+        FAIL("%s: %zu continuous states in event mode, expected %zu", name, n, nx);
     OK(fmi.UpdateDiscreteStates(inst, &need_update, &terminate, &nominals_changed, &values_changed, &next_defined,
                                 &next_time));
     if (terminate)
@@ -209,8 +214,12 @@ int main(int argc, char **argv)
     same("derivatives of instance b", der_a, der_b, nx);
 
     OK(fmi.Terminate(a));
-    OK(fmi.Reset(a));
     size_t n = 12345;
+    OK(fmi.GetNumberOfContinuousStates(a, &n));
+    if (n != nx)
+        FAIL("a: %zu continuous states when terminated, expected %zu", n, nx);
+    OK(fmi.Reset(a));
+    n = 12345;
     OK(fmi.GetNumberOfContinuousStates(a, &n));
     if (n != nx)
         FAIL("a: %zu continuous states after Reset, expected %zu", n, nx);
