@@ -64,8 +64,10 @@ def libpython() -> Path | None:
 
 
 def compiler() -> str | None:
-    cc = os.environ.get("CC") or "cc"
-    return shutil.which(cc) or shutil.which("gcc")
+    """The C compiler: ``CC`` when set (and then only it), else ``cc`` or ``gcc`` on the PATH."""
+    if os.environ.get("CC"):
+        return shutil.which(os.environ["CC"])
+    return shutil.which("cc") or shutil.which("gcc")
 
 
 def loader_problem() -> str | None:
@@ -73,7 +75,8 @@ def loader_problem() -> str | None:
     if sys.platform != "linux":
         return f"the loader is built on Linux only (this is {sys.platform})"
     if compiler() is None:
-        return "no C compiler (cc or gcc, or set CC)"
+        return f"no C compiler ({os.environ['CC']!r} from CC)" if os.environ.get("CC") else \
+            "no C compiler (cc or gcc on the PATH, or set CC)"
     if libpython() is None:
         return f"the building Python ({sys.executable}) has no shared libpython (built without --enable-shared)"
     if not (Path(sysconfig.get_paths()["include"]) / "Python.h").is_file():

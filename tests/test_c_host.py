@@ -251,3 +251,21 @@ def test_the_c_host_couples_case01_as_the_native_run(host, fmus, tmp_path):
     deviation = np.max(np.abs(c[:, 1:] - expected) / scale)
     print(f"C host vs native run, Case 1, 20 ms: largest deviation {deviation:.2e} of the signal's peak")
     assert deviation < 1e-9
+
+
+def test_without_a_compiler_the_builder_warns_and_ships_pythonfmu3s_binary(tmp_path, monkeypatch):
+    """No C compiler (CC names none): a warning says what is missing and that the FMU loads in Python
+    hosts only; the FMU holds pythonfmu3's binary alone, and FMPy still runs it."""
+    from fmus.builder import FmuLoaderWarning, build_fmu
+
+    monkeypatch.setenv("CC", str(tmp_path / "no_such_cc"))
+    with pytest.warns(FmuLoaderWarning, match="no C compiler.*Python hosts only"):
+        fmu = build_fmu("contact", None, tmp_path)
+    folder = tmp_path / "unpacked"
+    with zipfile.ZipFile(fmu) as z:
+        names = z.namelist()
+        z.extractall(folder)
+    assert "binaries/x86_64-linux/SquealContact.so" in names
+    assert not [n for n in names if n.endswith("_pythonfmu3.so") or n.endswith("python_runtime.txt")]
+    out, _ = fmpy_values(fmu, folder, "contact")
+    assert np.all(np.isfinite(out)) and np.any(out != 0)
