@@ -289,12 +289,27 @@ static int probe_import(const char *resources, fmi3InstanceEnvironment env, fmi3
     return rc;
 }
 
+/* the importer's resourcePath, or (NULL or empty: allowed by FMI 3.0) the FMU's resources folder
+   beside binaries/<platform>/ (pythonfmu3 needs one) */
+static const char *resources_of(fmi3String resourcePath, char *buf, size_t n)
+{
+    char folder[4096];
+    if (resourcePath && *resourcePath)
+        return resourcePath;
+    if (!own_folder(folder, sizeof folder))
+        return NULL;
+    snprintf(buf, n, "%s/../../resources/", folder);
+    return buf;
+}
+
 FMI3_Export const char *fmi3GetVersion(void) { return fmi3Version; }
 
 FMI3_Export fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
     fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn, fmi3InstanceEnvironment instanceEnvironment,
     fmi3LogMessageCallback logMessage)
 {
+    char buf[4200];
+    resourcePath = resources_of(resourcePath, buf, sizeof buf);
     if (ensure_ready(resourcePath, instanceEnvironment, logMessage) != 0 ||
         probe_import(resourcePath, instanceEnvironment, logMessage) != 0)
         return NULL;
@@ -308,6 +323,8 @@ FMI3_Export fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fm
     size_t nRequiredIntermediateVariables, fmi3InstanceEnvironment instanceEnvironment,
     fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback intermediateUpdate)
 {
+    char buf[4200];
+    resourcePath = resources_of(resourcePath, buf, sizeof buf);
     if (ensure_ready(resourcePath, instanceEnvironment, logMessage) != 0 ||
         probe_import(resourcePath, instanceEnvironment, logMessage) != 0)
         return NULL;
@@ -322,6 +339,8 @@ FMI3_Export fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceNa
     fmi3LogMessageCallback logMessage, fmi3ClockUpdateCallback clockUpdate, fmi3LockPreemptionCallback lockPreemption,
     fmi3UnlockPreemptionCallback unlockPreemption)
 {
+    char buf[4200];
+    resourcePath = resources_of(resourcePath, buf, sizeof buf);
     if (ensure_ready(resourcePath, instanceEnvironment, logMessage) != 0 ||
         probe_import(resourcePath, instanceEnvironment, logMessage) != 0)
         return NULL;

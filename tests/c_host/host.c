@@ -84,12 +84,13 @@ static void all_finite(const char *what, const double *v, size_t n)
             FAIL("%s[%zu] is not finite", what, i);
 }
 
-static fmi3Instance instantiate(const char *name)
+/* resources: the FMU's resources folder, or NULL (FMI 3.0 lets an importer give none) */
+static fmi3Instance instantiate(const char *name, int with_resources)
 {
     char resources[4096];
     snprintf(resources, sizeof resources, "%s/resources/", dir);
-    fmi3Instance inst = fmi.InstantiateModelExchange(name, token, resources, fmi3False, fmi3False, (void *)name,
-                                                     logger);
+    fmi3Instance inst = fmi.InstantiateModelExchange(name, token, with_resources ? resources : NULL, fmi3False,
+                                                     fmi3False, (void *)name, logger);
     if (!inst)
         FAIL("fmi3InstantiateModelExchange(%s) returned NULL", name);
     size_t n = 12345;
@@ -203,12 +204,12 @@ int main(int argc, char **argv)
         FAIL("fmi3GetVersion returned %s", fmi.GetVersion());
 
     static double out_a[CAP], der_a[CAP], out_b[CAP], der_b[CAP];
-    fmi3Instance a = instantiate("a");
+    fmi3Instance a = instantiate("a", 1);
     initialise_and_evaluate(a, "a", out_a, der_a);
     print("outputs", out_a, nout);
     print("derivatives", der_a, nx);
 
-    fmi3Instance b = instantiate("b");               /* a second instance alongside the first */
+    fmi3Instance b = instantiate("b", 1);               /* a second instance alongside the first */
     initialise_and_evaluate(b, "b", out_b, der_b);
     same("outputs of instance b", out_a, out_b, nout);
     same("derivatives of instance b", der_a, der_b, nx);
@@ -231,7 +232,7 @@ int main(int argc, char **argv)
     OK(fmi.Terminate(b));
     fmi.FreeInstance(b);
 
-    fmi3Instance c = instantiate("c");               /* instantiate again after freeing */
+    fmi3Instance c = instantiate("c", 0);            /* again after freeing; no resourcePath */
     initialise_and_evaluate(c, "c", out_b, der_b);
     same("outputs of a new instance", out_a, out_b, nout);
     same("derivatives of a new instance", der_a, der_b, nx);
