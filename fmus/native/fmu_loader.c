@@ -139,7 +139,19 @@ static int start_python(const char *resources)
         return -1;
     }
     if (Py_IsInitialized_fn())
-        return 0;                          /* a host's interpreter, or ours from an earlier load */
+        return 0;                          /* a host's interpreter, or ours from an earlier load (the calls made
+                                              on a running interpreter are of the stable ABI) */
+    /* starting one uses PyConfig, whose layout is that of the headers this loader was compiled with */
+    __typeof__(&Py_GetVersion) PYFN(Py_GetVersion);
+    int major = 0, minor = 0;
+    if (!Py_GetVersion_fn || sscanf(Py_GetVersion_fn(), "%d.%d", &major, &minor) != 2 ||
+        major != PY_MAJOR_VERSION || minor != PY_MINOR_VERSION) {
+        snprintf(failure, sizeof failure, "the Python runtime %s is Python %d.%d; this FMU was built with Python "
+                 "%d.%d and starts only that version (set %s and %s to a Python %d.%d with the curve-squeal "
+                 "package's environment, or rebuild the FMU)", libpython, major, minor, PY_MAJOR_VERSION,
+                 PY_MINOR_VERSION, ENV_LIBPYTHON, ENV_PYTHON, PY_MAJOR_VERSION, PY_MINOR_VERSION);
+        return -1;
+    }
 
     setting(resources, ENV_PYTHON, "executable", executable, sizeof executable);
     if (!executable[0]) {
