@@ -269,3 +269,34 @@ def test_without_a_compiler_the_builder_warns_and_ships_pythonfmu3s_binary(tmp_p
     assert not [n for n in names if n.endswith("_pythonfmu3.so") or n.endswith("python_runtime.txt")]
     out, _ = fmpy_values(fmu, folder, "contact")
     assert np.all(np.isfinite(out)) and np.any(out != 0)
+
+
+def test_two_wheel_fmus_in_one_c_process_do_not_interfere(host, fmus, tmp_path):
+    """Two wheel FMUs of one model identifier (Class 158 and the single-mode wheel) in one C process,
+    each kicked by a lateral pulse: the Class 158 wheel's response is the one it gives alone."""
+    from fmus.builder import cached_fmu
+
+    single = cached_fmu("wheel", DATA_DIR / "single_mode_wheel.yaml")
+    folder = tmp_path / "single"
+    with zipfile.ZipFile(single) as z:
+        z.extractall(folder)
+
+    def spec(wheels):
+        lines = []
+        for name, f in wheels:
+            md, v = description(f), variables(f)
+            lines += [f"fmu {name} {f} {md['id']} {md['token']} {md['nx']}",
+                      f"pulse {name} {v['force_lateral'][0]} 100.0 0.0 1e-4",
+                      f"record {name} {v['velocity_lateral'][0]}"]
+        path = tmp_path / f"{len(wheels)}.spec"
+        path.write_text("\n".join(lines + ["run 1e-5 300 10"]) + "\n")
+        r = subprocess.run([str(host), "couple", str(path)], capture_output=True, text=True, env=clean_env(),
+                           timeout=120)
+        assert r.returncode == 0 and r.stdout.endswith("done\n"), r.stderr[-4000:]
+        return np.array([[float(x) for x in li.split()] for li in r.stdout.splitlines()[:-1]])
+
+    both = spec([("class158", fmus["wheel"][1]), ("single", folder)])
+    alone = spec([("class158", fmus["wheel"][1])])
+    np.testing.assert_array_equal(both[:, :2], alone)
+    assert np.max(np.abs(both[:, 1])) > 0 and np.max(np.abs(both[:, 2])) > 0
+    assert not np.allclose(both[:, 1], both[:, 2])                  # two different wheels answered
