@@ -50,12 +50,13 @@ class RationalRail:
         t = self._t_sub()
         return t @ self.nominal_mobility(omega) @ t.T
 
-    def state_space(self) -> StateSpace:
+    def nominal_state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(A, B0, C0) at the nominal point: the four point mobilities block-diagonal (Eqs 5.15-5.20)."""
         blocks = [self.functions[k].realisation() for k in DIRECTION_KEYS]
         n = sum(b[0].shape[0] for b in blocks)
-        a = np.zeros((n + 1, n + 1))
-        b = np.zeros((n + 1, 4))
-        c0 = np.zeros((4, n + 1))
+        a = np.zeros((n, n))
+        b = np.zeros((n, 4))
+        c0 = np.zeros((4, n))
         i = 0
         for d, (ba, bb, bc) in enumerate(blocks):
             k = ba.shape[0]
@@ -63,6 +64,16 @@ class RationalRail:
             b[i:i + k, d] = bb
             c0[d, i:i + k] = bc
             i += k
+        return a, b, c0
+
+    def state_space(self) -> StateSpace:
+        a0, b0, c0 = self.nominal_state_space()
+        n = a0.shape[0]
+        a = np.zeros((n + 1, n + 1))
+        a[:n, :n] = a0
+        b = np.zeros((n + 1, 4))
+        b[:n] = b0
+        c0 = np.hstack([c0, np.zeros((4, 1))])
         t = self._t_sub()
         b = b @ t.T                 # nominal-point forces from contact forces: f0 = T^T f1
         c = t @ c0                  # contact velocities from nominal-point ones: v1 = T v0

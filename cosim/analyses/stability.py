@@ -17,6 +17,7 @@ import numpy as np
 
 from components.contact import friction_derivatives
 from cosim.frequency.loop import LoopBlocks
+from cosim.frequency.multi_contact import ContactPoint, MultiContactBlocks, multi_contact_blocks
 from cosim.frequency.nyquist import analyse, count_unstable, unstable_roots
 from cosim.output.plotting import figure
 from cosim.output.results import ResultsFolder
@@ -34,10 +35,18 @@ def _linearised_fmu(scenario, role, labels_from):
         b.terminate()
 
 
-def blocks_from_scenario(scenario) -> LoopBlocks:
-    """The loop of a scenario; a third-party wheel or rail FMU enters linearised (cosim/master/fmu_linear.py)."""
-    model = scenario.contact_model()
-    d = friction_derivatives(model, scenario.steady_creepages())
+def blocks_from_scenario(scenario) -> LoopBlocks | MultiContactBlocks:
+    """The loop of a scenario; a third-party wheel or rail FMU enters linearised (cosim/master/fmu_linear.py).
+    With ``contact.second_patch`` the loop of both patches (cosim/frequency/multi_contact.py), from the wheel
+    and rail definitions (an FMU has one contact point)."""
+    patches = range(len(scenario.patches()))
+    derivatives = [friction_derivatives(scenario.contact_model(i), scenario.steady_creepages(i)) for i in patches]
+    speed = scenario.contact.rolling_speed_m_s
+    if len(derivatives) > 1:              # the scenario refuses an FMU with a second patch
+        return multi_contact_blocks([scenario.wheel_structure(i) for i in patches],
+                                    [scenario.rail_structure(i) for i in patches],
+                                    [ContactPoint(scenario.hertz_stiffness(i), d) for i, d in zip(patches, derivatives,
+                                                                                                 strict=True)], speed)
     wheel = scenario.wheel_structure()
     if scenario.wheel.fmu is not None:
         wheel = _linearised_fmu(scenario, "wheel", wheel)
@@ -45,7 +54,7 @@ def blocks_from_scenario(scenario) -> LoopBlocks:
     if scenario.rail.fmu is not None:
         rail = _linearised_fmu(scenario, "rail", None)
     return LoopBlocks(wheel=wheel, rail=rail, hertz_stiffness=scenario.hertz_stiffness(),
-                      derivatives=d, rolling_speed=scenario.contact.rolling_speed_m_s)
+                      derivatives=derivatives[0], rolling_speed=speed)
 
 
 #: the largest static approach of the contact spring (1.5 N0 / k_H) as a fraction of the patch size sqrt(ab)
@@ -60,21 +69,31 @@ def _finite(x) -> bool:
     return bool(np.all(np.isfinite(np.asarray(x, dtype=complex))))
 
 
-def operating_point_problems(scenario, blocks: LoopBlocks) -> list[str]:
-    """Why the loop linearised at the scenario's operating point cannot be trusted (module docstring); [] if it can."""
-    d = blocks.derivatives
-    n0, kh = d.normal_load, blocks.hertz_stiffness
+def operating_point_problems(scenario, blocks: LoopBlocks | MultiContactBlocks) -> list[str]:
+    """Why the loop linearised at the scenario's operating point cannot be trusted (module docstring); [] if it can.
+    Each patch is checked (the second one's problems say so)."""
+    contacts = getattr(blocks, "contacts", None) or (ContactPoint(blocks.hertz_stiffness, blocks.derivatives),)
+    problems = []
+    for i, c in enumerate(contacts):
+        prefix = "" if i == 0 else "the second patch: "
+        problems += [prefix + p for p in _contact_problems(scenario.contact_model(i), c, blocks.rolling_speed)]
+    return problems
+
+
+def _contact_problems(model, contact: ContactPoint, rolling_speed: float) -> list[str]:
+    d = contact.derivatives
+    n0, kh = d.normal_load, contact.hertz_stiffness
     quantities = {"the normal load N0": n0, "the contact stiffness k_H": kh,
-                  "the rolling speed": blocks.rolling_speed, "the friction coefficients at the steady state": d.mu,
+                  "the rolling speed": rolling_speed, "the friction coefficients at the steady state": d.mu,
                   "their derivatives": (d.d_mu_d_gamma, d.d_mu_d_normal_load)}
     problems = [f"{name} is not finite" for name, v in quantities.items()
                 if not all(_finite(x) for x in (v if isinstance(v, tuple) else (v,)))]
     if problems:
         return problems
-    if not _finite(blocks.h1()):
+    if not _finite(LoopBlocks(None, None, kh, d, rolling_speed).h1()):
         return ["the friction feedback H1 = N0 d mu/d gamma / V0 is not finite"]
     if n0 > 0 and kh > 0:
-        a, b = scenario.contact_model().semi_axes_at(n0)
+        a, b = model.semi_axes_at(n0)
         approach, patch = 1.5 * n0 / kh, math.sqrt(a * b)
         if not approach <= MAX_APPROACH_TO_PATCH * patch:
             problems.append(f"the steady normal load {n0:.3g} N compresses the contact spring (k_H = {kh:.3g} N/m) "
@@ -97,8 +116,9 @@ UNITS = ("m/(N s)", "m/(N s)", "m/(N s)", "rad/(N m s)")
 
 def stability_summary(scenario, blocks, r) -> dict:
     d = blocks.derivatives
-    return {
+    out = {
         "analysis": "stability",
+        "contacts": blocks.n_contacts,
         "title": scenario.title,
         "trusted": True,
         "unstable": [{k: c[k] for k in ("frequency_hz", "loop_gain", "mode", "wheel_mode_id")} for c in r.unstable],
@@ -118,6 +138,16 @@ def stability_summary(scenario, blocks, r) -> dict:
         "frequency_range_hz": scenario.frequency.range_hz,
         "grid": r.timings,
     }
+    if blocks.n_contacts > 1:        # two-point contact: the second patch's steady state (frequency domain only)
+        c = blocks.contacts[1]
+        d2 = c.derivatives
+        out["second_patch"] = {
+            "creepages": list(d2.creepages), "normal_load_N": d2.normal_load, "mu": d2.mu.tolist(),
+            "d_mu_d_gamma": d2.d_mu_d_gamma.tolist(), "d_mu_d_normal_load": d2.d_mu_d_normal_load.tolist(),
+            "hertz_stiffness_N_m": c.hertz_stiffness,
+            "note": "both patches in the frequency-domain loop (point and cross mobilities); the time domain runs "
+                    "the main patch only"}
+    return out
 
 
 def _plots(res: ResultsFolder, scenario, blocks, r):
@@ -205,10 +235,12 @@ def run_stability(scenario, out_dir, *, plots: bool = True, density: float = 1.0
     if not all(_finite(x) for x in (r.loci, r.det, r.roots_full, r.roots_wheel_only)):
         _untrusted(res, scenario, ["the open loop or the closed-loop roots are not finite"])
     summary = stability_summary(scenario, blocks, r)
+    siso = {} if r.siso_lateral is None else {"q_siso_lateral": r.siso_lateral}
     res.write_npz("eigenloci.npz", frequency_hz=r.frequency_hz, eigenloci=r.loci, det_i_minus_q=r.det,
-                  roots_full=r.roots_full, roots_wheel_only=r.roots_wheel_only, q_siso_lateral=r.siso_lateral)
-    res.write_csv("eigenloci.csv", ["frequency_hz"] + [f"{p}_q{k + 1}" for k in range(3) for p in ("re", "im")],
-                  np.column_stack([r.frequency_hz] + [x for k in range(3) for x in (r.loci[:, k].real,
+                  roots_full=r.roots_full, roots_wheel_only=r.roots_wheel_only, **siso)
+    n = r.loci.shape[1]
+    res.write_csv("eigenloci.csv", ["frequency_hz"] + [f"{p}_q{k + 1}" for k in range(n) for p in ("re", "im")],
+                  np.column_stack([r.frequency_hz] + [x for k in range(n) for x in (r.loci[:, k].real,
                                                                                      r.loci[:, k].imag)]))
     res.write_mat("eigenloci.mat", frequency_hz=r.frequency_hz, eigenloci=r.loci, roots_full=r.roots_full,
                   roots_wheel_only=r.roots_wheel_only)

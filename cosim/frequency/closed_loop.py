@@ -9,6 +9,8 @@ linearised). With the wheel states x_w, rail states x_r (their state spaces from
 friction in the chosen tangential directions (the thesis: the lateral one) and the normal force;
 A_c = A_w + B K C. It ignores the rail and the coupling between directions, so its roots can
 differ from (b): the thesis found Case 5 stable in (a) but unstable in the Nyquist analysis.
+N contacts (cosim/frequency/multi_contact.py): the same with 4N forces, each contact its own spring and
+friction law, the structures' state spaces with 4N inputs and outputs (components/structures/multipoint.py).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosim.frequency.loop import NORMAL, TANGENTIAL, LoopBlocks
+from cosim.frequency.loop import LoopBlocks, contact_indices
 
 
 @dataclass
@@ -27,33 +29,25 @@ class Roots:
 
 
 def _force_gains(blocks: LoopBlocks, ssw, ssr, directions):
-    """Matrices Kw, Kr with f (1,2,3,6) = Kw x_w + Kr x_r."""
-    nw = ssw.n_states
-    nr = ssr.n_states if ssr is not None else 0
-    kw = np.zeros((4, nw))
-    kr = np.zeros((4, nr))
-    k_h = blocks.hertz_stiffness
-    # normal force
-    kw[NORMAL] = k_h * ssw.c_displacement
+    """Matrices Kw, Kr with f (1, 2, 3, 6 at each contact) = Kw x_w + Kr x_r; N contacts: 4N rows, the
+    friction in ``directions`` (indices into (1, 2, 6)) at every contact."""
+    n = blocks.n_contacts
+    tan, nrm = contact_indices(n)
+    kw = np.zeros((4 * n, ssw.n_states))
+    kr = np.zeros((4 * n, ssr.n_states if ssr is not None else 0))
+    k_h = blocks.hertz_stiffnesses()[:, None]
+    # normal forces f3_k = k_H,k (d_w,k - d_r,k)
+    kw[nrm] = k_h * np.reshape(ssw.c_displacement, (n, -1))
     if ssr is not None:
-        kr[NORMAL] = -k_h * ssr.c_displacement
-    h1 = blocks.h1()
-    gain = blocks.normal_force_gain()
-    t = TANGENTIAL
+        kr[nrm] = -k_h * np.reshape(ssr.c_displacement, (n, -1))
     sel = np.zeros(3, dtype=bool)
     sel[list(directions)] = True
-    for a, i in enumerate(t):
-        if not sel[a]:
-            continue
-        for b, j in enumerate(t):
-            if not sel[b]:
-                continue
-            kw[i] -= h1[a, b] * ssw.c[j]
-            if ssr is not None:
-                kr[i] += h1[a, b] * ssr.c[j]
-        kw[i] += gain[a] * kw[NORMAL]
-        if ssr is not None:
-            kr[i] += gain[a] * kr[NORMAL]
+    sel = np.tile(sel, n)
+    h1 = np.where(sel[:, None] & sel[None, :], blocks.h1(), 0.0)
+    gain = np.where(sel[:, None], np.reshape(blocks.normal_force_gain(), (3 * n, n)), 0.0)
+    kw[tan] = -h1 @ ssw.c[tan] + gain @ kw[nrm]
+    if ssr is not None:
+        kr[tan] = h1 @ ssr.c[tan] + gain @ kr[nrm]
     return kw, kr
 
 

@@ -15,6 +15,17 @@ The closed-loop characteristic function is det(I - Q) = det(M)/Y33, where M is t
 of friction law and normal constraint; Y33, a sum of passive point mobilities, has no zeros in
 the right half-plane, so det(I - Q) has no unstable poles and the number of unstable closed-loop
 poles is the number of clockwise encirclements of the origin by det(I - Q(j omega)).
+
+N contacts on one wheel and one rail (two-point contact, cosim/frequency/multi_contact.py) are the same
+equations with blocks: Y is 4N x 4N (components/structures/multipoint.py: point and cross mobilities, each
+contact in its own frame), Y33 the N x N block of the normal directions, Y_F3 the 3N x N block; the normal
+constraint V3 = 0 at every contact gives F3 = -Y33^-1 Y_3F F_F and
+    G = Y_FF - Y_F3 Y33^-1 Y_3F                        (3N x 3N; Eqs 5.53-5.58 for N = 1)
+    H1 = blockdiag(H1_k), H2 = -K Y33^-1 Y_3F          (K: 3N x N, column k contact k's mu + N0 dmu/dN)
+H2 couples the contacts through Y33^-1 even though each friction law sees its own contact only. The
+Hermitian part of Y33(s) is positive definite for Re s > 0 (passive structures plus the contact springs
+s / k_H), so det Y33 has no zeros there and the encirclement count holds for N contacts as for one. For
+N = 1 these functions are those of the single contact.
 """
 
 from __future__ import annotations
@@ -39,9 +50,15 @@ class LoopBlocks:
     derivatives: FrictionDerivatives
     rolling_speed: float
 
+    n_contacts = 1
+
     @property
     def normal_load(self) -> float:
         return self.derivatives.normal_load
+
+    def hertz_stiffnesses(self) -> np.ndarray:
+        """k_H per contact, (1,)."""
+        return np.array([self.hertz_stiffness])
 
     def h1(self) -> np.ndarray:
         """Eq 5.64: frictional impedance (N0/V0) dmu/dgamma, 3 x 3 in (1, 2, 6) [N s/m]."""
@@ -61,28 +78,38 @@ class LoopBlocks:
         return {"wheel": yw, "rail": yr, "contact": yc, "total": yw + yr + yc}
 
 
+def contact_indices(n_contacts: int) -> tuple[np.ndarray, np.ndarray]:
+    """(tangential, normal) indices into the 4N directions of N contacts, contact by contact: (3N,), (N,)."""
+    k = 4 * np.arange(n_contacts)
+    return (k[:, None] + TANGENTIAL[None, :]).ravel(), k + NORMAL
+
+
+def _blocks(y_total: np.ndarray):
+    """(Y_F3, Y33^-1 Y_3F, Y_FF) of the total mobility (..., 4N, 4N)."""
+    t, n = contact_indices(y_total.shape[-1] // 4)
+    y33 = y_total[..., n[:, None], n[None, :]]
+    y_3f = y_total[..., n[:, None], t[None, :]]
+    return y_total[..., t[:, None], n[None, :]], np.linalg.solve(y33, y_3f), y_total[..., t[:, None], t[None, :]]
+
+
 def g_matrix(y_total: np.ndarray) -> np.ndarray:
-    """Eqs 5.53-5.58: G (..., 3, 3) from the total mobility (..., 4, 4)."""
-    t = TANGENTIAL
-    y_ff = y_total[..., t[:, None], t[None, :]]
-    y_f3 = y_total[..., t, NORMAL]
-    y_3f = y_total[..., NORMAL, t]
-    y33 = y_total[..., NORMAL, NORMAL]
-    return y_ff - y_f3[..., :, None] * y_3f[..., None, :] / y33[..., None, None]
+    """Eqs 5.53-5.58: G (..., 3N, 3N) = Y_FF - Y_F3 Y33^-1 Y_3F from the total mobility (..., 4N, 4N)."""
+    y_f3, y33_inv_y3f, y_ff = _blocks(y_total)
+    return y_ff - y_f3 @ y33_inv_y3f
 
 
 def h2_matrix(y_total: np.ndarray, normal_force_gain: np.ndarray) -> np.ndarray:
-    """Eq 5.65: H2 (..., 3, 3) = -(mu + N0 dmu/dN) [Y31 Y32 Y36] / Y33."""
-    t = TANGENTIAL
-    y_3f = y_total[..., NORMAL, t]
-    y33 = y_total[..., NORMAL, NORMAL]
-    return -normal_force_gain[None, :, None] * y_3f[..., None, :] / y33[..., None, None]
+    """Eq 5.65: H2 (..., 3N, 3N) = -K Y33^-1 Y_3F; K (3N, N) (or (3,) for one contact): mu + N0 dmu/dN."""
+    _, y33_inv_y3f, _ = _blocks(y_total)
+    n = y33_inv_y3f.shape[-2]
+    k = np.reshape(normal_force_gain, (3 * n, n))
+    return -k @ y33_inv_y3f
 
 
 @dataclass
 class OpenLoop:
     frequency_hz: np.ndarray
-    q: np.ndarray                   # (f, 3, 3)
+    q: np.ndarray                   # (f, 3N, 3N)
     g: np.ndarray
     h1: np.ndarray
     h2: np.ndarray
@@ -114,4 +141,5 @@ def siso_lateral(blocks: LoopBlocks, frequency_hz: np.ndarray) -> np.ndarray:
     return h1_22 * g22 + h2_22
 
 
-__all__ = ["TANGENTIAL", "NORMAL", "LoopBlocks", "g_matrix", "h2_matrix", "OpenLoop", "open_loop", "siso_lateral"]
+__all__ = ["TANGENTIAL", "NORMAL", "contact_indices", "LoopBlocks",
+           "g_matrix", "h2_matrix", "OpenLoop", "open_loop", "siso_lateral"]

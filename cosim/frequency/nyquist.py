@@ -25,7 +25,8 @@ from cosim.frequency.loop import LoopBlocks, OpenLoop, open_loop, siso_lateral
 #: the length that makes the spin creepage comparable with the others when the dominant direction of
 #: the wheel-only roots is chosen: a typical sqrt(ab) of 5 mm (the loop does not carry the ellipse)
 TYPICAL_SQRT_AB_M = 0.005
-_PERMS = np.array(list(itertools.permutations(range(3))))
+#: the eigenloci are tracked over all orderings: 3 per contact, at most two contacts (6! = 720 orderings)
+MAX_TRACKED_LOCI = 6
 
 
 def _resonances(blocks: LoopBlocks):
@@ -42,13 +43,17 @@ def _track(q_eigs, perms):
     out = np.empty_like(q_eigs)
     n, m = q_eigs.shape
     out[0] = q_eigs[0]
+    cost = np.empty((m, m))
     for i in range(1, n):
+        for j in range(m):
+            for k in range(m):
+                cost[j, k] = abs(q_eigs[i, j] - out[i - 1, k])
         best = 1e300
         kb = 0
         for p in range(perms.shape[0]):
             c = 0.0
             for k in range(m):
-                c += abs(q_eigs[i, perms[p, k]] - out[i - 1, k])
+                c += cost[perms[p, k], k]
             if c < best:
                 best = c
                 kb = p
@@ -60,8 +65,15 @@ def _track(q_eigs, perms):
 def track_eigenloci(q_eigs: np.ndarray) -> np.ndarray:
     """Order the eigenvalues at each frequency so that each column is a continuous locus."""
     q = np.array(q_eigs, dtype=complex)
+    m = q.shape[1]
+    if m > MAX_TRACKED_LOCI:
+        raise ValueError(f"{m} eigenloci: at most {MAX_TRACKED_LOCI} (two contacts) are tracked")
     q[0] = q[0][np.argsort(-np.abs(q[0]))]
-    return _track(q, _PERMS)
+    return _track(q, _perms(m))
+
+
+def _perms(m: int) -> np.ndarray:
+    return np.array(list(itertools.permutations(range(m))))
 
 
 def real_axis_crossings(f: np.ndarray, loci: np.ndarray) -> list[dict]:
@@ -132,7 +144,7 @@ class StabilityResult:
     nyquist_raw: float
     roots_full: np.ndarray
     roots_wheel_only: np.ndarray
-    siso_lateral: np.ndarray
+    siso_lateral: np.ndarray | None
     siso_unstable: list
     open_loop: OpenLoop
     timings: dict = field(default_factory=dict)
@@ -164,7 +176,9 @@ def _tail_frequency(blocks: LoopBlocks, f_start: float) -> float:
 
 def analyse(blocks: LoopBlocks, frequency_range_hz=(0.0, 5000.0), density: float = 1.0,
             dominant_direction: int | None = None) -> StabilityResult:
-    """Frequency-domain stability of one contact (Sections 5.6, 5.7) and closed-loop roots."""
+    """Frequency-domain stability (Sections 5.6, 5.7) and closed-loop roots: one contact (LoopBlocks) or
+    two (cosim/frequency/multi_contact.MultiContactBlocks; the lateral-only SISO loop is then not formed:
+    ``siso_lateral`` None, ``siso_unstable`` empty)."""
     t0 = time.perf_counter()
     f_lo = max(float(frequency_range_hz[0]), 1e-2)
     f_hi = float(frequency_range_hz[1])
@@ -183,7 +197,7 @@ def analyse(blocks: LoopBlocks, frequency_range_hz=(0.0, 5000.0), density: float
         q = open_loop(blocks, ff).q
         tr = np.trace(q, axis1=1, axis2=2)
         c2 = 0.5 * (tr ** 2 - np.trace(q @ q, axis1=1, axis2=2))
-        return np.column_stack([np.linalg.det(np.eye(3)[None] - q), tr, c2, np.linalg.det(q)])
+        return np.column_stack([np.linalg.det(np.eye(q.shape[-1])[None] - q), tr, c2, np.linalg.det(q)])
 
     f, v = refine_where(grid, values)
     t1 = time.perf_counter()
@@ -214,11 +228,13 @@ def analyse(blocks: LoopBlocks, frequency_range_hz=(0.0, 5000.0), density: float
         dominant_direction = int(np.argmax(g)) if g.max() > 0 else 1
     r_wheel = np.linalg.eigvals(wheel_only_closed_loop(blocks, (dominant_direction,)))
     t3 = time.perf_counter()
-    q_siso = siso_lateral(blocks, f)
-    siso_cross = [c for c in real_axis_crossings(f, q_siso[:, None]) if f_lo <= c["frequency_hz"] <= f_hi]
-    for c in siso_cross:
-        c["mode"], c["wheel_mode_id"] = _mode_of(blocks, c["frequency_hz"])
-    siso_unstable = [c for c in siso_cross if c["loop_gain"] > 1.0]
+    q_siso, siso_unstable = None, []
+    if blocks.n_contacts == 1:
+        q_siso = siso_lateral(blocks, f)
+        siso_cross = [c for c in real_axis_crossings(f, q_siso[:, None]) if f_lo <= c["frequency_hz"] <= f_hi]
+        for c in siso_cross:
+            c["mode"], c["wheel_mode_id"] = _mode_of(blocks, c["frequency_hz"])
+        siso_unstable = [c for c in siso_cross if c["loop_gain"] > 1.0]
     return StabilityResult(f, loci, det, crossings, unstable, max_gain, count, raw, r_full, r_wheel, q_siso,
                            siso_unstable, ql,
                            timings={"grid_s": t1 - t0, "nyquist_s": t2 - t1, "roots_s": t3 - t2,
@@ -242,5 +258,5 @@ def count_unstable(lam: np.ndarray, tol: float = 1e-9) -> int:
     return int(np.sum(lam.real > tol * np.maximum(np.abs(lam), 1.0)))
 
 
-__all__ = ["TYPICAL_SQRT_AB_M", "track_eigenloci", "real_axis_crossings", "max_modulus_crossings",
+__all__ = ["TYPICAL_SQRT_AB_M", "MAX_TRACKED_LOCI", "track_eigenloci", "real_axis_crossings", "max_modulus_crossings",
            "nyquist_unstable_count", "StabilityResult", "analyse", "unstable_roots", "count_unstable"]

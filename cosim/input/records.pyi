@@ -154,6 +154,71 @@ class ContactSettingsContactCreepCoefficients:
     def as_dict(self) -> dict[str, Any]: ...
 
 @dataclass(frozen=True)
+class ContactSettingsContactSecondPatchSemiAxesM:
+    """contact ellipse at N0 (a record of cosim.input.scenario)"""
+    a: float
+    """[m] along the rolling direction (10 um to 0.1 m)"""
+    b: float
+    """[m] lateral (10 um to 0.1 m)"""
+    def as_dict(self) -> dict[str, Any]: ...
+
+@dataclass(frozen=True)
+class ContactSettingsContactSecondPatchCreepages:
+    """steady creepages in the squeal-model convention (docs/conventions.md) (a record of cosim.input.scenario)"""
+    longitudinal: float
+    """gamma10 (rail - wheel)"""
+    lateral: float
+    """gamma20 (rail - wheel)"""
+    spin_per_m: float
+    """[1/m] gamma60"""
+    def as_dict(self) -> dict[str, Any]: ...
+
+@dataclass(frozen=True)
+class ContactSettingsContactSecondPatchWheelContactPositionM:
+    """contact position relative to the body's nominal contact point (a record of cosim.input.scenario)"""
+    lateral: float
+    """[m] lateral offset ly of the contact from the nominal point"""
+    vertical: float
+    """[m] vertical offset lz of the contact from the nominal point"""
+    def as_dict(self) -> dict[str, Any]: ...
+
+@dataclass(frozen=True)
+class ContactSettingsContactSecondPatchRailContactPositionM:
+    """contact position relative to the body's nominal contact point (a record of cosim.input.scenario)"""
+    lateral: float
+    """[m] lateral offset ly of the contact from the nominal point"""
+    vertical: float
+    """[m] vertical offset lz of the contact from the nominal point"""
+    def as_dict(self) -> dict[str, Any]: ...
+
+@dataclass(frozen=True)
+class ContactSettingsContactSecondPatch:
+    """two-point contact (tread and flange): the wheel's second contact patch, its own load, equivalent ellipse,
+    contact angle, creepages and positions on the wheel and the rail (relative to their nominal points);
+    friction law, steel and FASTSIM settings as the main contact. Both patches excite the wheel and the rail
+    through their point and cross mobilities in `cosim stability` (docs/contact-patches.md, 'Two-point contact
+    in the squeal model'); the time domain runs the main patch only. null: one contact (a record of
+    cosim.input.scenario)
+    """
+    normal_load_N: float
+    """[N] steady normal load N0 (at most 1 MN: a wheel carries about 100 kN)"""
+    semi_axes_m: ContactSettingsContactSecondPatchSemiAxesM
+    """contact ellipse at N0"""
+    hertz_stiffness_N_m: float | None
+    """[N/m] linearised contact stiffness k_H (1e3 to 1e12 N/m; steel wheels about 1e9); null = from the ellipse
+    (Hertz)
+    """
+    contact_angle_deg: float
+    """[deg] rotation of the contact plane about the rolling direction"""
+    creepages: ContactSettingsContactSecondPatchCreepages
+    """steady creepages in the squeal-model convention (docs/conventions.md)"""
+    wheel_contact_position_m: ContactSettingsContactSecondPatchWheelContactPositionM
+    """contact position relative to the body's nominal contact point"""
+    rail_contact_position_m: ContactSettingsContactSecondPatchRailContactPositionM
+    """contact position relative to the body's nominal contact point"""
+    def as_dict(self) -> dict[str, Any]: ...
+
+@dataclass(frozen=True)
 class ContactSettingsContact:
     """the contact (a record of cosim.input.scenario)"""
     normal_load_N: float
@@ -185,6 +250,13 @@ class ContactSettingsContact:
     """FASTSIM slip rule (docs/friction.md)"""
     ellipse_scaling: str
     """semi-axes follow the load as N^(1/3), or stay fixed"""
+    second_patch: ContactSettingsContactSecondPatch | None
+    """two-point contact (tread and flange): the wheel's second contact patch, its own load, equivalent ellipse,
+    contact angle, creepages and positions on the wheel and the rail (relative to their nominal points);
+    friction law, steel and FASTSIM settings as the main contact. Both patches excite the wheel and the rail
+    through their point and cross mobilities in `cosim stability` (docs/contact-patches.md, 'Two-point contact
+    in the squeal model'); the time domain runs the main patch only. null: one contact
+    """
     def as_dict(self) -> dict[str, Any]: ...
 
 @dataclass(frozen=True)

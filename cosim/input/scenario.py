@@ -33,6 +33,39 @@ POSITION = Section({
                       doc="vertical offset lz of the contact from the nominal point"),
 }, doc="contact position relative to the body's nominal contact point")
 
+NORMAL_LOAD = Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=1e6, unit="N",
+                    doc="steady normal load N0 (at most 1 MN: a wheel carries about 100 kN)")
+SEMI_AXES = Section({
+    "a": Field("float", required=True, minimum=1e-5, maximum=0.1, unit="m",
+               doc="along the rolling direction (10 um to 0.1 m)"),
+    "b": Field("float", required=True, minimum=1e-5, maximum=0.1, unit="m",
+               doc="lateral (10 um to 0.1 m)"),
+}, required=True, doc="contact ellipse at N0")
+HERTZ_STIFFNESS = Field("float", nullable=True, minimum=1e3, maximum=1e12, unit="N/m",
+                        doc="linearised contact stiffness k_H (1e3 to 1e12 N/m; steel wheels about 1e9); null = from "
+                            "the ellipse (Hertz)")
+CONTACT_ANGLE = Field("float", default=0.0, minimum=-90, maximum=90, exclusive_minimum=True, exclusive_maximum=True,
+                      unit="deg", doc="rotation of the contact plane about the rolling direction")
+CREEPAGES = Section({
+    "longitudinal": Field("float", default=0.0, minimum=-1, maximum=1, doc="gamma10 (rail - wheel)"),
+    "lateral": Field("float", default=0.0, minimum=-1, maximum=1, doc="gamma20 (rail - wheel)"),
+    "spin_per_m": Field("float", default=0.0, minimum=-100, maximum=100, unit="1/m", doc="gamma60"),
+}, doc="steady creepages in the squeal-model convention (docs/conventions.md)")
+SECOND_PATCH = Section({
+    "normal_load_N": NORMAL_LOAD,
+    "semi_axes_m": SEMI_AXES,
+    "hertz_stiffness_N_m": HERTZ_STIFFNESS,
+    "contact_angle_deg": CONTACT_ANGLE,
+    "creepages": CREEPAGES,
+    "wheel_contact_position_m": POSITION,
+    "rail_contact_position_m": POSITION,
+}, nullable=True, doc="two-point contact (tread and flange): the wheel's second contact patch, its own load, "
+                      "equivalent ellipse, contact angle, creepages and positions on the wheel and the rail "
+                      "(relative to their nominal points); friction law, steel and FASTSIM settings as the main "
+                      "contact. Both patches excite the wheel and the rail through their point and cross "
+                      "mobilities in `cosim stability` (docs/contact-patches.md, \"Two-point contact in the squeal "
+                      "model\"); the time domain runs the main patch only. null: one contact")
+
 CONTACT_SCHEMA = Section({
     "title": Field("str", required=True, doc="what the scenario is"),
     "source": Field("str", required=True, doc="where its parameters come from (thesis table, section)"),
@@ -81,28 +114,14 @@ CONTACT_SCHEMA = Section({
         "fmu_variables": Section({}, open=True, doc="role -> the FMU's variable name"),
     }, doc="the rail"),
     "contact": Section({
-        "normal_load_N": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=1e6, unit="N",
-                               doc="steady normal load N0 (at most 1 MN: a wheel carries about 100 kN)"),
+        "normal_load_N": NORMAL_LOAD,
         "rolling_speed_m_s": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=150.0,
                                    unit="m/s", doc="rolling speed V0 (at most 150 m/s: the rail speed record is "
                                                    "160 m/s)"),
-        "semi_axes_m": Section({
-            "a": Field("float", required=True, minimum=1e-5, maximum=0.1, unit="m",
-                       doc="along the rolling direction (10 um to 0.1 m)"),
-            "b": Field("float", required=True, minimum=1e-5, maximum=0.1, unit="m",
-                       doc="lateral (10 um to 0.1 m)"),
-        }, required=True, doc="contact ellipse at N0"),
-        "hertz_stiffness_N_m": Field("float", nullable=True, minimum=1e3, maximum=1e12, unit="N/m",
-                                     doc="linearised contact stiffness k_H (1e3 to 1e12 N/m; steel wheels "
-                                         "about 1e9); null = from the ellipse (Hertz)"),
-        "contact_angle_deg": Field("float", default=0.0, minimum=-90, maximum=90, exclusive_minimum=True,
-                                   exclusive_maximum=True, unit="deg",
-                                   doc="rotation of the contact plane about the rolling direction"),
-        "creepages": Section({
-            "longitudinal": Field("float", default=0.0, minimum=-1, maximum=1, doc="gamma10 (rail - wheel)"),
-            "lateral": Field("float", default=0.0, minimum=-1, maximum=1, doc="gamma20 (rail - wheel)"),
-            "spin_per_m": Field("float", default=0.0, minimum=-100, maximum=100, unit="1/m", doc="gamma60"),
-        }, doc="steady creepages in the squeal-model convention (docs/conventions.md)"),
+        "semi_axes_m": SEMI_AXES,
+        "hertz_stiffness_N_m": HERTZ_STIFFNESS,
+        "contact_angle_deg": CONTACT_ANGLE,
+        "creepages": CREEPAGES,
         "friction": Section({
             "mu0": Field("float", required=True, minimum=0, exclusive_minimum=True, maximum=2,
                          doc="Coulomb coefficient"),
@@ -140,6 +159,7 @@ CONTACT_SCHEMA = Section({
                            doc="FASTSIM slip rule (docs/friction.md)"),
         "ellipse_scaling": Field("str", default="hertz", choices=("hertz", "fixed"),
                                  doc="semi-axes follow the load as N^(1/3), or stay fixed"),
+        "second_patch": SECOND_PATCH,
     }, required=True, doc="the contact"),
     "frequency": Section({
         "range_hz": Field("floats", default=[0.0, 5000.0], length=2, minimum=0, maximum=1e5, unit="Hz",
@@ -296,6 +316,18 @@ def _section(name: str, doc: str | None = None) -> property:
     return property(lambda self: getattr(self.settings, name), doc=doc or f"the scenario's ``{name}`` section")
 
 
+class PatchSettings(NamedTuple):
+    """One contact patch of a scenario: the main contact's fields, or those of ``contact.second_patch``."""
+
+    normal_load_N: float
+    semi_axes_m: object
+    hertz_stiffness_N_m: float | None
+    contact_angle_deg: float
+    creepages: object
+    wheel_position: object
+    rail_position: object
+
+
 class _Definition(NamedTuple):
     """A wheel or rail definition as read: its file, the file's (mtime, size) then, and the structure."""
 
@@ -394,9 +426,15 @@ class Scenario:
         for body in ("wheel", "rail"):
             if data[body]["fmu"] is not None and kinds[body] == "native":
                 raise doc.error(("time_domain", "blocks"), f"{body}.fmu names an FMU: the {body} block must be fmu")
+        if data["contact"]["second_patch"] is not None:
+            for body in ("wheel", "rail"):
+                if data[body]["fmu"] is not None:
+                    raise doc.error(("contact", "second_patch"), f"a second patch needs the {body} definition: "
+                                    f"{body}.fmu names an FMU, which has one contact point")
         definitions = _read_definitions(doc, data, path.parent, known)
         sc = cls(data, path, yaml.safe_dump(doc.data, sort_keys=False), doc, definitions)
-        sc.contact_model()                   # the contact's own checks
+        for i in range(len(sc.patches())):
+            sc.contact_model(i)              # the contact's own checks
         return sc
 
     @property
@@ -427,8 +465,22 @@ class Scenario:
                          file=str(self.path), field="variants")
 
     # ---- building blocks ---------------------------------------------------------------
-    def contact_model(self) -> ContactModel:
+    def patches(self) -> tuple:
+        """The contact patches of the squeal model: (main,), or (main, second) with ``contact.second_patch``;
+        each a :class:`PatchSettings`."""
+        c, w, r = self.contact, self.wheel, self.rail
+        main = PatchSettings(c.normal_load_N, c.semi_axes_m, c.hertz_stiffness_N_m, c.contact_angle_deg, c.creepages,
+                             w.contact_position_m, r.contact_position_m)
+        p = c.second_patch
+        if p is None:
+            return (main,)
+        return main, PatchSettings(p.normal_load_N, p.semi_axes_m, p.hertz_stiffness_N_m, p.contact_angle_deg,
+                                   p.creepages, p.wheel_contact_position_m, p.rail_contact_position_m)
+
+    def contact_model(self, patch: int = 0) -> ContactModel:
+        """The contact model of the main patch (or of patch ``patch`` of :meth:`patches`)."""
         c = self.contact
+        pc = self.patches()[patch]
         f = c.friction
         cc = c.creep_coefficients
         override = None
@@ -437,16 +489,16 @@ class Scenario:
         try:
             friction = FallingFriction(f.mu0, f.falling_ratio, f.saturation_coefficient, f.variant,
                                        f.spin_in_resultant)
-            return ContactModel((c.semi_axes_m.a, c.semi_axes_m.b), c.normal_load_N, friction,
+            return ContactModel((pc.semi_axes_m.a, pc.semi_axes_m.b), pc.normal_load_N, friction,
                                 shear_modulus=c.material.shear_modulus_Pa, poisson=c.material.poisson_ratio,
                                 nx=c.fastsim.nx, ny=c.fastsim.ny, bound=c.fastsim.bound,
                                 creep_model=c.creep_model, ellipse_scaling=c.ellipse_scaling,
                                 slip_rule=c.slip_rule, creep_coefficients_override=override)
         except ValueError as exc:
-            raise self._doc.error(("contact",), str(exc)) from None
+            raise self._doc.error(("contact",) if patch == 0 else ("contact", "second_patch"), str(exc)) from None
 
-    def steady_creepages(self) -> tuple[float, float, float]:
-        g = self.contact.creepages
+    def steady_creepages(self, patch: int = 0) -> tuple[float, float, float]:
+        g = self.patches()[patch].creepages
         return (g.longitudinal, g.lateral, g.spin_per_m)
 
     def _definition(self, body: str):
@@ -459,38 +511,41 @@ class Scenario:
         d = self._definitions.get(body)
         return d.structure if d is not None and d.path == path else load_structure(path)
 
-    @cached_property
-    def _wheel(self) -> ModalStructure:
+    def _wheel_at(self, patch: PatchSettings) -> ModalStructure:
         w = self.wheel
         s = self._definition("wheel")
         if not isinstance(s, ModalStructure):
             raise self._doc.error(("wheel", "definition"), "a wheel must be a modal definition (kind: modal)")
-        return prepare_wheel(s, side=w.side, lateral_offset=w.contact_position_m.lateral,
-                             vertical_offset=w.contact_position_m.vertical,
-                             contact_angle_deg=self.contact.contact_angle_deg,
+        return prepare_wheel(s, side=w.side, lateral_offset=patch.wheel_position.lateral,
+                             vertical_offset=patch.wheel_position.vertical,
+                             contact_angle_deg=patch.contact_angle_deg,
                              damping_factor=w.damping_factor, damping_cap=w.damping_cap,
                              damping_applies_to=w.damping_applies_to,
                              flexible_modeshape_factor=w.flexible_modeshape_factor)
 
-    @cached_property
-    def _rail(self):
+    def _rail_at(self, patch: PatchSettings):
         s = self._definition("rail")
         if s is None:
             return None
-        ang = math.radians(self.contact.contact_angle_deg)
-        pos = self.rail.contact_position_m
+        ang = math.radians(patch.contact_angle_deg)
+        pos = patch.rail_position
         if pos.lateral or pos.vertical or ang:
             s = s.at_contact(pos.lateral, pos.vertical, ang)
         return s
 
-    def wheel_structure(self) -> ModalStructure:
-        """The wheel at the contact: the definition mirrored, moved and damped as the scenario says
-        (built once per scenario)."""
-        return self._wheel
+    @cached_property
+    def _structures(self) -> tuple:
+        """((wheel, rail) at each patch), built once."""
+        return tuple((self._wheel_at(p), self._rail_at(p)) for p in self.patches())
 
-    def rail_structure(self):
-        """The rail at the contact, or None for a rigid rail (built once per scenario)."""
-        return self._rail
+    def wheel_structure(self, patch: int = 0) -> ModalStructure:
+        """The wheel at the contact (at patch ``patch`` of :meth:`patches`): the definition mirrored, moved and
+        damped as the scenario says (built once per scenario)."""
+        return self._structures[patch][0]
+
+    def rail_structure(self, patch: int = 0):
+        """The rail at the contact (at patch ``patch``), or None for a rigid rail (built once per scenario)."""
+        return self._structures[patch][1]
 
     def block_kinds(self, override=None) -> dict:
         """{role: "fmu" | "native"}: ``override`` (e.g. --native) or the scenario's time_domain.blocks."""
@@ -510,15 +565,18 @@ class Scenario:
             raise self._doc.error((body, "fmu"), f"{short_text(str(path), 200)}: {exc.reason}") from None
         return path
 
-    def hertz_stiffness(self) -> float:
-        """k_H from the scenario, or from the ellipse at N0 (Hertz, Appendix B)."""
+    def hertz_stiffness(self, patch: int = 0) -> float:
+        """k_H from the scenario, or from the ellipse at N0 (Hertz, Appendix B), of the main patch (or of patch
+        ``patch``)."""
         c = self.contact
-        if c.hertz_stiffness_N_m is not None:
-            return c.hertz_stiffness_N_m
+        pc = self.patches()[patch]
+        if pc.hertz_stiffness_N_m is not None:
+            return pc.hertz_stiffness_N_m
         m = c.material
         e = m.youngs_modulus_Pa or 2.0 * m.shear_modulus_Pa * (1.0 + m.poisson_ratio)
-        return hertz_stiffness_from_ellipse(c.semi_axes_m.a, c.semi_axes_m.b, c.normal_load_N, e, m.poisson_ratio)
+        return hertz_stiffness_from_ellipse(pc.semi_axes_m.a, pc.semi_axes_m.b, pc.normal_load_N, e, m.poisson_ratio)
 
 
-__all__ = ["POSITION", "CONTACT_SCHEMA", "BLOCK_ROLES", "BLOCK_KINDS", "block_kinds", "describe_blocks",
+__all__ = ["POSITION", "SECOND_PATCH", "CONTACT_SCHEMA", "PatchSettings",
+           "BLOCK_ROLES", "BLOCK_KINDS", "block_kinds", "describe_blocks",
            "apply_overrides", "Scenario"]
