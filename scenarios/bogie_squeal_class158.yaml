@@ -5,8 +5,9 @@ source: Huang (2007) Sections 7.3-7.5; curving of Tables 7-1/7-2 (scenarios/curv
   on the S1002 / UIC 60 profiles (docs/contact-patches.md)
 description: Curving -> the four contacts of the leading bogie as squeal cases -> stability, 1 s of
   time domain and the A-weighted SPL at 7.5 m per wheel. Run with `cosim bogie-squeal`. Each wheel's squeal
-  contact is its patch of the largest normal force, as its equivalent ellipse; bogie_squeal_class158_hertz is
-  the same study with one Hertz ellipse per wheel.
+  contact is its patch of the largest normal force, as its equivalent ellipse; a wheel with more patches adds
+  its next most loaded one as the second patch of the stability (the time domain runs the main patch only);
+  bogie_squeal_class158_hertz is the same study with one Hertz ellipse per wheel.
 kind: bogie_squeal
 curves:
   - curving_R150_V6.yaml

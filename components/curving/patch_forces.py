@@ -122,6 +122,14 @@ class _PatchLoads(_NormalLoads):
         return (v, 0.0) if keep == "left" else (0.0, v)
 
 
+def patch_state(patch: dict) -> ContactState:
+    """One patch of a PatchContactState's ``patches`` as a ContactState (its own Tables 7-1/7-2 row)."""
+    p = patch
+    return ContactState(*p["creepages"], p["normal_load"], p["semi_axis_a"], p["semi_axis_b"], p["contact_angle"],
+                        p["rolling_radius"], p["wheel_lateral_position"], p["rail_lateral_position"],
+                        p["wheel_vertical_position"], p["rail_vertical_position"], *p["forces"])
+
+
 def patch_contact_forces(ws, table: PatchTable, curve, y: float, psi: float, y_dot: float, psi_dot: float,
                          vertical_load: float, roll_moment: float, tol: float, max_iter: int,
                          roll_coupling: bool) -> WheelsetForces:
@@ -149,12 +157,8 @@ def patch_contact_forces(ws, table: PatchTable, curve, y: float, psi: float, y_d
                             "semi_axis_b": b, "area": p["area"] * scale ** 2, "length": p["length"] * scale,
                             "width": p["width"] * scale, "max_pressure": p["max_pressure"] * scale})
         top = max(patches, key=lambda q: q["normal_load"]) if loaded else max(patches, key=lambda q: q["share"])
-        states[side] = PatchContactState(*top["creepages"], top["normal_load"], top["semi_axis_a"],
-                                         top["semi_axis_b"], top["contact_angle"], top["rolling_radius"],
-                                         top["wheel_lateral_position"], top["rail_lateral_position"],
-                                         top["wheel_vertical_position"], top["rail_vertical_position"],
-                                         *top["forces"], patches=patches)
+        states[side] = PatchContactState(**vars(patch_state(top)), patches=patches)
     return WheelsetForces(float(lateral), float(yaw), states, roll_balance=roll_balance)
 
 
-__all__ = ["PatchContactState", "patch_contact_forces"]
+__all__ = ["PatchContactState", "patch_state", "patch_contact_forces"]

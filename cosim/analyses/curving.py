@@ -16,6 +16,7 @@ import time
 import numpy as np
 
 from components.contact.hertz_validity import check_contact
+from components.curving.patch_forces import patch_state
 from components.curving.patch_table import solve_wheel
 from components.curving.vehicle import (
     CONTACT_COLUMNS,
@@ -84,13 +85,16 @@ PATCH_COLUMNS = ("share", "contact_angle_deg", "normal_force_kN", "pmax_MPa", "a
                  "half_space_doubtful")
 
 
-def patch_rows(state) -> list[dict]:
+def patch_rows(state, side: str) -> list[dict]:
     """The patches of a wheel's contact (components.curving.patch_forces.PatchContactState), field side
-    first, in the units of PATCH_COLUMNS (the contact angle in our frame: + towards the flange)."""
+    first, in the units of PATCH_COLUMNS (the contact angle in our frame: + towards the flange); ``row``: the
+    patch's own contact row (contact_row: the columns of Tables 7-1/7-2), from which a squeal case takes a
+    second patch (cosim/studies/bogie_cases.py)."""
     return [{"share": p["share"], "contact_angle_deg": float(np.degrees(p["contact_angle"])),
              "normal_force_kN": p["normal_load"] / 1e3, "pmax_MPa": p["max_pressure"] / 1e6,
              "area_mm2": p["area"] * 1e6, "length_mm": p["length"] * 1e3, "width_mm": p["width"] * 1e3,
-             "half_space_doubtful": bool(p["half_space_doubtful"])} for p in state.patches]
+             "half_space_doubtful": bool(p["half_space_doubtful"]), "row": contact_row(patch_state(p), side)}
+            for p in state.patches]
 
 
 def patches_at_steady_yaw(cg: ContactGeometry, veh: Vehicle, q, forces) -> dict:
@@ -259,7 +263,7 @@ def run_curving(curving: CurvingScenario, out_dir, progress=None) -> dict:
         patches, flag = None, {n: hertz[n]["text"] for n, _w, _s in CONTACTS}
     else:           # the patches' own limit: the half-space assumption (components.curving.patches)
         hertz = None
-        patches = {name: patch_rows(forces[w].contacts[side]) for name, w, side in CONTACTS}
+        patches = {name: patch_rows(forces[w].contacts[side], side) for name, w, side in CONTACTS}
         summary["patches_at_steady_yaw"] = patches_at_steady_yaw(cg, veh, q, forces)
         summary["patch_table"] = {"yaw_mrad": [1e3 * v for v in table.yaw], "from_cache": table_reused,
                                   "largest_yaw_beyond_table_mrad": 1e3 * table.largest_yaw_beyond}

@@ -12,8 +12,7 @@ Y(Pk, Pl) = T_k Y(P0) T_l^T, Eq 5.26, a cross-section that moves rigidly between
     Q = H1 G + H2, det(I - Q)                      (Eq 5.69)
 These are the functions of cosim/frequency/loop.py, written for N contacts (their docstring); the
 closed-loop roots are cosim/frequency/closed_loop.py's with 4N forces. For N = 1 this is the single
-contact. ``cosim.frequency.nyquist.analyse`` takes a MultiContactBlocks for one or two contacts (the
-eigenloci of more than two are not tracked).
+contact. ``cosim.frequency.nyquist.analyse`` takes a MultiContactBlocks of any N.
 """
 
 from __future__ import annotations

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
+from scipy.optimize import linear_sum_assignment
 
 from cosim.frequency.closed_loop import full_closed_loop, roots, wheel_only_closed_loop
 from cosim.frequency.grid import refine_where, resonance_grid
@@ -25,8 +26,9 @@ from cosim.frequency.loop import LoopBlocks, OpenLoop, open_loop, siso_lateral
 #: the length that makes the spin creepage comparable with the others when the dominant direction of
 #: the wheel-only roots is chosen: a typical sqrt(ab) of 5 mm (the loop does not carry the ellipse)
 TYPICAL_SQRT_AB_M = 0.005
-#: the eigenloci are tracked over all orderings: 3 per contact, at most two contacts (6! = 720 orderings)
-MAX_TRACKED_LOCI = 6
+#: the eigenloci (3 per contact) are tracked over all orderings for one or two contacts (6! = 720 orderings),
+#: beyond by solving the same least-sum matching as an assignment problem
+MAX_PERMUTED_LOCI = 6
 
 
 def _resonances(blocks: LoopBlocks):
@@ -66,14 +68,14 @@ def track_eigenloci(q_eigs: np.ndarray) -> np.ndarray:
     """Order the eigenvalues at each frequency so that each column is a continuous locus."""
     q = np.array(q_eigs, dtype=complex)
     m = q.shape[1]
-    if m > MAX_TRACKED_LOCI:
-        raise ValueError(f"{m} eigenloci: at most {MAX_TRACKED_LOCI} (two contacts) are tracked")
     q[0] = q[0][np.argsort(-np.abs(q[0]))]
-    return _track(q, _perms(m))
-
-
-def _perms(m: int) -> np.ndarray:
-    return np.array(list(itertools.permutations(range(m))))
+    if m <= MAX_PERMUTED_LOCI:
+        return _track(q, np.array(list(itertools.permutations(range(m)))))
+    # more contacts: the same least-sum matching as an assignment problem
+    for i in range(1, len(q)):
+        rows, cols = linear_sum_assignment(np.abs(q[i][:, None] - q[i - 1][None, :]))
+        q[i, cols] = q[i, rows]
+    return q
 
 
 def real_axis_crossings(f: np.ndarray, loci: np.ndarray) -> list[dict]:
@@ -177,7 +179,7 @@ def _tail_frequency(blocks: LoopBlocks, f_start: float) -> float:
 def analyse(blocks: LoopBlocks, frequency_range_hz=(0.0, 5000.0), density: float = 1.0,
             dominant_direction: int | None = None) -> StabilityResult:
     """Frequency-domain stability (Sections 5.6, 5.7) and closed-loop roots: one contact (LoopBlocks) or
-    two (cosim/frequency/multi_contact.MultiContactBlocks; the lateral-only SISO loop is then not formed:
+    more (cosim/frequency/multi_contact.MultiContactBlocks; the lateral-only SISO loop is then not formed:
     ``siso_lateral`` None, ``siso_unstable`` empty)."""
     t0 = time.perf_counter()
     f_lo = max(float(frequency_range_hz[0]), 1e-2)
@@ -258,5 +260,5 @@ def count_unstable(lam: np.ndarray, tol: float = 1e-9) -> int:
     return int(np.sum(lam.real > tol * np.maximum(np.abs(lam), 1.0)))
 
 
-__all__ = ["TYPICAL_SQRT_AB_M", "MAX_TRACKED_LOCI", "track_eigenloci", "real_axis_crossings", "max_modulus_crossings",
+__all__ = ["TYPICAL_SQRT_AB_M", "MAX_PERMUTED_LOCI", "track_eigenloci", "real_axis_crossings", "max_modulus_crossings",
            "nyquist_unstable_count", "StabilityResult", "analyse", "unstable_roots", "count_unstable"]

@@ -588,8 +588,9 @@ class BogieStudyFields:
     contact_model: str
     """contacts_from curving: the curving's contact model (a curving scenario's contact.model, docs/contact-
     patches.md): non_hertzian, the patches of the half-space solution on the profiles (two-point contact), each
-    wheel's squeal contact its patch of the largest normal force, as its equivalent ellipse; hertz, one Hertz
-    ellipse per wheel
+    wheel's squeal contact its patch of the largest normal force, as its equivalent ellipse, and its next most
+    loaded patch as the stability's second patch (contact.second_patch; the time domain runs the main patch
+    only); hertz, one Hertz ellipse per wheel
     """
     contact_table: str | None
     """a curving-results file (kind: curving_results, the layout of components/data/thesis_curving_results.yaml)

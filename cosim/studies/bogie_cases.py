@@ -33,13 +33,17 @@ SIDES = {name: side for name, _wheelset, side in CONTACTS}
 def contact_scenario(row: dict, contact: str, *, speed: float, friction: float, title: str, source: str,
                      wheel_definition: str, rail_definition: str | None, falling_ratio: float,
                      saturation_coefficient: float, shear_modulus: float, poisson: float,
-                     curving: dict | None = None) -> dict:
+                     curving: dict | None = None, second_patch: dict | None = None) -> dict:
     """The contact scenario (a mapping ready to be written as YAML) of one curving contact; ``curving``: the
     record of the curving it comes from ({scenario, overrides, contact}: the scenario's ``curving`` field,
-    by which `cosim mitigate --lever friction` re-solves it), None for a contact from a table."""
+    by which `cosim mitigate --lever friction` re-solves it), None for a contact from a table.
+    ``second_patch``: the contact row of a wheel's second patch in two-point contact (the curving summary's
+    patches, cosim/analyses/curving.patch_rows), which becomes ``contact.second_patch``: its own load,
+    equivalent ellipse (its Hertz stiffness from it, as the main patch's), contact angle, creepages and
+    positions; the frequency domain takes both patches, the time domain the main one only."""
     side = SIDES[contact]
     mm = 1e-3
-    return {
+    doc = {
         "title": title,
         "source": source,
         "description": (f"{contact.replace('_', ' ')} wheel ({side}-hand) from the steady-state curving: "
@@ -67,6 +71,28 @@ def contact_scenario(row: dict, contact: str, *, speed: float, friction: float, 
         # as the parametric study (Section 5.7.2.3): a point source at 7.5 m, no directivity
         "acoustics": {"distance_m": 7.5, "directivity": False},
     }
+    if second_patch is not None:
+        doc["contact"]["second_patch"] = _second_patch(second_patch)
+    return doc
 
 
-__all__ = ["SIDES", "contact_scenario"]
+def _second_patch(row: dict) -> dict:
+    """contact.second_patch from a patch's contact row (the same conversions as the main contact's)."""
+    mm = 1e-3
+    return {"normal_load_N": row["N0_kN"] * 1e3, "semi_axes_m": {"a": row["a_mm"] * mm, "b": row["b_mm"] * mm},
+            "hertz_stiffness_N_m": None, "contact_angle_deg": row["delta_deg"],
+            "creepages": {"longitudinal": -row["gamma1_pct"] / 100.0, "lateral": -row["gamma2_pct"] / 100.0,
+                          "spin_per_m": -row["gamma6_per_m"]},
+            "wheel_contact_position_m": {"lateral": row["wheel_ly_mm"] * mm, "vertical": row["wheel_lz_mm"] * mm},
+            "rail_contact_position_m": {"lateral": row["rail_ly_mm"] * mm, "vertical": row["rail_lz_mm"] * mm}}
+
+
+def second_patch_row(patches: list | None, main_row: dict) -> dict | None:
+    """The contact row of a wheel's second patch: of those the curving gives (patch_rows, each with its
+    ``row``), the most loaded one that is not the main contact (the patch of ``main_row``, the largest
+    normal force); None with one patch, or patches without rows (a summary written before they had them)."""
+    others = [p["row"] for p in patches or () if "row" in p and p["row"] != main_row and p["row"]["N0_kN"] > 0]
+    return max(others, key=lambda r: r["N0_kN"]) if others else None
+
+
+__all__ = ["SIDES", "contact_scenario", "second_patch_row"]

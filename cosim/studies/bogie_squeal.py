@@ -33,7 +33,7 @@ from cosim.input.bogie import BogieStudy
 from cosim.input.curving import load_curving
 from cosim.output.report import table as html_table
 from cosim.output.results import ResultsFolder
-from cosim.studies.bogie_cases import SIDES, contact_scenario
+from cosim.studies.bogie_cases import SIDES, contact_scenario, second_patch_row
 from cosim.studies.criteria import squeals
 from cosim.studies.executor import dask_client, execute, run_curving_cases
 
@@ -113,6 +113,7 @@ def plan(study: BogieStudy, curvings: dict, out_dir) -> tuple[list, list]:
                 base["patches"] = [{k: p[k] for k in ("contact_angle_deg", "normal_force_kN", "pmax_MPa")}
                                    for p in patches]
             row = s["contacts"][contact]
+            second = second_patch_row(patches, row)
             doc = contact_scenario(
                 row, contact, speed=c["speed_m_s"], friction=mu,
                 title=f"{contact.replace('_', ' ')} wheel, {_curve_label(c)}, mu0 {mu:g} ({s['vehicle']})",
@@ -121,7 +122,7 @@ def plan(study: BogieStudy, curvings: dict, out_dir) -> tuple[list, list]:
                 falling_ratio=sq.falling_ratio, saturation_coefficient=sq.saturation_coefficient,
                 shear_modulus=s["material"]["shear_modulus_Pa"], poisson=s["material"]["poisson_ratio"],
                 curving=None if s.get("tabulated") else {"scenario": str(cpath), "overrides": curving_overrides(study),
-                                                         "contact": contact})
+                                                         "contact": contact}, second_patch=second)
             path = scen_dir / f"{cid}_{contact}.yaml"
             text = HEADER + yaml.safe_dump(doc, sort_keys=False)
             if not path.exists() or path.read_text() != text:
@@ -129,6 +130,7 @@ def plan(study: BogieStudy, curvings: dict, out_dir) -> tuple[list, list]:
             base["squeal_creepages"] = doc["contact"]["creepages"]
             base["normal_load_N"] = doc["contact"]["normal_load_N"]
             base["contact_angle_deg"] = doc["contact"]["contact_angle_deg"]
+            base["two_point_stability"] = second is not None    # both patches in the frequency domain
             variants = [("base", {})] + [(v.name, v.set) for v in study.variants
                                          if v.frictions is None or any(abs(mu - f) < 1e-12 for f in v.frictions)]
             for name, extra in variants:
