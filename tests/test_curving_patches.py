@@ -231,3 +231,41 @@ def test_load_scaling_against_a_direct_solve(setup):
         s = (direct[0].normal_force / tab["normal_force"]) ** (1.0 / 3.0)
         assert direct[0].max_pressure == pytest.approx(tab["max_pressure"] * s, rel=0.03)
         assert direct[0].area == pytest.approx(tab["area"] * s * s, rel=0.06)
+
+
+def test_every_patch_of_a_two_point_contact_is_a_squeal_contact_with_the_curving_forces(setup):
+    """Each patch's contact row (summary.json patches[].row) as the squeal case's main contact or its
+    contact.second_patch: without the falling law its steady forces on the rail (squeal frame, rail minus
+    wheel) are minus the curving's forces on the wheel at that patch, for the left (mirrored) wheel's tread
+    and flange-root patches alike, and the loop of both patches is trusted."""
+    import yaml
+
+    from cosim.analyses.curving import patch_rows
+    from cosim.analyses.stability import blocks_from_scenario, operating_point_problems
+    from cosim.input.scenario import Scenario
+    from cosim.studies.bogie_cases import contact_scenario, second_patch_row
+
+    from .conftest import SCENARIOS
+
+    ws, _cg, patches, _hertz = setup
+    f = contact_forces(ws, patches, CurveConditions(300.0, 10.0), ROOT, 2e-3)
+    st = f.contacts["left"]
+    rows = patch_rows(st, "left")
+    assert len(rows) >= 2
+    main = next(p["row"] for p in rows if p["normal_force_kN"] == max(q["normal_force_kN"] for q in rows))
+    kw = dict(speed=10.0, friction=ws.friction, title="t", source="t", wheel_definition="class158_wheel_right.yaml",
+              rail_definition="uic60_rail.yaml", falling_ratio=0.0, saturation_coefficient=0.005,
+              shear_modulus=ws.shear_modulus, poisson=ws.poisson)
+    second = second_patch_row(rows, main)
+    assert second is not None and second != main
+    for p, patch in zip(rows, st.patches, strict=True):
+        if p["row"] == main:
+            continue
+        doc = contact_scenario(main, "leading_outer", **kw, second_patch=p["row"])
+        doc["contact"]["fastsim"] = {"nx": ws.fastsim_grid[0], "ny": ws.fastsim_grid[1]}
+        sc = Scenario.from_text(yaml.safe_dump(doc), name="case.yaml", base_dir=SCENARIOS)
+        got = sc.contact_model(1).forces(*sc.steady_creepages(1))
+        f1, f2, mz = patch["forces"]
+        scale = ws.friction * patch["normal_load"]
+        np.testing.assert_allclose(np.asarray(got)[:3] / scale, np.array([-f1, f2, mz]) / scale, atol=1e-6)
+        assert operating_point_problems(sc, blocks_from_scenario(sc)) == []
