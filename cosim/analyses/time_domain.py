@@ -365,6 +365,9 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: 
     plots = plots and not res.compact
     summary = {"analysis": "run", "title": scenario.title, "blocks": label, "until": until,
                ("duration_s" if until == "duration" else "max_duration_s"): duration}
+    if scenario.contact.second_patch is not None:      # one contact block per wheel and rail (the block contract)
+        summary["second_patch"] = ("not simulated: the time domain runs the main patch only (the second patch "
+                                   "is in `cosim stability`)")
     w0 = time.perf_counter()
     signal_point("startup")
     try:
