@@ -17,7 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from components.io.errors import InputError
-from cosim.studies.bogie_cases import contact_scenario
+from cosim.studies.bogie_cases import contact_scenario, second_patch_row
 
 CURVING_SCAN_POINTS = 7
 CURVING_TOLERANCE = 1e-2
@@ -74,11 +74,14 @@ class CurvingAtFriction:
                                rail_definition=sc.rail.definition, falling_ratio=f.falling_ratio,
                                saturation_coefficient=f.saturation_coefficient,
                                shear_modulus=s["material"]["shear_modulus_Pa"],
-                               poisson=s["material"]["poisson_ratio"])
+                               poisson=s["material"]["poisson_ratio"],
+                               second_patch=second_patch_row((s.get("patches") or {}).get(o["contact"]), row))
         self.curvings[mu] = {"friction": mu, "residual_max_N": s.get("residual_max_N"),
                              "roll_balance": s.get("roll_balance"),
                              "creepages": doc["contact"]["creepages"], "normal_load_N": doc["contact"]["normal_load_N"]}
-        return sc.with_overrides({p: _get(doc, p) for p in CURVING_FIELDS})
+        # the second patch of a two-point contact, as the study gives it (or none at this friction)
+        return sc.with_overrides({**{p: _get(doc, p) for p in CURVING_FIELDS},
+                                  "contact.second_patch": doc["contact"].get("second_patch")})
 
     def record(self) -> dict:
         """The summary's account: the curving, and its contact at each friction solved."""
