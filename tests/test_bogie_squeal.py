@@ -148,9 +148,10 @@ def test_bogie_squeal_pipeline_time_domain_frequency_is_unstable_in_frequency_do
     folder = out / "curving" / "curve_R150_V10_cant1.4_mu0.3"
     cur = json.loads((folder / "summary.json").read_text())
     row = cur["contacts"]["leading_inner"]
-    # the nearly conformal flange root of new S1002 on UIC 60 is outside Hertz, and says so
-    assert not cur["hertz_validity"]["leading_outer"]["valid"]
-    assert "curvature" in cur["hertz_validity"]["leading_outer"]["flags"]
+    # the default contact model: the half-space patches of the profiles, the Hertz flags only on the Hertz path;
+    # the leading outer wheel touches at its flange root (tests/test_curving_patches.py: the patches themselves)
+    assert cur["contact_model"] == "non_hertzian" and cur["hertz_validity"] is None
+    assert max(p["contact_angle_deg"] for p in cur["patches"]["leading_outer"]) > 20.0
     # the curving history (Figures 3-17 to 3-20) starts at rest on the track centre line: no lateral
     # creepage, and the longitudinal creepages +-y_c/R0 of Eqs 3.9-3.10 (equal radii, no yaw rate; the
     # contacts of the centred S1002 wheelset on 1:20 rails are 14 mm outside the thesis' l0)

@@ -92,7 +92,12 @@ def test_case06_only_the_largest_modulus_reading_calls_it_stable():
     assert root.growth_rate_per_s > 0
     run = competition_run(sc.with_overrides(SHORT_SPECTRUM), DURATION_S)
     assert run["summary"]["dominant_mode"] == "(0,c)"
-    fit = mode_growth(run, {"(0,c)": root.frequency_hz}, "wheel.velocity_longitudinal")["(0,c)"]
+    # with Table C-1's coefficients (as shipped) the 72 Hz (0,c) grows at about 62 1/s: from the default start
+    # (0.05 s) it reaches 5 % of the largest amplitude within 33 ms, 2.4 of its periods, too few for the band
+    # envelope (it read 54 1/s); from 0.03 s to 30 % the window spans about 6 periods, still in the linear phase
+    fit = mode_growth(run, {"(0,c)": root.frequency_hz}, "wheel.velocity_longitudinal", start_s=0.03,
+                      saturation_fraction=0.3)["(0,c)"]
+    assert fit.window_s[1] - fit.window_s[0] > 5 / root.frequency_hz
     assert fit.growth_rate_per_s == pytest.approx(root.growth_rate_per_s, rel=GROWTH_TOLERANCE)
 
 
