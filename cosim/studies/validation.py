@@ -325,8 +325,10 @@ def _hertz_section(out_dir, figs: Path, study, ours: dict, theirs: dict, counts:
              "The study above takes each wheel's contact from the half-space patches on the S1002 / UIC 60 profiles "
              "(`contact_model: non_hertzian`, the default: two-point contact where tread and flange both touch; "
              "docs/contact-patches.md, \"Curving with the patches\"); each wheel's squeal contact is its patch of "
-             "the largest normal force, as its equivalent ellipse (the other patch of a two-point contact does not "
-             "excite the wheel in the squeal model yet). `cosim bogie-squeal bogie_squeal_class158_hertz` is the "
+             "the largest normal force, as its equivalent ellipse; the wheel's most loaded other patch excites the "
+             "wheel and the rail too in the frequency domain (the stability of its case: docs/contact-patches.md, "
+             "\"Two-point contact in the squeal model\"), while the time domain, whose level decides the verdict, "
+             "runs the main patch only. `cosim bogie-squeal bogie_squeal_class158_hertz` is the "
              "same base case with one Hertz ellipse per wheel at the rigid contact point, the thesis' own contact "
              "model, which on new profiles is outside Hertz's assumptions at every contact.", "",
              f"Squeal per wheel position (base case): Hertz ellipses {_per_wheel(h_counts)}; non-Hertzian patches "
