@@ -157,8 +157,10 @@ kind: bogie_squeal
 curves: [{SCENARIOS / 'curving_R150_V10.yaml'}]
 frictions: [0.3]
 contacts: [leading_inner, trailing_outer]
+contact_model: hertz
 squeal: {{set: {{time_domain.duration_s: 0.1}}}}
-""")
+""")                  # hertz: the cluster is under test here, and its curving is the quicker (the patches' is the
+                      # default path of test_bogie_squeal.py's pipeline and of the installed package's curving)
     r = _cosim("bogie-squeal", str(study), "--out", str(folder / "bogie_cluster"), "--scheduler", cluster["address"])
     assert r.returncode == 0, r.stdout + r.stderr
     loc = _cosim("bogie-squeal", str(study), "--out", str(folder / "bogie_local"), "--workers", "2", "--quiet")
