@@ -87,10 +87,20 @@ def shipped_data_key(folder: Path = DATA_DIR) -> str:
     return h.hexdigest()
 
 
+@lru_cache(maxsize=1)
+def _code_key() -> str:
+    from components.io.cache import source_key
+
+    return source_key(("components", "cosim", "fmus"))
+
+
 def package_key() -> str:
-    """The package's part of every resume key: its version and its shipped data, so that a case
-    computed with other shipped data (a shipped wheel's modes, say) is not reused."""
-    return f"{__version__} {shipped_data_key()}"
+    """The package's part of every resume key: its version, its shipped data and its code (the sources of
+    components/, cosim/ and fmus/, components.io.cache.source_key), so that a case computed with other
+    shipped data (a shipped wheel's modes, say) or other code is not reused. The code is in it because the
+    version alone was not enough: between two releases a result computed before a change of the code (a
+    curving summary without a field the new squeal cases read) was reused and silently gave the old answer."""
+    return f"{__version__} {shipped_data_key()} {_code_key()}"
 
 
 # ---- the analyses of a scenario case -------------------------------------------------------------
@@ -515,7 +525,7 @@ def execute(cases: list, base_path, out_dir, analyses, scheduler: str | None = N
 def curving_task(curving_path, overrides: dict) -> tuple[CurvingScenario, str]:
     """A curving case as data: its curving scenario loaded on the client (measured profiles read into
     points: a worker on another machine gets data, not paths), and its resume key: the file's text, the
-    overrides, the profiles' points and the package's version and shipped data (:func:`package_key`)."""
+    overrides, the profiles' points and the package's version, shipped data and code (:func:`package_key`)."""
     import numpy as np
 
     from cosim.input.curving import load_curving
