@@ -24,6 +24,34 @@ import numpy as np
 from components.structures.transform import CONTACT_ROWS, mirror_matrix, rigid_transformation
 
 
+def modal_state_matrices(omega_r, damping_ratio, modeshape) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A, B, C of Eqs 5.3-5.6 for modes at ``omega_r`` [rad/s] with mass-normalised ``modeshape`` (rows: the
+    force/velocity directions of the contact points, columns: the modes); states [modal velocities, modal
+    displacements]."""
+    n = len(omega_r)
+    phi = np.asarray(modeshape)
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, :n] = np.diag(-2.0 * damping_ratio * omega_r)
+    a[:n, n:] = np.diag(-(omega_r ** 2))
+    a[n:, :n] = np.eye(n)
+    b = np.zeros((2 * n, phi.shape[0]))
+    b[:n, :] = phi.T
+    c = np.zeros((phi.shape[0], 2 * n))
+    c[:, :n] = phi
+    return a, b, c
+
+
+def modal_mobility(omega_r, damping_ratio, modeshape, omega) -> np.ndarray:
+    """Point and cross mobilities sum_n phi_in phi_jn j omega / (omega_n^2 - omega^2 + 2 j zeta_n omega_n omega)
+    between the rows of the mass-normalised ``modeshape``: shape (len(omega), rows, rows)."""
+    omega = np.atleast_1d(np.asarray(omega, dtype=float))
+    phi = np.asarray(modeshape)
+    wr = omega_r
+    den = wr[None, :] ** 2 - omega[:, None] ** 2 + 2j * damping_ratio[None, :] * wr[None, :] * omega[:, None]
+    h = 1j * omega[:, None] / den                        # (f, n)
+    return np.einsum("in,fn,jn->fij", phi, h, phi)
+
+
 @dataclass(frozen=True)
 class StateSpace:
     """Real state-space model: xdot = A x + B u, y = C x (D = 0), plus the normal displacement.
@@ -97,16 +125,8 @@ class ModalStructure:
     def state_space(self) -> StateSpace:
         """Eqs 5.3-5.6: states [modal velocities, modal displacements]."""
         n = self.n_modes
-        w = self.omega
         phi = self.contact_modeshape
-        a = np.zeros((2 * n, 2 * n))
-        a[:n, :n] = np.diag(-2.0 * self.damping_ratio * w)
-        a[:n, n:] = np.diag(-(w ** 2))
-        a[n:, :n] = np.eye(n)
-        b = np.zeros((2 * n, 4))
-        b[:n, :] = phi.T
-        c = np.zeros((4, 2 * n))
-        c[:, :n] = phi
+        a, b, c = modal_state_matrices(self.omega, self.damping_ratio, phi)
         cd = np.zeros(2 * n)
         cd[n:] = phi[2]
         return StateSpace(a, b, c, cd)
@@ -116,12 +136,7 @@ class ModalStructure:
 
         Units m/(N s) for force-velocity pairs, rad/(N m s) for the spin pair, 1/(N s) mixed.
         """
-        omega = np.atleast_1d(np.asarray(omega, dtype=float))
-        phi = self.contact_modeshape
-        wr = self.omega
-        den = wr[None, :] ** 2 - omega[:, None] ** 2 + 2j * self.damping_ratio[None, :] * wr[None, :] * omega[:, None]
-        h = 1j * omega[:, None] / den                        # (f, n)
-        return np.einsum("in,fn,jn->fij", phi, h, phi)
+        return modal_mobility(self.omega, self.damping_ratio, self.contact_modeshape, omega)
 
     # ---- variants --------------------------------------------------------------------
     def at_contact(self, lateral_offset: float = 0.0, vertical_offset: float = 0.0,
@@ -166,4 +181,4 @@ class ModalStructure:
         return int(np.argmin(np.abs(self.frequency_hz - frequency_hz)))
 
 
-__all__ = ["StateSpace", "ModalStructure"]
+__all__ = ["StateSpace", "ModalStructure", "modal_state_matrices", "modal_mobility"]

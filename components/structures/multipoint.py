@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from components.structures.modal import ModalStructure, StateSpace
+from components.structures.modal import ModalStructure, StateSpace, modal_mobility, modal_state_matrices
 from components.structures.rail import RationalRail
 
 #: index of the normal direction (3) among (1, 2, 3, 6)
@@ -62,26 +62,17 @@ class MultiPointModal:
 
     def mobility(self, omega) -> np.ndarray:
         """Point and cross mobilities (len(omega), 4N, 4N) (module docstring)."""
-        omega = np.atleast_1d(np.asarray(omega, dtype=float))
-        phi = self.contact_modeshape
-        m = self.main
-        wr = m.omega
-        den = wr[None, :] ** 2 - omega[:, None] ** 2 + 2j * m.damping_ratio[None, :] * wr[None, :] * omega[:, None]
-        return (phi[None, :, :] * (1j * omega[:, None] / den)[:, None, :]) @ phi.T
+        return modal_mobility(self.main.omega, self.main.damping_ratio, self.contact_modeshape, omega)
 
     def state_space(self) -> StateSpace:
         """Eqs 5.3-5.6 with the stacked modal matrix: B = [Phi^T; 0], C = [Phi, 0]; 4N inputs and outputs,
         ``c_displacement`` (N, states): the normal displacement at each point."""
-        ss = self.main.state_space()
         n = self.main.n_modes
         phi = self.contact_modeshape
-        b = np.zeros((2 * n, phi.shape[0]))
-        b[:n] = phi.T
-        c = np.zeros((phi.shape[0], 2 * n))
-        c[:, :n] = phi
+        a, b, c = modal_state_matrices(self.main.omega, self.main.damping_ratio, phi)
         cd = np.zeros((self.n_points, 2 * n))
         cd[:, n:] = phi[NORMAL_ROW::4]
-        return StateSpace(ss.a, b, c, cd)
+        return StateSpace(a, b, c, cd)
 
     # the main point's description of the modes (labels, resonances) serves all points
     def resonances_hz(self) -> np.ndarray:

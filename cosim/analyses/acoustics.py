@@ -241,8 +241,14 @@ def _file_signal(scenario, t, wheel_lateral, wheel_vertical) -> np.ndarray:
 def file_level_dba(scenario, t, wheel_lateral, wheel_vertical) -> float:
     """The A-weighted Leq [dB(A)] that sound.wav has over the last time_domain.spectrum.last_s (IEC A-filter on
     the 44.1 kHz signal): what a sound level meter would read from the file, beside wheel_sound's spl_dba."""
-    p44 = _file_signal(scenario, t, wheel_lateral, wheel_vertical)
-    return leq_db(a_weighted(p44, 44100)[-int(scenario.time_domain.spectrum.last_s * 44100):])
+    return _window_laeq(_file_signal(scenario, t, wheel_lateral, wheel_vertical), scenario.time_domain.spectrum.last_s)
+
+
+def _window_laeq(p44: np.ndarray, last_s: float) -> float | None:
+    """The A-weighted Leq [dB(A)] of the last ``last_s`` of a 44.1 kHz pressure signal (IEC A-filter over the
+    whole signal, so the window starts with the filter settled); None for an empty window."""
+    n = min(int(last_s * 44100), len(p44))
+    return leq_db(a_weighted(p44, 44100)[-n:]) if n else None
 
 
 def sound_files(scenario, t, wheel_lateral, wheel_vertical, res, pass_by_settings=None,
@@ -260,7 +266,7 @@ def sound_files(scenario, t, wheel_lateral, wheel_vertical, res, pass_by_setting
            "full_scale_pa": full_scale,
            "scale": "a sample s is s / 32767 x full_scale_pa pascal at the receiver",
            "peak_pa": peak, "peak_level_db": 20 * math.log10(max(peak, 1e-12) / P_REF),
-           "leq_dba_last_s": leq_db(a_weighted(p44, 44100)[-len(seg):]) if len(seg) else None,
+           "leq_dba_last_s": _window_laeq(p44, scenario.time_domain.spectrum.last_s),
            "leq_db_last_s": leq_db(seg) if len(seg) else None, "receiver_distance_m": scenario.acoustics.distance_m}
     if spectrogram:
         _spectrogram(res, scenario, p44)

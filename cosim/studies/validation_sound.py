@@ -40,9 +40,10 @@ def sound_file_levels(out_dir) -> list[tuple]:
         t, lat, ver = stored_velocities(npz)
         bands = wheel_sound(sc, t, lat, ver)["bands"]
         weight = a_weighting_db(np.asarray(bands["centre_hz"]))
+        gains = band_pressure_gains(sc, float(np.median(np.diff(t))))
         parts = []
         for kind in ("axial", "radial"):
-            gain = band_pressure_gains(sc, float(np.median(np.diff(t))))[kind]
+            gain = gains[kind]
             ms = np.asarray(bands[f"{kind}_mean_square_m2_s2"])
             parts.append(total_level_db(10 * np.log10(np.maximum(gain * ms, 1e-300) / P_REF ** 2) + weight))
         study = run.parent.parent.parent                 # out (a validation case) or out/<bogie study>
