@@ -223,11 +223,12 @@ def parser_curving(sub):
 
 def _study_text() -> str:
     """The squeal model the curve's options are run with: the shipped study's (said in --help)."""
+    from cosim.analyses.time_domain import study_run_text
     from scenarios import shipped_scenario
 
     sq = read_yaml(shipped_scenario(SHIPPED_STUDY)).data["squeal"]
     return (f"the squeal model of {SHIPPED_STUDY} (falling ratio {sq['falling_ratio']:g}, kappa "
-            f"{sq['saturation_coefficient']:g}, {sq['set']['time_domain.duration_s']:g} s of time domain, squeal "
+            f"{sq['saturation_coefficient']:g}, {study_run_text(sq.get('set'))}, squeal "
             f"above {sq['squeal_threshold_dBA']:g} dB(A) at 7.5 m and not decaying; change with --set "
             "squeal.FIELD=VALUE)")
 

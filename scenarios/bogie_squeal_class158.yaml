@@ -3,9 +3,9 @@ source: Huang (2007) Sections 7.3-7.5; curving of Tables 7-1/7-2 (scenarios/curv
   lambda 0.3, kappa 0.005 (Section 7.3.1); damping x10/x50 on the flexible modes with the 0.01 cap of
   Case 12 (Section 5.7.5); falling ratio 0.1 (Section 7.5); the curving's contacts are the half-space patches
   on the S1002 / UIC 60 profiles (docs/contact-patches.md)
-description: Curving -> the four contacts of the leading bogie as squeal cases -> stability, 1 s of
-  time domain and the A-weighted SPL at 7.5 m per wheel. Run with `cosim bogie-squeal`. Each wheel's squeal
-  contact is its patch of the largest normal force, as its equivalent ellipse; a wheel with more patches adds
+description: Curving -> the four contacts of the leading bogie as squeal cases -> stability, the time
+  domain until its limit cycle (at most 10 s) and the A-weighted SPL of the limit cycle at 7.5 m per wheel. Run
+  with `cosim bogie-squeal`. Each wheel's squeal contact is its patch of the largest normal force, as its equivalent ellipse; a wheel with more patches adds
   its next most loaded one as the second patch of the stability (the time domain runs the main patch only);
   bogie_squeal_class158_hertz is the same study with one Hertz ellipse per wheel.
 kind: bogie_squeal
@@ -22,7 +22,6 @@ squeal:
   falling_ratio: 0.3
   saturation_coefficient: 0.005
   squeal_threshold_dBA: 80.0
-  set: {time_domain.duration_s: 1.0}
 variants:
   - name: damping_x10
     frictions: [0.3]

@@ -20,5 +20,4 @@ squeal:
   falling_ratio: 0.3
   saturation_coefficient: 0.005
   squeal_threshold_dBA: 80.0
-  set: {time_domain.duration_s: 1.0}
 example: {curve: curving_R150_V10.yaml, friction: 0.3}

@@ -492,15 +492,32 @@ def summary_text(summary: dict, out) -> str:
 
 
 #: the one switch of the studies' runs (issue 26): True, the case runs of the validation report and of the bogie squeal
-#: study go on until their limit cycle (``time_domain.until: limit_cycle``, at most the scenario's max_duration_s);
-#: False, they last their scenario's duration_s (1 s), as the runs of the pinned docs/validation.md
-STUDIES_RUN_UNTIL_LIMIT_CYCLE = False
+#: study go on until their limit cycle (``time_domain.until: limit_cycle``, at most the scenario's max_duration_s), so
+#: that their levels are those of the saturated vibration; False, they last their scenario's duration_s (1 s)
+STUDIES_RUN_UNTIL_LIMIT_CYCLE = True
 
 
-def study_run_settings() -> dict:
-    """The time-domain overrides the studies give their cases (the switch above); part of each case's key, so that
-    flipping the switch runs the cases again."""
-    return {"time_domain.until": "limit_cycle"} if STUDIES_RUN_UNTIL_LIMIT_CYCLE else {}
+def study_run_settings(overrides: dict | None = None) -> dict:
+    """A study case's time-domain overrides: ``overrides`` with ``time_domain.until: limit_cycle`` when the switch
+    above is on, unless they set the run's length themselves (a ``time_domain.duration_s`` or ``until``: a run of a
+    given duration stays one). Part of each case's key, so that flipping the switch runs the cases again."""
+    overrides = dict(overrides or {})
+    if STUDIES_RUN_UNTIL_LIMIT_CYCLE and not {"time_domain.duration_s", "time_domain.until"} & set(overrides):
+        return {"time_domain.until": "limit_cycle", **overrides}
+    return overrides
+
+
+def study_run_text(overrides: dict | None = None) -> str:
+    """What a study case's run lasts, in words, for ``overrides`` (its ``set``): "the time domain until its limit
+    cycle (at most 10 s)" or "1 s of time domain"."""
+    from cosim.input.scenario import CONTACT_SCHEMA
+
+    s = study_run_settings(overrides)
+    td = CONTACT_SCHEMA.fields["time_domain"].fields
+    if s.get("time_domain.until", td["until"].default) == "limit_cycle":
+        return f"the time domain until its limit cycle (at most " \
+               f"{s.get('time_domain.max_duration_s', td['max_duration_s'].default):g} s)"
+    return f"{s.get('time_domain.duration_s', td['duration_s'].default):g} s of time domain"
 
 
 def run_case(scenario, out_dir, outputs: str, options: dict) -> dict:
@@ -521,4 +538,5 @@ def summary_row(summary: dict) -> dict:
 
 __all__ = ["DIRS", "VEL", "MAX_SAMPLES", "MAX_STEPS", "RunFailed", "build_system", "check_run_size", "diverged",
            "initial_states_for", "integrate", "analyse_run", "level_source", "run_length", "run_time_domain",
-           "STUDIES_RUN_UNTIL_LIMIT_CYCLE", "study_run_settings", "run_case", "summary_row", "summary_text"]
+           "STUDIES_RUN_UNTIL_LIMIT_CYCLE", "study_run_settings", "study_run_text", "run_case", "summary_row",
+           "summary_text"]

@@ -84,7 +84,7 @@ def validation_cases() -> list[dict]:
         cases.append({"id": f"twin_{name}", "base": str(SCEN / f"twin_disc_{name}.yaml"), "set": {}})
     for c in cases:
         c["set"].setdefault("time_domain.blocks", "native")
-        c["set"].update(time_domain.study_run_settings())
+        c["set"] = time_domain.study_run_settings(c["set"])
     return cases
 
 
@@ -99,7 +99,8 @@ SENSITIVITY = {
     "contact stiffness x 10": {"contact.hertz_stiffness_N_m": 1.5e10},
     TABLE_LABEL: TABLE_SET,
     "FASTSIM directional slip rule": {"contact.slip_rule": "directional"},
-    "3 s simulated instead of 1 s": {"time_domain.duration_s": 3.0},
+    "1 s simulated, not until the limit cycle": {"time_domain.duration_s": 1.0},
+    "longitudinal pulse instead of lateral": {"time_domain.disturbance.target": "wheel.force_longitudinal"},
 }
 
 
@@ -110,11 +111,8 @@ def sensitivity_cases(bases=SENSITIVITY_BASES) -> list[dict]:
     out = []
     for b in bases:
         for k, (name, s) in enumerate(SENSITIVITY.items()):
-            # a run of a given duration stays one (time_domain.study_run_settings would make it a run until the
-            # limit cycle)
-            until = {} if "time_domain.duration_s" in s else time_domain.study_run_settings()
             out.append({"id": f"sens_{b}_{k:02d}", "base": str(SCEN / f"{b}.yaml"), "label": name, "of": b,
-                        "set": {"time_domain.blocks": "native", **until, **s}})
+                        "set": time_domain.study_run_settings({"time_domain.blocks": "native", **s})})
     return out
 
 

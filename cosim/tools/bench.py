@@ -184,7 +184,7 @@ def bench_curving() -> dict:
 
 def bench_bogie() -> dict:
     """The whole bogie table of Table 7-4 (scenarios/bogie_squeal_class158.yaml without its variants:
-    4 curves x 2 friction levels x 4 contacts, curving + stability + 1 s of time domain each) from
+    4 curves x 2 friction levels x 4 contacts, curving + stability + the time domain until its limit cycle each) from
     scratch on a local Dask cluster (target 30 min). Only with `--only bogie`: it takes minutes."""
     import tempfile
 
