@@ -15,7 +15,8 @@ import numpy as np
 
 __all__ = ["BODIES", "CONTACT_BOOL_PARAMETERS", "CONTACT_DEPENDENCIES", "CONTACT_FLOAT_PARAMETERS",
            "CONTACT_INPUTS", "CONTACT_INT_PARAMETERS", "CONTACT_OUTPUTS", "STRUCTURE_INPUTS", "STRUCTURE_OUTPUTS",
-           "Signal", "contact_feedthrough", "names", "units"]
+           "Signal", "contact_block_name", "contact_feedthrough", "names", "patch_suffix", "structure_signal_names",
+           "units"]
 
 
 class Signal(NamedTuple):
@@ -103,6 +104,27 @@ def names(signals) -> tuple:
 
 def units(signals) -> dict:
     return {s.name: s.unit for s in signals}
+
+
+def patch_suffix(patch: int) -> str:
+    """The suffix of patch ``patch``'s signals and contact block in a loop of several contact patches (two-point
+    contact: tread and flange): "" for the main patch (0), so that a one-patch loop has the names above, and
+    "_patch2", "_patch3", ... for the others."""
+    if patch < 0:
+        raise ValueError(f"a patch index is 0 or more (got {patch})")
+    return "" if patch == 0 else f"_patch{patch + 1}"
+
+
+def contact_block_name(patch: int) -> str:
+    """The contact block of patch ``patch``: "contact", "contact_patch2", ..."""
+    return "contact" + patch_suffix(patch)
+
+
+def structure_signal_names(signals, n_patches: int) -> tuple:
+    """A structure's inputs or outputs at ``n_patches`` contact points, point by point: the names of
+    ``signals`` with each patch's suffix (a wheel or rail touched at the tread and the flange has the forces
+    and the motion of both points)."""
+    return tuple(s.name + patch_suffix(k) for k in range(n_patches) for s in signals)
 
 
 def contact_feedthrough() -> np.ndarray:

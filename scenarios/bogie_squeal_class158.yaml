@@ -6,7 +6,7 @@ source: Huang (2007) Sections 7.3-7.5; curving of Tables 7-1/7-2 (scenarios/curv
 description: Curving -> the four contacts of the leading bogie as squeal cases -> stability, the time
   domain until its limit cycle (at most 10 s) and the A-weighted SPL of the limit cycle at 7.5 m per wheel. Run
   with `cosim bogie-squeal`. Each wheel's squeal contact is its patch of the largest normal force, as its equivalent ellipse; a wheel with more patches adds
-  its next most loaded one as the second patch of the stability (the time domain runs the main patch only);
+  its next most loaded one as its second patch (in the stability and the time domain);
   bogie_squeal_class158_hertz is the same study with one Hertz ellipse per wheel.
 kind: bogie_squeal
 curves:

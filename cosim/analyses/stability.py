@@ -139,15 +139,14 @@ def stability_summary(scenario, blocks, r) -> dict:
         "frequency_range_hz": scenario.frequency.range_hz,
         "grid": r.timings,
     }
-    if blocks.n_contacts > 1:        # two-point contact: the second patch's steady state (frequency domain only)
+    if blocks.n_contacts > 1:        # two-point contact: the second patch's steady state
         c = blocks.contacts[1]
         d2 = c.derivatives
         out["second_patch"] = {
             "creepages": list(d2.creepages), "normal_load_N": d2.normal_load, "mu": d2.mu.tolist(),
             "d_mu_d_gamma": d2.d_mu_d_gamma.tolist(), "d_mu_d_normal_load": d2.d_mu_d_normal_load.tolist(),
             "hertz_stiffness_N_m": c.hertz_stiffness,
-            "note": "both patches in the frequency-domain loop (point and cross mobilities); the time domain runs "
-                    "the main patch only"}
+            "note": "both patches in the loop, coupled by the wheel's and the rail's point and cross mobilities"}
     return out
 
 

@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 
+from components.interface import contact_block_name, patch_suffix
 from components.io.errors import InputError
 from cosim.analyses.acoustics import band_plot, loudest_stretch, sound_files, stretch_level_dba, wheel_sound
 from cosim.analyses.response import DIED_OUT, classify_response
@@ -141,15 +142,22 @@ def analyse_run(scenario, names, t, y, detectors, reason: str | None = None, sat
             if ref in names:
                 v = _signal(names, y, ref)[seg]
                 rms[f"{body}_{d}"] = float(np.sqrt(np.mean((v - v.mean()) ** 2))) if len(v) else None
-    for d, k in (("longitudinal", 1), ("lateral", 2)):
-        s = v0 * (_signal(names, y, f"contact.creepage_{d}")[seg] - scenario.steady_creepages()[k - 1])
-        rms[f"sliding_{d}"] = float(np.sqrt(np.mean(s ** 2))) if len(s) else None
-    # friction power into the structures: f . v_s (forces on the rail, sliding rail - wheel), mean
-    p = np.zeros(len(t))
-    for i, (fsig, g) in enumerate((("force_longitudinal", "creepage_longitudinal"),
-                                   ("force_lateral", "creepage_lateral"), ("moment_spin", "creepage_spin"))):
-        vs = v0 * (_signal(names, y, f"contact.{g}") - scenario.steady_creepages()[i])
-        p += _signal(names, y, f"contact.{fsig}") * vs
+    patches = range(len(scenario.patches()))
+    for k in patches:
+        block = contact_block_name(k)
+        for d, i in (("longitudinal", 0), ("lateral", 1)):
+            s = v0 * (_signal(names, y, f"{block}.creepage_{d}")[seg] - scenario.steady_creepages(k)[i])
+            rms[f"sliding_{d}{patch_suffix(k)}"] = float(np.sqrt(np.mean(s ** 2))) if len(s) else None
+    # friction power into the structures: f . v_s (forces on the rail, sliding rail - wheel), mean, per patch
+    power = []
+    for k in patches:
+        block = contact_block_name(k)
+        p = np.zeros(len(t))
+        for i, (fsig, g) in enumerate((("force_longitudinal", "creepage_longitudinal"),
+                                       ("force_lateral", "creepage_lateral"), ("moment_spin", "creepage_spin"))):
+            vs = v0 * (_signal(names, y, f"{block}.{g}") - scenario.steady_creepages(k)[i])
+            p += _signal(names, y, f"{block}.{fsig}") * vs
+        power.append(float(np.mean(p[seg])) if len(p) else None)
     lc = {d.signal.split(".")[-1]: d.summary() for d in detectors}
     lat = next((d for d in detectors if d.signal == "wheel.velocity_lateral"), detectors[0])
     hist = np.array([h[1] for h in lat.history]) if lat.history else np.zeros(0)
@@ -167,7 +175,9 @@ def analyse_run(scenario, names, t, y, detectors, reason: str | None = None, sat
             "dominant_amplitude_m_s": peaks[dom_dir][1] if dom_dir else None,
             "stable": bool(stable), "response": response, "growth_rate_per_s": growth,
             "limit_cycle": {"reached": reached, "per_signal": lc}, "limit_cycle_amplitude": amp,
-            "rms_velocity_m_s": rms, "friction_power_W": float(np.mean(p[seg])) if len(p) else None,
+            "rms_velocity_m_s": rms,
+            "friction_power_W": None if None in power else float(sum(power)),
+            **({"friction_power_W_per_patch": power} if len(power) > 1 else {}),
             "spectral_peaks": {d: {"frequency_hz": peaks[d][0], "amplitude_m_s": peaks[d][1]} for d in peaks}}, spectra
 
 
@@ -368,9 +378,9 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: 
     plots = plots and not res.compact
     summary = {"analysis": "run", "title": scenario.title, "blocks": label, "until": until,
                ("duration_s" if until == "duration" else "max_duration_s"): duration}
-    if scenario.contact.second_patch is not None:      # one contact block per wheel and rail (the block contract)
-        summary["second_patch"] = ("not simulated: the time domain runs the main patch only (the second patch "
-                                   "is in `cosim stability`)")
+    if scenario.contact.second_patch is not None:
+        summary["second_patch"] = ("simulated: both patches excite the wheel and the rail through their point and "
+                                   "cross mobilities (contact blocks contact and contact_patch2)")
     w0 = time.perf_counter()
     signal_point("startup")
     try:

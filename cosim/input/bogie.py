@@ -69,8 +69,8 @@ BOGIE_SQUEAL_SCHEMA = Section({
                                "contact.model, docs/contact-patches.md): non_hertzian, the patches of the "
                                "half-space solution on the profiles (two-point contact), each wheel's squeal "
                                "contact its patch of the largest normal force, as its equivalent ellipse, and "
-                               "its next most loaded patch as the stability's second patch (contact.second_patch; "
-                               "the time domain runs the main patch only); hertz, one Hertz ellipse per wheel"),
+                               "its next most loaded patch as its second patch (contact.second_patch, in the "
+                               "stability and the time domain); hertz, one Hertz ellipse per wheel"),
     "contact_table": Field("str", nullable=True, default=None,
                            doc="a curving-results file (kind: curving_results, the layout of "
                                "components/data/thesis_curving_results.yaml) relative to this file; null: the "

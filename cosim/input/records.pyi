@@ -196,9 +196,9 @@ class ContactSettingsContactSecondPatch:
     """two-point contact (tread and flange): the wheel's second contact patch, its own load, equivalent ellipse,
     contact angle, creepages and positions on the wheel and the rail (relative to their nominal points);
     friction law, steel and FASTSIM settings as the main contact. Both patches excite the wheel and the rail
-    through their point and cross mobilities in `cosim stability` (docs/contact-patches.md, 'Two-point contact
-    in the squeal model'); the time domain runs the main patch only. null: one contact (a record of
-    cosim.input.scenario)
+    through their point and cross mobilities, in `cosim stability` and in the time domain (docs/contact-
+    patches.md, 'Two-point contact in the squeal model'; native wheel and rail blocks). null: one contact (a
+    record of cosim.input.scenario)
     """
     normal_load_N: float
     """[N] steady normal load N0 (at most 1 MN: a wheel carries about 100 kN)"""
@@ -254,8 +254,8 @@ class ContactSettingsContact:
     """two-point contact (tread and flange): the wheel's second contact patch, its own load, equivalent ellipse,
     contact angle, creepages and positions on the wheel and the rail (relative to their nominal points);
     friction law, steel and FASTSIM settings as the main contact. Both patches excite the wheel and the rail
-    through their point and cross mobilities in `cosim stability` (docs/contact-patches.md, 'Two-point contact
-    in the squeal model'); the time domain runs the main patch only. null: one contact
+    through their point and cross mobilities, in `cosim stability` and in the time domain (docs/contact-
+    patches.md, 'Two-point contact in the squeal model'; native wheel and rail blocks). null: one contact
     """
     def as_dict(self) -> dict[str, Any]: ...
 
@@ -589,8 +589,8 @@ class BogieStudyFields:
     """contacts_from curving: the curving's contact model (a curving scenario's contact.model, docs/contact-
     patches.md): non_hertzian, the patches of the half-space solution on the profiles (two-point contact), each
     wheel's squeal contact its patch of the largest normal force, as its equivalent ellipse, and its next most
-    loaded patch as the stability's second patch (contact.second_patch; the time domain runs the main patch
-    only); hertz, one Hertz ellipse per wheel
+    loaded patch as its second patch (contact.second_patch, in the stability and the time domain); hertz, one
+    Hertz ellipse per wheel
     """
     contact_table: str | None
     """a curving-results file (kind: curving_results, the layout of components/data/thesis_curving_results.yaml)

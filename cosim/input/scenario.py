@@ -63,8 +63,8 @@ SECOND_PATCH = Section({
                       "equivalent ellipse, contact angle, creepages and positions on the wheel and the rail "
                       "(relative to their nominal points); friction law, steel and FASTSIM settings as the main "
                       "contact. Both patches excite the wheel and the rail through their point and cross "
-                      "mobilities in `cosim stability` (docs/contact-patches.md, \"Two-point contact in the squeal "
-                      "model\"); the time domain runs the main patch only. null: one contact")
+                      "mobilities, in `cosim stability` and in the time domain (docs/contact-patches.md, "
+                      "\"Two-point contact in the squeal model\"; native wheel and rail blocks). null: one contact")
 
 CONTACT_SCHEMA = Section({
     "title": Field("str", required=True, doc="what the scenario is"),
@@ -550,6 +550,10 @@ class Scenario:
     def block_kinds(self, override=None) -> dict:
         """{role: "fmu" | "native"}: ``override`` (e.g. --native) or the scenario's time_domain.blocks."""
         return block_kinds(override if override is not None else self.time_domain.blocks)
+
+    def input_error(self, path: tuple, message: str) -> InputError:
+        """An input error at field ``path`` of this scenario (its file and line)."""
+        return self._doc.error(path, message)
 
     def fmu_file(self, body: str):
         """The FMU file a scenario names for the wheel or rail, or None (then it is built)."""

@@ -10,7 +10,7 @@ import numpy as np
 
 from components import interface
 from components.contact.dynamics import ContactDynamics, contact_outputs_kernel
-from components.interface import names, units
+from components.interface import names, patch_suffix, structure_signal_names, units
 from components.structures.modal import StateSpace
 
 # the block contract (components/interface.py) as the master uses it: names and units per block
@@ -71,10 +71,11 @@ class Block:
 
 
 class StructureBlock(Block):
-    """A wheel or a rail as its state-space model at the contact (native)."""
+    """A wheel or a rail as its state-space model at its contact points (native): one point (the standard
+    loop), or N points of a multi-point structure (components/structures/multipoint.py), whose c_displacement
+    has a row per point. Inputs and outputs go point by point, each point's with its patch suffix
+    (components/interface.py: structure_signal_names)."""
 
-    input_names = STRUCTURE_INPUTS
-    output_names = STRUCTURE_OUTPUTS
     units = STRUCTURE_UNITS
 
     def __init__(self, name: str, ss: StateSpace, description: str = ""):
@@ -82,9 +83,23 @@ class StructureBlock(Block):
         self.ss = ss
         self.description = description
         self.state_names = tuple(f"x[{i}]" for i in range(ss.n_states))
-        self._c = np.vstack([ss.c, ss.c_displacement[None, :]])
+        cd = np.atleast_2d(ss.c_displacement)
+        self.n_points = cd.shape[0]
+        if ss.c.shape[0] != 4 * self.n_points or ss.b.shape[1] != 4 * self.n_points:
+            raise ValueError(f"{name}: a state space at {self.n_points} points needs {4 * self.n_points} inputs and "
+                             f"velocity outputs (got {ss.b.shape[1]} and {ss.c.shape[0]})")
+        self.input_names = structure_signal_names(interface.STRUCTURE_INPUTS, self.n_points)
+        self.output_names = structure_signal_names(interface.STRUCTURE_OUTPUTS, self.n_points)
+        self.units = {n + patch_suffix(k): u for k in range(self.n_points) for n, u in STRUCTURE_UNITS.items()}
+        # each point's four velocities and its normal displacement
+        self._c = np.vstack([np.vstack([ss.c[4 * k:4 * k + 4], cd[k:k + 1]]) for k in range(self.n_points)])
         self._x = np.zeros(ss.n_states)
-        self._u = np.zeros(4)
+        self._u = np.zeros(4 * self.n_points)
+
+    @property
+    def output_matrix(self) -> np.ndarray:
+        """(5N, states): the outputs in the order of output_names."""
+        return self._c
 
     def set_states(self, x):
         self._x = x

@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from components.contact.dynamics import contact_outputs_kernel
+from components.interface import contact_block_name
 from cosim.master.blocks import ContactBlock, StructureBlock
 from cosim.master.integrators import RK4, Integrator, RunStats, _Sink, fixed_steps, interrupted
 
@@ -43,22 +44,32 @@ def _csr_matvec(indptr, indices, data, x, out):
 
 @njit(cache=True, error_model="numpy")
 def _rhs(t, x, nw, aw, bw, cw, nr, ar, br, cr, p, pulses, dx, y, w):
-    """Derivatives into dx and the signal vector into y (wheel 5, [rail 5], contact 8).
+    """Derivatives into dx and the signal vector into y (wheel 5 per contact, [rail 5 per contact], each
+    contact 8), for the ``p.shape[0]`` contacts of p (one parameter row each: two-point contact has two).
 
-    aw, ar: (indptr, indices, data) of the state matrices; w: work array (5, 10)."""
-    u = w[0]
-    yc = w[1, :8]
-    uw = w[3, :4]
-    ur = w[4, :4]
-    u[:] = 0.0
-    _matvec_add(cw, x[:nw], u[:5])
+    aw, ar: (indptr, indices, data) of the state matrices; cw, cr: the outputs point by point (5 per
+    contact); w: work array (6, max(10, 8 * contacts))."""
+    nc = p.shape[0]
+    yw = w[0, :5 * nc]
+    yr = w[1, :5 * nc]
+    u = w[2, :10]
+    uw = w[3, :4 * nc]
+    ur = w[4, :4 * nc]
+    ycs = w[5, :8 * nc]
+    yw[:] = 0.0
+    yr[:] = 0.0
+    _matvec_add(cw, x[:nw], yw)
     if nr > 0:
-        _matvec_add(cr, x[nw:nw + nr], u[5:10])
-    contact_outputs_kernel(u, p, yc)
-    f = yc[:4]
-    for k in range(4):
-        uw[k] = -f[k]
-        ur[k] = f[k]
+        _matvec_add(cr, x[nw:nw + nr], yr)
+    for c in range(nc):
+        for k in range(5):
+            u[k] = yw[5 * c + k]
+            u[5 + k] = yr[5 * c + k]
+        yc = ycs[8 * c:8 * c + 8]
+        contact_outputs_kernel(u, p[c], yc)
+        for k in range(4):
+            uw[4 * c + k] = -yc[k]
+            ur[4 * c + k] = yc[k]
     for k in range(pulses.shape[0]):
         if pulses[k, 3] <= t < pulses[k, 4]:
             if pulses[k, 0] == 0.0:
@@ -72,15 +83,19 @@ def _rhs(t, x, nw, aw, bw, cw, nr, ar, br, cr, p, pulses, dx, y, w):
         _matvec_add(br, ur, dx[nw:nw + nr])
     # signals in the order of the interconnected system
     j = 0
-    for k in range(5):
-        y[j] = u[k]
+    for k in range(5 * nc):
+        y[j] = yw[k]
         j += 1
     if nr > 0:
-        for k in range(5):
-            y[j] = u[5 + k]
+        for k in range(5 * nc):
+            y[j] = yr[k]
             j += 1
-    for k in range(8):
-        y[j + k] = yc[k]
+    for k in range(8 * nc):
+        y[j + k] = ycs[k]
+
+
+def _work(n_contacts: int) -> np.ndarray:
+    return np.zeros((6, max(10, 8 * n_contacts)))
 
 
 @njit(cache=True, error_model="numpy")
@@ -95,7 +110,7 @@ def _rk4_chunk(x, n0, n1, t0, h, every, nw, aw, bw, cw, nr, ar, br, cr, p, pulse
     xt = np.empty(ns)
     y = np.empty(n_sig)
     yt = np.empty(n_sig)
-    w = np.zeros((5, 10))
+    w = np.zeros((6, max(10, 8 * p.shape[0])))
     m = 0
     for n in range(n0, n1):
         t = t0 + n * h
@@ -132,9 +147,7 @@ def _csr(a):
 
 
 def _matrices(block):
-    ss = block.ss
-    c = np.vstack([ss.c, ss.c_displacement[None, :]])
-    return _csr(ss.a), np.ascontiguousarray(ss.b), np.ascontiguousarray(c)
+    return _csr(block.ss.a), np.ascontiguousarray(block.ss.b), np.ascontiguousarray(block.output_matrix)
 
 
 class CompiledRK4(Integrator):
@@ -152,16 +165,24 @@ class CompiledRK4(Integrator):
 
 
 def rk4_for(system, step: float) -> Integrator:
-    """RK4 for ``system``: the compiled path when it can take it (the standard loop, all native), else
-    through the blocks."""
+    """RK4 for ``system``: the compiled path when it can take it (the standard loop, all native, with one
+    contact block per patch), else through the blocks."""
     return CompiledRK4(step) if can_run_fast(system) else RK4(step)
+
+
+def _contact_names(system) -> list:
+    """The loop's contact blocks, one per patch, in order."""
+    wheel = system.blocks.get("wheel")
+    n = getattr(wheel, "n_points", 1)
+    return [contact_block_name(k) for k in range(n)]
 
 
 def can_run_fast(system) -> bool:
     names = list(system.blocks)
-    ok = names in (["wheel", "contact"], ["wheel", "rail", "contact"])
-    return ok and all(isinstance(system.blocks[n], StructureBlock) for n in names if n != "contact") and \
-        isinstance(system.blocks["contact"], ContactBlock) and not system.has_extra_inputs()
+    contacts = _contact_names(system)
+    ok = names in (["wheel", *contacts], ["wheel", "rail", *contacts])
+    return ok and all(isinstance(system.blocks[n], StructureBlock) for n in names if n not in contacts) and \
+        all(isinstance(system.blocks[n], ContactBlock) for n in contacts) and not system.has_extra_inputs()
 
 
 def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses=(), chunk_s: float = 0.02,
@@ -172,9 +193,9 @@ def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses
     if "rail" in system.blocks:
         ar, br, cr = _matrices(system.blocks["rail"])
     else:
-        ar, br, cr = _csr(np.zeros((0, 0))), np.zeros((0, 4)), np.zeros((5, 0))
+        ar, br, cr = _csr(np.zeros((0, 0))), np.zeros((0, bw.shape[1])), np.zeros((cw.shape[0], 0))
     nw, nr = bw.shape[0], br.shape[0]
-    p = system.blocks["contact"].p
+    p = np.ascontiguousarray(np.vstack([system.blocks[n].p for n in _contact_names(system)]))
     inputs = list(system.blocks["wheel"].input_names)
     pl = []
     for m in pulses:
@@ -204,7 +225,7 @@ def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses
                 # the final sample at t_end (no step after it)
                 y = np.empty(len(names))
                 dx = np.empty(nw + nr)
-                _rhs(t0 + n_steps * h, x, nw, aw, bw, cw, nr, ar, br, cr, p, pulses_arr, dx, y, np.zeros((5, 10)))
+                _rhs(t0 + n_steps * h, x, nw, aw, bw, cw, nr, ar, br, cr, p, pulses_arr, dx, y, _work(p.shape[0]))
                 t_rec[m], y_rec[m] = t0 + n_steps * h, y
                 m += 1
             for i in range(m):

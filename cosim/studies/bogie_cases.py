@@ -40,7 +40,7 @@ def contact_scenario(row: dict, contact: str, *, speed: float, friction: float, 
     ``second_patch``: the contact row of a wheel's second patch in two-point contact (the curving summary's
     patches, cosim/analyses/curving.patch_rows), which becomes ``contact.second_patch``: its own load,
     equivalent ellipse (its Hertz stiffness from it, as the main patch's), contact angle, creepages and
-    positions; the frequency domain takes both patches, the time domain the main one only."""
+    positions; the frequency domain and the time domain take both patches."""
     side = SIDES[contact]
     mm = 1e-3
     doc = {

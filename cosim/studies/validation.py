@@ -324,11 +324,11 @@ def _hertz_section(out_dir, figs: Path, study, ours: dict, theirs: dict, counts:
              "(`contact_model: non_hertzian`, the default: two-point contact where tread and flange both touch; "
              "docs/contact-patches.md, \"Curving with the patches\"); each wheel's squeal contact is its patch of "
              "the largest normal force, as its equivalent ellipse; the wheel's most loaded other patch excites the "
-             "wheel and the rail too in the frequency domain (the stability of its case: docs/contact-patches.md, "
-             "\"Two-point contact in the squeal model\"), while the time domain, whose level decides the verdict, "
-             "runs the main patch only. `cosim bogie-squeal bogie_squeal_class158_hertz` is the "
-             "same base case with one Hertz ellipse per wheel at the rigid contact point, the thesis' own contact "
-             "model, which on new profiles is outside Hertz's assumptions at every contact.", "",
+             "wheel and the rail too, in the frequency domain and in the time domain whose level decides the "
+             "verdict (docs/contact-patches.md, \"Two-point contact in the squeal model\"). "
+             "`cosim bogie-squeal bogie_squeal_class158_hertz` is the same base case with one Hertz ellipse per "
+             "wheel at the rigid contact point, the thesis' own contact model, which on new profiles is outside "
+             "Hertz's assumptions at every contact.", "",
              f"Squeal per wheel position (base case): Hertz ellipses {_per_wheel(h_counts)}; non-Hertzian patches "
              f"{_per_wheel(counts)}; the thesis' contacts {_per_wheel(tab_counts)}. The same verdict as on the "
              f"thesis' contacts: Hertz {agree['hertz']}/{len(curves) * len(study.contacts)}, patches "
