@@ -149,16 +149,18 @@ def mode_growth(run: dict, frequencies_hz: dict, signal_name: str = "wheel.veloc
     return {mode: early_growth(t, v, f, window) for mode, f in frequencies_hz.items()}
 
 
-def compete(scenario, modes, duration: float, conditions: dict) -> list[dict]:
+def compete(scenario, modes, duration: float, conditions: dict,
+            signal_name: str = "wheel.velocity_lateral") -> list[dict]:
     """One row per initial condition {name: {"pulse": ..., "head_start": ...}}: the dominant mode and, for each of
-    ``modes``, its frequency-domain growth rate, the one measured and the amplitude it started from."""
+    ``modes``, its frequency-domain growth rate, the one measured in ``signal_name`` and the amplitude it started
+    from."""
     ref = {m: mode_root(scenario, m) for m in modes}
     rows = []
     for name, kwargs in conditions.items():
         run = competition_run(scenario, duration, **kwargs)
         s = run["summary"]
         try:
-            fits = mode_growth(run, {m: r.frequency_hz for m, r in ref.items()})
+            fits = mode_growth(run, {m: r.frequency_hz for m, r in ref.items()}, signal_name)
         except ValueError:                          # saturated before the linear phase began (a head start)
             fits = {}
         rows.append({"condition": name, "dominant_mode": s["dominant_mode"],
@@ -201,6 +203,8 @@ def main(argv=None) -> None:
     p.add_argument("scenario", help="a scenario file or the name of a shipped one")
     p.add_argument("--modes", nargs="+", default=["(4,0)", "(6,0)"])
     p.add_argument("--duration", type=float, default=1.0)
+    p.add_argument("--signal", default="wheel.velocity_lateral",
+                   help="the signal the growth is measured in (the circumferential modes: wheel.velocity_longitudinal)")
     p.add_argument("--head-start", action="append", default=[], type=_head_start, metavar="MODE=M_S",
                    help="also a run from the lateral pulse with this mode's contact velocity at t = 0, e.g. (6,0)=0.01")
     p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override a scenario field")
@@ -215,7 +219,7 @@ def main(argv=None) -> None:
     for m in a.modes:
         r = mode_root(sc, m)
         print(f"{m}: closed-loop root {r.growth_rate_per_s:.2f} 1/s at {r.frequency_hz:.1f} Hz")
-    print(table(compete(sc, a.modes, a.duration, default_conditions(a.head_start)), a.modes))
+    print(table(compete(sc, a.modes, a.duration, default_conditions(a.head_start), a.signal), a.modes))
 
 
 if __name__ == "__main__":
