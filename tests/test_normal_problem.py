@@ -302,3 +302,36 @@ def test_flange_patch_is_long_and_narrow_and_its_ratio_is_that_of_the_gauge_corn
     assert flange.length > 8 * flange.width
     assert flange.half_space_ratio == pytest.approx(flange.width / 2 / 13e-3, rel=0.1)
     assert flange.normal_force * math.cos(flange.contact_angle) == pytest.approx(LOAD, rel=1e-5)
+
+
+@pytest.mark.parametrize("shape", [(16, 16), (7, 23)])
+def test_dense_and_fft_influence_matrices_are_the_same_convolution(shape):
+    """The small grids' dense influence matrix, the zero-padded FFT and the convolution written out element by
+    element (u_ij = sum_kl C[i - k, j - l] p_kl) give the same displacements to round-off; so do the patches
+    solved with either (Hertz's quadric at 10 kN on 16 x 16)."""
+    from components.contact import normal_problem
+
+    nx, ny = shape
+    dx, dy = 0.4e-3, 0.3e-3
+    dense = normal_problem.HalfSpace(nx, ny, dx, dy, E_STAR, dense=True)
+    fft = normal_problem.HalfSpace(nx, ny, dx, dy, E_STAR, dense=False)
+    p = np.random.default_rng(7).uniform(0.0, 1e9, shape)
+    c = influence_coefficients(nx, ny, dx, dy, E_STAR)
+    direct = np.array([[sum(c[i - k + nx - 1, j - m + ny - 1] * p[k, m] for k in range(nx) for m in range(ny))
+                        for j in range(ny)] for i in range(nx)])
+    scale = np.abs(direct).max()
+    assert np.abs(dense.displacement(p) - direct).max() < 1e-12 * scale
+    assert np.abs(fft.displacement(p) - direct).max() < 1e-12 * scale
+    grid = quadric(15, 15, 0.6e-3, 0.35e-3)
+    assert grid.gap.size <= normal_problem.DENSE_MAX_ELEMENTS
+    a = solve_normal(grid, E_STAR, normal_force=LOAD)
+    normal_problem.half_space.cache_clear()
+    try:
+        import unittest.mock as mock
+        with mock.patch.object(normal_problem, "DENSE_MAX_ELEMENTS", 0):
+            b = solve_normal(grid, E_STAR, normal_force=LOAD)
+    finally:
+        normal_problem.half_space.cache_clear()
+    assert np.array_equal(a.in_contact, b.in_contact)
+    assert np.abs(a.pressure - b.pressure).max() < 1e-9 * a.max_pressure
+    assert a.stiffness == pytest.approx(b.stiffness, rel=1e-6)      # _punch_stiffness solves to 1e-6

@@ -110,12 +110,26 @@ def influence_coefficients(nx: int, ny: int, dx: float, dy: float, e_star: float
     return f / (math.pi * e_star)
 
 
-class HalfSpace:
-    """The influence matrix of an nx-by-ny grid as a convolution evaluated by zero-padded FFT."""
+#: grids of at most this many elements apply the influence matrix as a dense matrix: on the curving's 16 x 16
+#: patch-table grids one dense product takes ~15 us against ~250 us for the FFT pair (scipy's per-call overhead
+#: dominates such small transforms); the two agree to round-off (tests/test_normal_problem.py)
+DENSE_MAX_ELEMENTS = 640
 
-    def __init__(self, nx: int, ny: int, dx: float, dy: float, e_star: float):
+
+class HalfSpace:
+    """The influence matrix of an nx-by-ny grid: a convolution evaluated by zero-padded FFT, or on a small
+    grid (DENSE_MAX_ELEMENTS) the same coefficients as a dense matrix. ``dense`` None chooses by size."""
+
+    def __init__(self, nx: int, ny: int, dx: float, dy: float, e_star: float, dense: bool | None = None):
         self.nx, self.ny, self.dx, self.dy, self.e_star = nx, ny, dx, dy, e_star
         c = influence_coefficients(nx, ny, dx, dy, e_star)
+        self.self_influence = float(c[nx - 1, ny - 1])
+        self.dense = nx * ny <= DENSE_MAX_ELEMENTS if dense is None else bool(dense)
+        if self.dense:
+            # element (i, j) from element (k, l): the offset (i - k, j - l), row-major as pressure.ravel()
+            i, j = (a.ravel() for a in np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij"))
+            self._matrix = c[i[:, None] - i[None, :] + nx - 1, j[:, None] - j[None, :] + ny - 1]
+            return
         self.shape = (scipy.fft.next_fast_len(2 * nx, real=True), scipy.fft.next_fast_len(2 * ny, real=True))
         kernel = np.zeros(self.shape)
         # circulant embedding: the offset k sits at index k mod the padded size (no two collide)
@@ -123,10 +137,11 @@ class HalfSpace:
         iy = np.arange(-(ny - 1), ny) % self.shape[1]
         kernel[np.ix_(ix, iy)] = c
         self._kernel_hat = scipy.fft.rfft2(kernel)
-        self.self_influence = float(c[nx - 1, ny - 1])
 
     def displacement(self, pressure: np.ndarray) -> np.ndarray:
         """u = C p (m) for pressures (Pa) on the grid."""
+        if self.dense:
+            return (self._matrix @ np.ravel(pressure)).reshape(self.nx, self.ny)
         hat = scipy.fft.rfft2(pressure, s=self.shape)
         return scipy.fft.irfft2(hat * self._kernel_hat, s=self.shape)[:self.nx, :self.ny]
 

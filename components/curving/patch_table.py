@@ -122,12 +122,14 @@ def _slots(per_shift: list[list[dict]]) -> np.ndarray:
 
 
 def solve_wheel(geometry: ContactGeometry, lateral_shift: float, yaw: float, side: str, vertical_load: float,
-                shear_modulus: float, poisson: float, *, grid: tuple = TABLE_GRID, gaps: WheelRailGap | None = None):
+                shear_modulus: float, poisson: float, *, grid: tuple = TABLE_GRID, gaps: WheelRailGap | None = None,
+                rigid=None):
     """The patches of one wheel (components.curving.patches.wheel_patches) at a lateral shift and yaw,
-    the roll angle from the rigid contact search (both wheels touching without yaw), under
-    ``vertical_load``: what the table holds, solved directly (coarse-grid notices silenced)."""
+    the roll angle from the rigid contact search (both wheels touching without yaw; ``rigid``: its solution at
+    this shift, when known), under ``vertical_load``: what the table holds, solved directly (coarse-grid
+    notices silenced)."""
     gaps = WheelRailGap(geometry) if gaps is None else gaps
-    rigid = geometry.solve(float(lateral_shift))
+    rigid = geometry.solve(float(lateral_shift)) if rigid is None else rigid
     pose = WheelsetPose(float(lateral_shift), float(yaw), rigid.roll_angle, gaps.r0 - rigid.axle_drop)
     e_star = combined_modulus(shear_modulus=shear_modulus, poisson=poisson)
     with warnings.catch_warnings():
@@ -197,6 +199,7 @@ class PatchTable:
         rows = {side: [[None] * len(shifts) for _ in yaws] for side in SIDES}
         roll = []
         for j, y in enumerate(shifts):
+            rigid = geometry.solve(float(y))          # the roll angle of the shift, the same for every yaw
             for side, sgn in SIDES.items():
                 if side == "right" and mirror:
                     continue
@@ -206,7 +209,7 @@ class PatchTable:
                         rows[side][i][j] = rows[side][0][j]
                         continue
                     patches, phi = solve_wheel(geometry, y, psi, side, reference_load, shear_modulus, poisson,
-                                               grid=grid, gaps=gaps)
+                                               grid=grid, gaps=gaps, rigid=rigid)
                     rows[side][i][j] = [_patch_row(geometry, p, sgn, reference_load) for p in patches]
             roll.append(phi)
         if mirror:

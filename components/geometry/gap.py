@@ -142,8 +142,11 @@ class WheelRailGap:
             f, f1, f2 = self._profile(s * 1e3)
             self._wheel_table = (s, np.asarray(f) * 1e-3, np.asarray(f1), np.asarray(f2) * 1e3)
         s, f, f1, f2 = self._wheel_table
-        x = np.asarray(s_m, dtype=float)
-        return np.interp(x, s, f), np.interp(x, s, f1), np.interp(x, s, f2)
+        # the table is uniform (but for its last interval): the interval by index, not by a search as np.interp
+        x = np.clip(np.asarray(s_m, dtype=float), s[0], s[-1])
+        k = np.minimum(((x - s[0]) * (1.0 / _WHEEL_STEP)).astype(np.intp), len(s) - 2)
+        u = (x - s[k]) / (s[k + 1] - s[k])
+        return (f[k] + u * (f[k + 1] - f[k]), f1[k] + u * (f1[k + 1] - f1[k]), f2[k] + u * (f2[k + 1] - f2[k]))
 
     def _pose_terms(self, pose: WheelsetPose):
         rot = _rotation(pose.yaw, pose.roll)
