@@ -11,13 +11,16 @@ Layers (each imports only those below it; pyproject.toml's import-linter contrac
                                    results, reports and plots (independent of each other)
     components                     the physics (no FMI, no cosim)
 
-Python API (the same as the command line)::
+Python API (the same as the command line; cosim/api.py, docs/python-api.md), each returning a typed result
+(cosim/api_results.py: verdict, frequencies, levels, folder; a read-only mapping of the summary too)::
 
     import cosim
-    sc = cosim.Scenario.load("scenarios/case01.yaml")      # or cosim.shipped("case01")
-    cosim.stability(sc, "results/case01-stability")
-    cosim.run(sc, "results/case01")
-    cosim.friction_characteristic(sc, "results/case01-friction")
+    sc = cosim.shipped("case01", {"time_domain.blocks": "native"})    # or cosim.Scenario.load(path)
+    cosim.stability(sc, "results/case01-stability").unstable
+    cosim.run(sc, "results/case01", duration=0.2).verdict
+    cosim.curving(cosim.curve(radius=150, speed=6), "results/curving")
+    cosim.bogie_squeal(cosim.curve(radius=150, speed=6), "results/bogie")
+    cosim.mitigate(sc, "damping", "results/case01-mitigate")
 """
 
 from __future__ import annotations
@@ -25,12 +28,25 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import components  # noqa: F401 - first: it points numba's cache at the user's cache folder (components/io/cache.py)
+
+# light: the API loads its analyses only when a function is called
+from cosim.api import (
+    bogie_squeal,
+    curve,
+    curving,
+    friction_characteristic,
+    mitigate,
+    run,
+    shipped,
+    stability,
+)
 from cosim.version import __version__
 
 if TYPE_CHECKING:
     from cosim.input.scenario import Scenario
 
-__all__ = ["Scenario", "__version__", "friction_characteristic", "run", "shipped", "stability"]
+__all__ = ["Scenario", "__version__", "bogie_squeal", "curve", "curving", "friction_characteristic", "mitigate",
+           "run", "shipped", "stability"]
 
 
 def __getattr__(name: str):
@@ -43,37 +59,7 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'cosim' has no attribute {name!r}")
 
 
-def shipped(name: str) -> Scenario:
-    """A scenario shipped with the package, by name (``cosim scenarios`` lists them)."""
-    from cosim.input.scenario import Scenario
-    from scenarios import shipped_scenario
-
-    return Scenario.load(shipped_scenario(name))
-
-
-def run(scenario: Scenario, out_dir, **kwargs) -> dict:
-    """The time-domain co-simulation of a scenario (`cosim run`); returns its summary."""
-    from cosim.analyses.time_domain import run_time_domain
-
-    return run_time_domain(scenario, out_dir, **kwargs)
-
-
-def stability(scenario: Scenario, out_dir, **kwargs) -> dict:
-    """The frequency-domain stability analysis of a scenario (`cosim stability`); returns its summary."""
-    from cosim.analyses.stability import run_stability
-
-    return run_stability(scenario, out_dir, **kwargs)
-
-
-def friction_characteristic(scenario: Scenario, out_dir, **kwargs) -> dict:
-    """The friction characteristic (steady creep/friction curves) of a scenario's contact (`cosim friction`);
-    returns its summary."""
-    from cosim.analyses.friction_characteristic import run_friction_characteristic
-
-    return run_friction_characteristic(scenario, out_dir, **kwargs)
-
-
-def friction_curve(scenario: Scenario, out_dir, **kwargs) -> dict:
+def friction_curve(scenario: Scenario, out_dir, **kwargs):
     """Deprecated: the old name of :func:`friction_characteristic` (kept so that scripts calling it still run)."""
     import warnings
 

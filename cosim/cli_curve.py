@@ -13,8 +13,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import yaml
-
 from components.io.errors import InputError
 from components.io.yamlio import read_yaml
 from cosim.cli_args import (
@@ -28,31 +26,30 @@ from cosim.cli_args import (
     subcommand,
     worker_options,
 )
+from cosim.input.curve_study import CURVE_FIELDS, SHIPPED_STUDY, VEHICLE_NAMES
+from cosim.input.curve_study import write_curve_study as write_study
 
+#: the help of the curve's options (``--radius``: keyword ``radius`` of CURVE_FIELDS, cosim/input/curve_study.py)
+CURVE_HELP = {
+    "vehicle": "vehicle of Table D-1: the Class 158 or the Wickens column",
+    "radius": "curve radius [m] (right-hand curve); needed without a scenario",
+    "speed": "vehicle speed [m/s]; needed without a scenario",
+    "cant_deg": "track cant [deg]",
+    "friction": "wheel/rail friction coefficient mu0",
+    "rail_inclination": "rail inclination 1:N",
+    "wheel_profile": "measured wheel profile, a CSV file relative to the current folder (docs/contact-geometry.md); "
+                     "none: S1002",
+    "rail_profile": "measured rail head profile, a CSV file relative to the current folder; none: UIC 60",
+    "settle": "seconds of RK4 before the Newton iteration",
+    "contact_model": "contact model: Hertz ellipses or the non-Hertzian patches",
+}
 #: the options of a curve without a scenario: option -> (field of the curving scenario, help); their defaults and
 #: domains are the fields' (cosim/input/curving.py), none is required but the curve's radius and speed
-CURVING_OPTIONS = {
-    "--vehicle": ("vehicle.parameters", "vehicle of Table D-1: the Class 158 or the Wickens column"),
-    "--radius": ("curve.radius_m", "curve radius [m] (right-hand curve); needed without a scenario"),
-    "--speed": ("curve.speed_m_s", "vehicle speed [m/s]; needed without a scenario"),
-    "--cant-deg": ("curve.cant_deg", "track cant [deg]"),
-    "--friction": ("curve.friction", "wheel/rail friction coefficient mu0"),
-    "--rail-inclination": ("track.rail_inclination", "rail inclination 1:N"),
-    "--wheel-profile": ("track.wheel_profile", "measured wheel profile, a CSV file relative to the current folder "
-                                               "(docs/contact-geometry.md); none: S1002"),
-    "--rail-profile": ("track.rail_profile", "measured rail head profile, a CSV file relative to the current "
-                                             "folder; none: UIC 60"),
-    "--settle": ("integration.settle_s", "seconds of RK4 before the Newton iteration"),
-    "--contact-model": ("contact.model", "contact model: Hertz ellipses or the non-Hertzian patches"),
-}
+CURVING_OPTIONS = {"--" + key.replace("_", "-"): (field, CURVE_HELP[key]) for key, field in CURVE_FIELDS.items()}
 #: what a profile option left out stands for
 NOMINAL_PROFILES = {"track.wheel_profile": "S1002", "track.rail_profile": "UIC 60"}
-#: the vehicles of Table D-1 as the titles name them
-VEHICLE_NAMES = {"class158": "Class 158", "wickens": "Wickens vehicle"}
 #: older names of options, still accepted
 ALIASES = {"--rail-inclination": ("--inclination",)}
-#: the study the curve's options are run on (scenarios/bogie_squeal_class158.yaml)
-SHIPPED_STUDY = "bogie_squeal_class158"
 
 
 def _dest(option: str) -> str:
@@ -151,31 +148,11 @@ def refuse_options_with_file(args) -> None:
 
 
 def write_curve_study(args, folder: Path, command: str) -> Path:
-    """Write the curving scenario of the curve's options and the study of it (the shipped Class 158 study on
-    this one curve at this friction, no variants) into ``folder``; returns the study file."""
+    """Write the curving scenario of the curve's options and the study of it (cosim/input/curve_study.py) into
+    ``folder``; returns the study file."""
     from cosim.input.curving import curving_document
-    from scenarios import shipped_scenario
 
-    curve = curving_document(curve_fields(args, command))
-    c = curve["curve"]
-    stem = f"curve_R{c['radius_m']:g}_V{c['speed_m_s']:g}_cant{c['cant_deg']:g}"
-    header = (f"# Written by `cosim {command}` from its options; `cosim curving {folder / stem}.yaml` runs this "
-              "curving alone.\n")
-    (folder / f"{stem}.yaml").write_text(header + yaml.safe_dump(curve, sort_keys=False))
-    shipped = shipped_scenario(SHIPPED_STUDY)
-    study = dict(read_yaml(shipped).data)
-    vehicle = VEHICLE_NAMES.get(curve["vehicle"]["parameters"], curve["vehicle"]["parameters"])
-    study.update({"title": f"Leading bogie of the {vehicle}: R {c['radius_m']:g} m, "
-                           f"{c['speed_m_s']:g} m/s, cant {c['cant_deg']:g} deg, mu0 {c['friction']:g}",
-                  "source": f"the options of `cosim {command}` on the squeal model of {shipped.name}",
-                  "description": f"{shipped.name} on one curve (the curving of {stem}.yaml) at its friction, "
-                                 "without the study's variants",
-                  "curves": [f"{stem}.yaml"], "frictions": [c["friction"]], "contact_model": curve["contact"]["model"],
-                  "variants": [], "example": {"curve": None, "friction": None}})
-    path = folder / "study.yaml"
-    path.write_text(f"# Written by `cosim {command}` from its options on top of {shipped.name}; "
-                    f"`cosim bogie-squeal {path}` runs it again.\n" + yaml.safe_dump(study, sort_keys=False))
-    return path
+    return write_study(curving_document(curve_fields(args, command)), folder, f"`cosim {command}` from its options")
 
 
 def print_curve_values(args, study, command: str) -> None:
@@ -251,7 +228,8 @@ def parser_bogie_squeal(sub):
     worker_options(bs)
 
 
-__all__ = ["CURVING_OPTIONS", "NOMINAL_PROFILES", "VEHICLE_NAMES", "ALIASES", "SHIPPED_STUDY", "add_curve_options",
+__all__ = ["CURVE_HELP", "CURVING_OPTIONS", "NOMINAL_PROFILES", "VEHICLE_NAMES", "ALIASES", "SHIPPED_STUDY",
+           "add_curve_options",
            "given_fields", "curve_fields", "curving_values_text", "cmd_curving", "curve_out",
            "refuse_options_with_file", "write_curve_study", "print_curve_values", "cmd_bogie_squeal", "parser_curving",
            "parser_bogie_squeal"]

@@ -52,3 +52,17 @@ _.position                 # components/curving/patches.py ContactPatch (issue 2
 _.half_space_doubtful      # idem: the non-Hertzian path's only flag
 _.parabolic                # contact/patch_tangential.py StripPatch on FASTSIM's grid, tests/test_patch_tangential.py
 _.linear_creep_coefficients  # PatchContactModel (for issue 23 item 4), tests/test_patch_tangential.py
+
+# the Python API's typed results (cosim/api_results.py): fields read by users' scripts, docs/python-api.md,
+# docs/examples/ and tests/test_python_api.py, not by the package
+_.criterion
+_.dominant_frequency_hz
+_.dominant_mode
+_.simulated_s
+_.largest_loop_gain
+_.residual_max_N
+_.why
+_.n_squeal
+_.current_stable
+_.squeal_threshold
+_.thresholds
