@@ -126,3 +126,15 @@ def test_every_function_of_the_api_has_an_example_in_its_page():
     functions = [n for n in cosim.__all__ if n not in ("Scenario", "__version__")]
     assert len(functions) == 8
     assert [n for n in functions if f"cosim.{n}(" not in code] == []
+
+
+def test_the_damping_threshold_of_mitigate_divides_the_stable_wheels_from_the_unstable(tmp_path):
+    """cosim.mitigate's linear-stability threshold of the damping lever on Case 1 against cosim.stability run on its
+    own either side of it (2 % off: the bisection's tolerance is 0.2 %): stable above, unstable below."""
+    case1 = cosim.shipped("case01")
+    m = cosim.mitigate(case1, "damping", tmp_path / "mitigate", confirm=False)
+    assert (m.lever, m.field, m.stable_side, m.current_stable) == ("damping", "wheel.damping_factor", "above", False)
+    assert m["threshold"] == m.threshold and m.squeal_threshold is None         # no time domain asked for
+    for factor, stable in ((1.02, True), (0.98, False)):
+        sc = case1.with_overrides({"wheel.damping_factor": factor * m.threshold})
+        assert cosim.stability(sc, tmp_path / f"at {factor}", plots=False).stable is stable
