@@ -41,6 +41,7 @@ from cosim.cli_curve import (
     refuse_options_with_file,
     write_curve_study,
 )
+from cosim.cli_wheels import parser_wheels
 from cosim.tools.bench import BENCHES
 from cosim.version import __version__
 
@@ -62,7 +63,7 @@ def _check_out(args) -> None:
 
         check_target(out, "--out")
         return
-    target = Path(out).parent if args.command == "bench" else Path(out)
+    target = Path(out).parent if args.command in ("bench", "wheels") else Path(out)    # --out: a file
     try:
         is_file = target.exists() and not target.is_dir()
     except (OSError, ValueError) as exc:
@@ -533,7 +534,7 @@ def _parser_bench(sub):
 
 #: one small function per sub-command, in the order of `cosim --help`
 SUBCOMMAND_PARSERS = (_parser_friction, _parser_stability, _parser_run, _parser_mitigate, _parser_scenarios,
-                      _parser_fmus, _parser_sweep, _parser_track, _parser_geometry, parser_curving,
+                      parser_wheels, _parser_fmus, _parser_sweep, _parser_track, _parser_geometry, parser_curving,
                       parser_bogie_squeal, _parser_fit, _parser_report, _parser_bench)
 
 

@@ -74,6 +74,9 @@ def results_folder(out, analysis: str, replace: bool = True):
 
 
 def parse_sets(items) -> dict:
+    """{PATH: VALUE} of the --set options, the files they name relative to the current folder (user_overrides)."""
+    from cosim.input.overrides import user_overrides
+
     out = {}
     for item in items or []:
         if "=" not in item:
@@ -86,7 +89,7 @@ def parse_sets(items) -> dict:
             except ValueError:
                 pass
         out[k.strip()] = val
-    return out
+    return user_overrides(out)
 
 
 QUIET_HELP = "print nothing but errors"

@@ -165,7 +165,7 @@ def _options():
     from cosim.cli import build_parser
 
     positionals = {"scenario": "case01", "sweep": "sweep.yaml", "fmu": "wheel.fmu", "track": None,
-                   "csv": "measured.csv", "folder": "results-folder"}
+                   "csv": "measured.csv", "folder": "results-folder", "definition": "class158_wheel_right"}
 
     def commands(parser, path=()):
         for action in parser._actions:
@@ -193,7 +193,8 @@ OPTIONS = _options()
 
 def test_every_sub_command_with_options_is_covered():
     assert {c for c, _, _ in OPTIONS} >= {"run", "stability", "friction", "curving", "geometry", "track", "fit",
-                                         "sweep", "bogie-squeal", "report", "bench", "fmus build", "fmus check"}
+                                         "sweep", "bogie-squeal", "report", "bench", "fmus build", "fmus check",
+                                         "wheels export"}
 
 
 def _value_text():

@@ -6,9 +6,11 @@ field, e.g. ``my_wheel.yaml:31: modes[3].modal_mass_kg: must be greater than 0 (
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from components.io.errors import DefinitionError, short_repr
 from components.io.schema import Field, ListOf, Section, validate
@@ -144,5 +146,133 @@ def read_shipped(name: str) -> dict:
     return read_yaml(DATA_DIR / name).data
 
 
+# ---- an editable copy (`cosim wheels export`) ----------------------------------------------------
+
+#: the keys of a shipped file that say how it was generated: not written into an editable copy
+_GENERATED_KEYS = ("converted_from",)
+#: what each field of a definition is, written above it in an editable copy
+_TOP_NOTES = {
+    "kind": "modal: a wheel (or a rail) by its modes at the contact; rational: a rail by its point mobilities",
+    "name": "shown in reports and plots: give your own wheel its own name (null: the file name)",
+    "title": "what it is (free text)",
+    "source": "where its values come from (free text)",
+    "side": "the hand the modeshapes are given for (right, left): a scenario's wheel.side of the other hand "
+            "mirrors them",
+}
+#: the fields of a mode: explained above ``modes``, and their units beside each
+_MODE_FIELDS = {
+    "id": ("the mode's number in the source table (any value, or null)", "number in the source table"),
+    "label": ("(n,m): n nodal diameters, m = 0, 1 nodal circles (out-of-plane, axial modes), m = r radial, "
+              "m = c circumferential; rigid: the wheelset on its suspension; axle: axle bending", ""),
+    "kind": ("rigid, axle or flexible: wheel.damping_factor acts on the flexible modes", "rigid | axle | flexible"),
+    "frequency_hz": ("natural frequency f [Hz]", "Hz"),
+    "modal_mass_kg": ("modal mass M [kg] belonging to the modeshape (mass-normalised: modeshape / sqrt(M), "
+                      "Eq J.4)", "kg"),
+    "damping_ratio": ("modal damping ratio zeta [-], 0 < zeta < 1 (0.0001 is 0.01 % of critical)", "zeta [-]"),
+    "modeshape": ("at the contact, in the contact frame: translations along 1 (rolling), 2 (lateral), 3 "
+                  "(normal) [-] and rotations about 1, 2, 3 [rad/m]", "u1 u2 u3 [-], r1 r2 r3 [rad/m]"),
+}
+_DIRECTION_NOTES = {"longitudinal": "direction 1 (rolling), mobility in m/(N s)",
+                    "lateral": "direction 2, mobility in m/(N s)", "vertical": "direction 3 (normal), m/(N s)",
+                    "spin": "direction 6 (rotation about the normal), rad/(N m s)"}
+_COMMENT_COLUMN = 44
+
+
+def mode_label_meaning(label) -> str:
+    """What a mode label of Table H-1 says: (n, m) with n nodal diameters and m = 0, 1 nodal circles (an
+    out-of-plane, axial mode), m = r a radial, m = c a circumferential mode; rigid, axle."""
+    text = str(label).replace(" ", "")
+    if text == "rigid":
+        return "rigid-body mode of the wheelset on its suspension"
+    if text == "axle":
+        return "axle bending mode"
+    parts = text[1:-1].split(",") if text.startswith("(") and text.endswith(")") else []
+    if len(parts) < 2 or not parts[0].isdigit():
+        return "your own label (free text)"
+    n, m = parts[0], parts[1]
+    diameters = f"{n} nodal diameter{'' if n == '1' else 's'}"
+    if m.isdigit():
+        return f"{diameters}, {m} nodal circle{'' if m == '1' else 's'}: out-of-plane (axial) mode"
+    kinds = {"r": "radial", "c": "circumferential"}
+    return f"{diameters}: {kinds.get(m, 'other')} mode"
+
+
+def _flow(value) -> str:
+    """``value`` as one line of YAML (flow style), read back to the same value."""
+    text = yaml.safe_dump(value, default_flow_style=True, width=float("inf"), allow_unicode=True, sort_keys=False)
+    return text.removesuffix("\n").removesuffix("\n...").strip()
+
+
+def _line(indent: str, key: str, value, note: str = "") -> str:
+    text = f"{indent}{key}: {_flow(value)}"
+    return f"{text:<{_COMMENT_COLUMN}} # {note}" if note else text
+
+
+def _extra_lines(data: dict, known, indent: str = "") -> list[str]:
+    """The keys a definition keeps as documentation (frame, units, notes, ...), as YAML."""
+    extra = {k: v for k, v in data.items() if k not in known and k not in _GENERATED_KEYS}
+    if not extra:
+        return []
+    out = []
+    for k, v in extra.items():           # short lists and mappings in flow style, as the shipped files
+        text = yaml.safe_dump({k: v}, sort_keys=False, width=110, allow_unicode=True, default_flow_style=None)
+        out += [indent + t for t in text.splitlines()] if isinstance(v, dict | list) else [_line(indent, k, v)]
+    return out
+
+
+def _header(data: dict, shipped_name: str) -> list[str]:
+    body = "wheel" if data.get("kind") == "modal" and "rail" not in shipped_name else "rail"
+    return [f"# A copy of the definition {shipped_name}.yaml ({data.get('source') or 'no source given'}),",
+            f"# written by `cosim wheels export {shipped_name}`: yours to edit. A scenario uses it with",
+            f"#   {body}: {{definition: my_{body}.yaml}}    (a path relative to the scenario),",
+            f"# a command with  --set {body}.definition=my_{body}.yaml  (relative to the current folder).",
+            "# Every field is checked on loading (docs/scenarios.md, \"Wheel and rail definitions\"); scaling the",
+            "# frequencies, changing the damping, adding a mode: docs/own-wheel.md. Keys without a comment",
+            "# (frame, units, notes, ...) are kept as documentation and not read.", ""]
+
+
+def _comment(text: str, indent: str = "", first: str = "", hang: str = "") -> list[str]:
+    """``text`` as comment lines of at most about 110 characters (the first one indented by ``first`` after
+    the ``#``, the others by ``hang``)."""
+    return [f"{indent}# {t}" for t in textwrap.wrap(text, 108 - len(indent), initial_indent=first,
+                                                    subsequent_indent=hang)]
+
+
+def export_definition(path: str | Path) -> str:
+    """An editable copy of the definition file ``path`` as YAML text: no "generated" header, a comment on
+    each field (units; what a mode's label means); :func:`load_structure` reads it back to the same structure."""
+    path = Path(path)
+    load_structure(path)                          # a valid definition only
+    data = read_yaml(path).data
+    top = ("kind", "name", "title", "source") + (("side",) if data["kind"] == "modal" else ())
+    lines = _header(data, path.stem)
+    for k in (k for k in top if k in data):
+        lines += [*_comment(_TOP_NOTES[k]), _line("", k, data[k])]
+    lines += _extra_lines(data, (*top, "modes", "directions"))
+    if data["kind"] == "modal":
+        lines += ["", "# modes: one entry per mode (Eqs 5.3-5.6); add, change or remove any. Their fields:"]
+        lines += [c for key, (note, _) in _MODE_FIELDS.items() for c in _comment(f"{key}: {note}", "", "  ", "    ")]
+        lines.append("modes:")
+        for mode in data["modes"]:
+            keys = [k for k in _MODE_FIELDS if k in mode]
+            for i, key in enumerate(keys):
+                note = mode_label_meaning(mode[key]) if key == "label" else _MODE_FIELDS[key][1]
+                lines.append(_line("- " if i == 0 else "  ", key, mode[key], note))
+            lines += _extra_lines(mode, _MODE_FIELDS, "  ")
+    else:
+        lines += ["", "# directions: the point mobility of each direction at the contact,",
+                  "#   Y(s) = (b1 s^(m-1) + ... + bm) / (s^m + a1 s^(m-1) + ... + am),",
+                  "# with its poles in the left half-plane (an unstable rail is refused)",
+                  "directions:"]
+        for key, d in data["directions"].items():
+            lines.append(f"  {key}:{'':<{_COMMENT_COLUMN - len(key) - 3}} # {_DIRECTION_NOTES.get(key, '')}")
+            for part, note in (("denominator", "a1 ... am, a_k in 1/s^k"),
+                               ("numerator", "b1 ... bm, as many as the denominator")):
+                lines += [*_comment(f"{part}: {note}", "    "), _line("    ", part, d[part])]
+            lines += _extra_lines(d, ("denominator", "numerator"), "    ")
+    return "\n".join(lines) + "\n"
+
+
 __all__ = ["KINDS", "resolve_definition_path", "MODE_KINDS", "MODE", "MODAL_SCHEMA", "RATIONAL_DIRECTION",
-           "RATIONAL_SCHEMA", "load_structure", "load_shipped", "read_shipped"]
+           "RATIONAL_SCHEMA", "load_structure", "load_shipped", "read_shipped", "mode_label_meaning",
+           "export_definition"]

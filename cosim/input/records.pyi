@@ -35,7 +35,9 @@ class ContactSettingsWheelContactPositionM:
 class ContactSettingsWheel:
     """the wheel (a record of cosim.input.scenario)"""
     definition: str
-    """modal wheel definition: a shipped file name (components/data) or a path relative to the scenario"""
+    """modal wheel definition: a shipped file name (`cosim wheels` lists them) or a path relative to the scenario
+    (given by --set: relative to the current folder; your own wheel: docs/own-wheel.md)
+    """
     side: str
     """left mirrors the right-hand definition"""
     contact_position_m: ContactSettingsWheelContactPositionM
@@ -52,7 +54,7 @@ class ContactSettingsWheel:
     """sensitivity studies: flexible modes' modeshapes times this"""
     fmu: str | None
     """an FMU file to use as the wheel block instead of the one built from the definition (relative to the
-    scenario)
+    scenario; given by --set: to the current folder)
     """
     fmu_parameters: dict[str, Any]
     """parameter values for that FMU, by its variable names"""
@@ -75,7 +77,7 @@ class ContactSettingsRailContactPositionM:
 class ContactSettingsRail:
     """the rail (a record of cosim.input.scenario)"""
     definition: str | None
-    """rail definition (kind rational or modal); null = rigid rail"""
+    """rail definition (kind rational or modal), as wheel.definition; null = rigid rail"""
     contact_position_m: ContactSettingsRailContactPositionM
     """contact position relative to the body's nominal contact point"""
     fmu: str | None

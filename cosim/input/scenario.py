@@ -6,7 +6,6 @@ validates; errors name the file, the line and the field and exit the command wit
 
 from __future__ import annotations
 
-import copy
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -18,13 +17,13 @@ import yaml
 from components.contact import ContactModel, FallingFriction
 from components.contact.hertz import hertz_stiffness_from_ellipse
 from components.curving.vehicle import CONTACTS
-from components.io.errors import InputError, short_repr, short_text
-from components.io.schema import Field, ListOf, Section, record_class, set_path, typed, validate
-from components.io.yamlio import YamlDocument, check_regular_file, read_yaml, read_yaml_text
-from components.structures.definitions import load_structure, resolve_definition_path
+from components.io.errors import InputError, short_repr
+from components.io.schema import Field, ListOf, Section, record_class, typed, validate
+from components.io.yamlio import YamlDocument, read_yaml, read_yaml_text
 from components.structures.modal import ModalStructure
-from components.structures.rail import RationalRail
 from components.structures.wheel import prepare_wheel
+from cosim.input.blocks import BLOCK_KINDS, BLOCK_ROLES, block_kinds, describe_blocks
+from cosim.input.overrides import apply_overrides, definition_structure, file_path, given_at, read_definitions
 
 POSITION = Section({
     "lateral": Field("float", default=0.0, minimum=-0.2, maximum=0.2, unit="m",
@@ -82,8 +81,9 @@ CONTACT_SCHEMA = Section({
                           "at each friction, so that the creepages follow"),
     "wheel": Section({
         "definition": Field("str", required=True,
-                            doc="modal wheel definition: a shipped file name (components/data) or a path "
-                                "relative to the scenario"),
+                            doc="modal wheel definition: a shipped file name (`cosim wheels` lists them) or a "
+                                "path relative to the scenario (given by --set: relative to the current folder; "
+                                "your own wheel: docs/own-wheel.md)"),
         "side": Field("str", default="right", choices=("right", "left"),
                       doc="left mirrors the right-hand definition"),
         "contact_position_m": POSITION,
@@ -98,7 +98,7 @@ CONTACT_SCHEMA = Section({
                                            doc="sensitivity studies: flexible modes' modeshapes times this"),
         "fmu": Field("str", nullable=True, default=None,
                      doc="an FMU file to use as the wheel block instead of the one built from the definition "
-                         "(relative to the scenario)"),
+                         "(relative to the scenario; given by --set: to the current folder)"),
         "fmu_parameters": Section({}, open=True, doc="parameter values for that FMU, by its variable names"),
         "fmu_variables": Section({}, open=True,
                                  doc="role -> the FMU's variable name (roles of docs/fmu-interface.md), for FMUs "
@@ -106,7 +106,7 @@ CONTACT_SCHEMA = Section({
     }, required=True, doc="the wheel"),
     "rail": Section({
         "definition": Field("str", nullable=True, default=None,
-                            doc="rail definition (kind rational or modal); null = rigid rail"),
+                            doc="rail definition (kind rational or modal), as wheel.definition; null = rigid rail"),
         "contact_position_m": POSITION,
         "fmu": Field("str", nullable=True, default=None,
                      doc="an FMU file to use as the rail block instead of the one built from the definition"),
@@ -259,52 +259,6 @@ CONTACT_SCHEMA = Section({
 })
 
 
-BLOCK_ROLES = ("wheel", "rail", "contact")
-BLOCK_KINDS = ("fmu", "native")
-
-
-def block_kinds(choice) -> dict:
-    """{role: "fmu" | "native"} from ``time_domain.blocks`` (one word for all blocks, or a mapping
-    per role; roles left out of a mapping are native)."""
-    if isinstance(choice, str) and choice in BLOCK_KINDS:
-        return dict.fromkeys(BLOCK_ROLES, choice)
-    if isinstance(choice, dict):
-        unknown = set(choice) - set(BLOCK_ROLES)
-        if unknown:
-            first = sorted(map(str, unknown))[0]
-            raise ValueError(f"unknown block {short_repr(first)}; blocks are {', '.join(BLOCK_ROLES)}")
-        bad = {k: v for k, v in choice.items() if v not in BLOCK_KINDS}
-        if bad:
-            k, v = next(iter(bad.items()))
-            raise ValueError(f"{k}: must be fmu or native (got {short_repr(v)})")
-        return {r: choice.get(r, "native") for r in BLOCK_ROLES}
-    raise ValueError(f"must be fmu, native or a mapping of {', '.join(BLOCK_ROLES)} to them (got {short_repr(choice)})")
-
-
-def describe_blocks(kinds: dict) -> str:
-    """"fmu" or "native" when all blocks are of one kind, else "wheel fmu, rail native, contact native"."""
-    values = set(kinds.values())
-    if len(values) == 1:
-        return values.pop()
-    return ", ".join(f"{r} {k}" for r, k in kinds.items())
-
-
-def apply_overrides(doc: YamlDocument, overrides: dict | None) -> YamlDocument:
-    """The document with `--set PATH=VALUE` overrides applied (the original is not changed); the
-    top level must be a mapping. Errors name the file and the path."""
-    if not isinstance(doc.data, dict):
-        raise InputError("a scenario must be a mapping of fields", file=doc.file)
-    if not overrides:
-        return doc
-    data = copy.deepcopy(doc.data)
-    for k, v in overrides.items():
-        try:
-            set_path(data, k, v)
-        except (KeyError, IndexError, ValueError, TypeError):
-            raise InputError(f"cannot set {k}", file=doc.file, field=k) from None
-    return YamlDocument(data, doc.lines, doc.file)
-
-
 if TYPE_CHECKING:
     from cosim.input.records import ContactSettings  # its fields, for type checkers (records.pyi)
 else:
@@ -328,45 +282,6 @@ class PatchSettings(NamedTuple):
     rail_position: object
 
 
-class _Definition(NamedTuple):
-    """A wheel or rail definition as read: its file, the file's (mtime, size) then, and the structure."""
-
-    path: Path
-    stamp: tuple
-    structure: ModalStructure | RationalRail
-
-
-def _stamp(path: Path) -> tuple:
-    st = path.stat()
-    return (st.st_mtime_ns, st.st_size)
-
-
-def _read_definitions(doc: YamlDocument, data: dict, base_dir: Path, known=()) -> dict:
-    """{body: _Definition} of the wheel and rail definitions; they must exist and be valid (their
-    errors name their own file and field). A definition in ``known`` (those of the scenario an
-    override starts from) is taken from there when it is the same file, unchanged since."""
-    out = {}
-    for body in ("wheel", "rail"):
-        name = data[body]["definition"]
-        if name is None:
-            continue
-        p = resolve_definition_path(name, base_dir)
-        if not p.exists():
-            raise doc.error((body, "definition"), f"definition file not found: {short_text(name)}")
-        try:
-            check_regular_file(p)            # before reading: a FIFO or /dev/zero would never end
-        except InputError as exc:
-            raise doc.error((body, "definition"), f"{short_text(str(p), 200)}: {exc.reason}") from None
-        stamp = _stamp(p)
-        s = next((d.structure for d in (*known, *out.values()) if d.path == p and d.stamp == stamp), None)
-        if s is None:
-            s = load_structure(p)
-        if body == "wheel" and not isinstance(s, ModalStructure):
-            raise doc.error(("wheel", "definition"), "a wheel must be a modal definition (kind: modal)")
-        out[body] = _Definition(p, stamp, s)
-    return out
-
-
 @dataclass(frozen=True)
 class Scenario:
     """A validated contact scenario. Its fields are typed records of CONTACT_SCHEMA:
@@ -382,7 +297,7 @@ class Scenario:
     path: Path | None
     text: str
     _doc: YamlDocument | None = field(default=None, repr=False, compare=False)
-    _definitions: dict = field(default_factory=dict, repr=False, compare=False)   # {body: _Definition}
+    _definitions: dict = field(default_factory=dict, repr=False, compare=False)   # {body: overrides.Definition}
     settings: ContactSettings = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -400,9 +315,13 @@ class Scenario:
 
     # ---- loading -----------------------------------------------------------------------
     @classmethod
-    def load(cls, path: str | Path, overrides: dict | None = None) -> Scenario:
+    def load(cls, path: str | Path, overrides: dict | None = None, origin="--set") -> Scenario:
+        """The scenario of file ``path`` with ``overrides`` {PATH: VALUE}; an error in an overridden field
+        names the override as ``origin`` (cosim.input.overrides.apply_overrides). A path given in an
+        override is taken as the scenario's own (relative to it): the command line's are made the user's
+        first (cosim.input.overrides.user_overrides)."""
         doc = read_yaml(path)
-        return cls._from_doc(doc, Path(path), overrides)
+        return cls._from_doc(doc, Path(path), overrides, origin=origin)
 
     @classmethod
     def from_text(cls, text: str, name: str = "<scenario>", base_dir: str | Path | None = None,
@@ -411,8 +330,8 @@ class Scenario:
         return cls._from_doc(doc, Path(base_dir or ".") / name, overrides)
 
     @classmethod
-    def _from_doc(cls, doc: YamlDocument, path: Path, overrides: dict | None, known=()) -> Scenario:
-        doc = apply_overrides(doc, overrides)
+    def _from_doc(cls, doc: YamlDocument, path: Path, overrides: dict | None, known=(), origin="--set") -> Scenario:
+        doc = apply_overrides(doc, overrides, origin)
         if doc.data.get("kind") == "curving":
             raise doc.error(("kind",), "this is a curving scenario: run it with `cosim curving FILE`")
         data = validate(doc, CONTACT_SCHEMA)
@@ -431,7 +350,7 @@ class Scenario:
                 if data[body]["fmu"] is not None:
                     raise doc.error(("contact", "second_patch"), f"a second patch needs the {body} definition: "
                                     f"{body}.fmu names an FMU, which has one contact point")
-        definitions = _read_definitions(doc, data, path.parent, known)
+        definitions = read_definitions(doc, data, path.parent, known)
         sc = cls(data, path, yaml.safe_dump(doc.data, sort_keys=False), doc, definitions)
         for i in range(len(sc.patches())):
             sc.contact_model(i)              # the contact's own checks
@@ -450,16 +369,17 @@ class Scenario:
     def title(self) -> str:
         return self.settings.title
 
-    def with_overrides(self, overrides: dict) -> Scenario:
-        """A new scenario: this one with more ``PATH: VALUE`` overrides applied (checked as on loading);
-        this one is unchanged."""
-        return Scenario._from_doc(self._doc, self.path, dict(overrides), tuple(self._definitions.values()))
+    def with_overrides(self, overrides: dict, origin=None) -> Scenario:
+        """A new scenario: this one with more ``PATH: VALUE`` overrides applied (checked as on loading; an
+        error names the override as ``origin``, by default the field's line in the file); this one is
+        unchanged."""
+        return Scenario._from_doc(self._doc, self.path, dict(overrides), tuple(self._definitions.values()), origin)
 
     def variant(self, name: str) -> Scenario:
         """A new scenario: this one with the overrides of one named variant applied."""
-        for v in self.variants:
-            if v.name == name:
-                return self.with_overrides(v.set)
+        for i, v in enumerate(self.variants):
+            if v.name == name:          # an error names the variant's line
+                return self.with_overrides(v.set, given_at(self._doc, ("variants", i, "set")))
         names = [v.name for v in self.variants]
         raise InputError(f"no variant {short_repr(name)} (known: {', '.join(names) or 'none'})",
                          file=str(self.path), field="variants")
@@ -502,14 +422,9 @@ class Scenario:
         return (g.longitudinal, g.lateral, g.spin_per_m)
 
     def _definition(self, body: str):
-        """The structure of the ``body`` definition as read on loading (read now only for a scenario
-        built otherwise, or whose definition names another file), or None."""
-        name = getattr(self.settings, body).definition
-        if name is None:
-            return None
-        path = resolve_definition_path(name, self.base_dir)
-        d = self._definitions.get(body)
-        return d.structure if d is not None and d.path == path else load_structure(path)
+        """The structure of the ``body`` definition as read on loading, or None (overrides.definition_structure)."""
+        return definition_structure(self._definitions.get(body), getattr(self.settings, body).definition,
+                                    self.base_dir)
 
     def _wheel_at(self, patch: PatchSettings) -> ModalStructure:
         w = self.wheel
@@ -560,14 +475,7 @@ class Scenario:
         p = getattr(self.settings, body).fmu
         if p is None:
             return None
-        path = Path(p) if Path(p).is_absolute() else self.base_dir / p
-        if not path.exists():
-            raise self._doc.error((body, "fmu"), f"FMU file not found: {short_text(p)}")
-        try:
-            check_regular_file(path, max_bytes=None)
-        except InputError as exc:
-            raise self._doc.error((body, "fmu"), f"{short_text(str(path), 200)}: {exc.reason}") from None
-        return path
+        return file_path(self._doc, (body, "fmu"), p, self.base_dir, "FMU file")
 
     def hertz_stiffness(self, patch: int = 0) -> float:
         """k_H from the scenario, or from the ellipse at N0 (Hertz, Appendix B), of the main patch (or of patch

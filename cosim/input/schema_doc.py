@@ -26,8 +26,10 @@ A sweep file (`cosim sweep`) names a base scenario and the fields to vary (below
 Every field below is checked when the file is loaded: unknown keys, missing fields, wrong types and
 values out of range stop the command with exit status 2 and a message naming the file, the line and
 the field path, e.g. `case01.yaml:22: contact.friction.mu0: must lie in (0, 2] (got -0.3)`.
-`--set PATH=VALUE` overrides any field for one run (the value is read as YAML); a sweep varies the
-same paths. Units are SI; angles in degrees where the name says `_deg`.
+`--set PATH=VALUE` overrides any field for one run (the value is read as YAML); a file it names
+(`wheel.definition`, `rail.fmu`, a profile, ...) is relative to the current folder, and an error in it
+names the override: `--set contact.friction.mu0=-1: contact.friction.mu0: must lie in (0, 2] (got -1.0)`.
+A sweep varies the same paths. Units are SI; angles in degrees where the name says `_deg`.
 
 Signs (docs/conventions.md): creepages are rail minus wheel over the rolling speed; contact forces
 act on the rail.
@@ -79,8 +81,11 @@ DEFINITIONS = """
 ## Wheel and rail definitions
 
 A scenario's `wheel.definition` and `rail.definition` name one of the shipped files
-(`components/data/`) or a file of your own, relative to the scenario. The same validator checks them
-(components/io/schema.py); other keys (notes, units, frame) are kept as documentation.
+(`components/data/`, listed by `cosim wheels`) or a file of your own, relative to the scenario (given by
+`--set`: relative to the current folder). The same validator checks them (components/io/schema.py);
+other keys (notes, units, frame) are kept as documentation. `cosim wheels export class158_wheel_right
+--out my_wheel.yaml` writes an editable copy of a shipped one, each field commented; a worked example
+(scale the frequencies, change the damping, add a mode): [own-wheel.md](own-wheel.md).
 
 ### A modal wheel or rail (`kind: modal`)
 
