@@ -50,10 +50,13 @@ def _file(path_or_name) -> Path:
 
 def shipped(name: str, overrides: Mapping | None = None) -> Scenario:
     """A contact scenario shipped with the package, by name (``cosim scenarios`` lists them), with ``overrides``
-    ({dotted field: value}, checked as on loading) applied."""
+    ({dotted field: value}, checked as on loading) applied; a file they name (``wheel.definition``, ...) is
+    relative to the current folder, as with ``--set``."""
+    from cosim.input.overrides import user_overrides
     from cosim.input.scenario import Scenario
 
-    return Scenario.load(_shipped_path(name), overrides=dict(overrides) if overrides else None)
+    return Scenario.load(_shipped_path(name), overrides=user_overrides(dict(overrides)) if overrides else None,
+                         origin="overrides")
 
 
 def _scenario(scenario) -> Scenario:
@@ -183,10 +186,11 @@ def mitigate(target, lever: str, out_dir, *, value_range=None, confirm: bool = T
     ``value_range`` (low, high) of the lever; ``confirm``: the audible-squeal threshold in the time domain too."""
     out = Path(out_dir)
     if _is_contact_scenario(target):
+        from cosim.input.overrides import user_overrides
         from cosim.studies.mitigation import run_mitigation
 
         sc = _scenario(target)
-        sc = sc.with_overrides(dict(overrides)) if overrides else sc
+        sc = sc.with_overrides(user_overrides(dict(overrides)), origin="overrides") if overrides else sc
         return MitigationResult.of(run_mitigation(sc, lever, out, value_range=value_range, confirm=confirm,
                                                   quiet=quiet), out)
     from cosim.studies.bogie_mitigation import run_bogie_mitigation

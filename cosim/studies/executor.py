@@ -182,7 +182,8 @@ def scenario_task(case_id: str, base_path, overrides: dict, analyses, outputs: s
     on the client, so that a bad case names the client's file and field (InputError), and so are the
     analyses' names (ValueError)."""
     base = Path(base_path)
-    sc = Scenario.load(base, overrides=copy.deepcopy(overrides))      # every check, with the client's files
+    # every check, with the client's files; an error in an override names the case
+    sc = Scenario.load(base, overrides=copy.deepcopy(overrides), origin=f"case {case_id}, set")
     steps = tuple(case_analysis(a) for a in analyses)
     data = copy.deepcopy(sc.document)
     files, blobs = {}, {}
