@@ -10,7 +10,7 @@ import json
 import sys
 from pathlib import Path
 
-from components.io.errors import InputError, short_repr
+from components.io.errors import InputError
 from components.io.yamlio import read_yaml
 from cosim.cli_args import (
     POSITIVE,
@@ -198,14 +198,9 @@ def cmd_fmus(args) -> int:
                 print(p)
         return 0
     if args.action == "check":
-        from cosim.tools.fmu_check import check_fmu
+        from cosim.tools.fmu_check import check_fmu, mapping_from_options
 
-        names = {}
-        for m in args.map or []:
-            if "=" not in m:
-                raise InputError(f"--map needs ROLE=NAME (got {short_repr(m)})", field="--map")
-            k, v = m.split("=", 1)
-            names[k.strip()] = v.strip()
+        names = mapping_from_options(args.role, args.map_file, args.map)
         info, problems = check_fmu(args.fmu, args.role, names, dynamic=not args.no_dynamic)
         if not args.quiet:
             for line in info:
@@ -422,7 +417,11 @@ def _parser_fmus(sub):
     check.add_argument("fmu", help="the FMU file")
     check.add_argument("--role", choices=["wheel", "rail", "contact"], required=True,
                        help="the interface the FMU is held to")
-    check.add_argument("--map", action="append", metavar="ROLE=NAME", help="a role's variable name in the FMU")
+    check.add_argument("--map", action="append", metavar="ROLE=NAME",
+                       help="a role's variable name in the FMU (overrides --map-file's for that role)")
+    check.add_argument("--map-file", metavar="MAP.yaml",
+                       help="the role -> name mapping: a YAML mapping as a scenario's wheel.fmu_variables, or a "
+                            "scenario file (its wheel or rail fmu_variables, per --role)")
     check.add_argument("--no-dynamic", action="store_true", help="skip the impulse-response passivity check")
 
 

@@ -83,8 +83,10 @@ def band_pressure_gains(scenario, dt: float) -> dict:
     [W s^2/m^2] (``axial_power``, ``radial_power``): the band's mode (axial or radial), its radiation
     ratio, area, mean-square ratio, directivity and distance (Appendix G). wheel_sound and the sound
     signals use these same numbers."""
+    from cosim.analyses.stability import radiating_wheel
+
     ac = scenario.acoustics
-    wheel = scenario.wheel_structure()
+    wheel = radiating_wheel(scenario)          # a third-party wheel FMU's own modes
     rad = WheelRadiator(ac.wheel_radius_m, ac.hub_radius_m, ac.tyre_width_m,
                         ac.axial_mean_square_ratio, ac.radial_mean_square_ratio)
     x, fm, lo, hi = _bands(dt)

@@ -12,6 +12,7 @@ the time domain diverges at once) gets no verdict: the summary says why (``compl
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 
@@ -36,6 +37,31 @@ def _linearised_fmu(scenario, role, labels_from):
         b.terminate()
 
 
+_FMU_WHEELS: dict = {}         # id(scenario) -> (weak reference to it, its linearised wheel FMU)
+
+
+def fmu_wheel(scenario):
+    """The scenario's third-party wheel FMU linearised, its modes labelled (cosim/master/fmu_modes.py: declared
+    by the FMU, else matched to wheel.definition by their modeshape), once per scenario object; None when the
+    scenario names no wheel FMU."""
+    if scenario.wheel.fmu is None:
+        return None
+    key = id(scenario)
+    hit = _FMU_WHEELS.get(key)
+    if hit is not None and hit[0]() is scenario:
+        return hit[1]
+    wheel = _linearised_fmu(scenario, "wheel", scenario.wheel_structure())
+    _FMU_WHEELS[key] = (weakref.ref(scenario), wheel)
+    weakref.finalize(scenario, _FMU_WHEELS.pop, key, None)
+    return wheel
+
+
+def radiating_wheel(scenario):
+    """The wheel whose modes label a run's dominant mode and radiate its sound (cosim/analyses/acoustics.py):
+    the third-party wheel FMU's modes when the scenario names one (fmu_wheel), else the definition's."""
+    return fmu_wheel(scenario) or scenario.wheel_structure()
+
+
 def blocks_from_scenario(scenario) -> LoopBlocks | MultiContactBlocks:
     """The loop of a scenario; a third-party wheel or rail FMU enters linearised (cosim/master/fmu_linear.py).
     With ``contact.second_patch`` the loop of both patches (cosim/frequency/multi_contact.py), from the wheel
@@ -48,9 +74,7 @@ def blocks_from_scenario(scenario) -> LoopBlocks | MultiContactBlocks:
                                     [scenario.rail_structure(i) for i in patches],
                                     [ContactPoint(scenario.hertz_stiffness(i), d) for i, d in zip(patches, derivatives,
                                                                                                  strict=True)], speed)
-    wheel = scenario.wheel_structure()
-    if scenario.wheel.fmu is not None:
-        wheel = _linearised_fmu(scenario, "wheel", wheel)
+    wheel = radiating_wheel(scenario)
     rail = scenario.rail_structure()
     if scenario.rail.fmu is not None:
         rail = _linearised_fmu(scenario, "rail", None)
@@ -139,6 +163,10 @@ def stability_summary(scenario, blocks, r) -> dict:
         "frequency_range_hz": scenario.frequency.range_hz,
         "grid": r.timings,
     }
+    wheel = getattr(blocks, "wheel", None)
+    if getattr(wheel, "label_note", None):      # a third-party wheel FMU: how its modes got their labels
+        out["mode_labels"] = wheel.label_note
+        out["fmu_wheel_modes"] = wheel.mode_table()
     if blocks.n_contacts > 1:        # two-point contact: the second patch's steady state
         c = blocks.contacts[1]
         d2 = c.derivatives
@@ -281,6 +309,6 @@ def summary_row(summary: dict) -> dict:
             "max_gain": summary["max_gain"]["loop_gain"], "max_gain_mode": summary["max_gain"]["mode"]}
 
 
-__all__ = ["blocks_from_scenario", "MAX_APPROACH_TO_PATCH", "StabilityUntrusted", "operating_point_problems",
-           "DIR_NAMES", "UNITS", "stability_summary", "run_stability",
+__all__ = ["fmu_wheel", "radiating_wheel", "blocks_from_scenario", "MAX_APPROACH_TO_PATCH", "StabilityUntrusted",
+           "operating_point_problems", "DIR_NAMES", "UNITS", "stability_summary", "run_stability",
            "run_case", "summary_row", "summary_text"]

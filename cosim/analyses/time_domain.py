@@ -25,11 +25,13 @@ from components.io.errors import InputError
 from cosim.analyses.acoustics import band_plot, loudest_stretch, sound_files, stretch_level_dba, wheel_sound
 from cosim.analyses.response import DIED_OUT, classify_response
 from cosim.analyses.spectra import amplitude_spectrum
+from cosim.analyses.stability import radiating_wheel
 from cosim.analyses.verdict import DEFAULT_SQUEAL_THRESHOLD_DBA, run_verdict
 from cosim.input.scenario import describe_blocks
 from cosim.master.assembly import has_rail_block, loop_system
 from cosim.master.compiled_rk4 import rk4_for
 from cosim.master.fmu_block import FmuError
+from cosim.master.fmu_modes import radiation_note
 from cosim.master.integrators import ScipyIntegrator
 from cosim.master.manipulators import ForcePulse
 from cosim.master.observers import (
@@ -113,7 +115,7 @@ def analyse_run(scenario, names, t, y, detectors, reason: str | None = None, sat
     last window (not that at the detector's onset)."""
     td = scenario.time_domain
     v0 = scenario.contact.rolling_speed_m_s
-    wheel = scenario.wheel_structure()
+    wheel = radiating_wheel(scenario)          # a third-party wheel FMU's own modes, labelled
     last = td.spectrum.last_s
     win = td.spectrum.window_s
     spectra = {}
@@ -178,7 +180,14 @@ def analyse_run(scenario, names, t, y, detectors, reason: str | None = None, sat
             "rms_velocity_m_s": rms,
             "friction_power_W": None if None in power else float(sum(power)),
             **({"friction_power_W_per_patch": power} if len(power) > 1 else {}),
-            "spectral_peaks": {d: {"frequency_hz": peaks[d][0], "amplitude_m_s": peaks[d][1]} for d in peaks}}, spectra
+            "spectral_peaks": {d: {"frequency_hz": peaks[d][0], "amplitude_m_s": peaks[d][1]} for d in peaks},
+            **_fmu_mode_notes(wheel)}, spectra
+
+
+def _fmu_mode_notes(wheel) -> dict:
+    """A third-party wheel FMU's: how its mode labels were found, and what that makes of the sound radiation."""
+    note = getattr(wheel, "label_note", None)
+    return {"mode_labels": note, "radiating_modes": radiation_note(note)} if note else {}
 
 
 def _plots(res, scenario, names, t, y, spectra, summary):

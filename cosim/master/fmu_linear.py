@@ -3,9 +3,11 @@
 A third-party FMU carries no modal data the frequency-domain module could read, so its state
 space is measured through the FMU: A = dxdot/dx, B = dxdot/du, C = dy/dx by central differences
 of the FMU's own calls (exact for a linear model up to round-off), in SI units (the FMU's declared
-units converted). Its mobilities are then C (j omega I - A)^-1 B. The mode labels come from the
-scenario's wheel definition when there is one (nearest natural frequency), else from the
-eigenfrequencies.
+units converted). Its mobilities are then C (j omega I - A)^-1 B. Its modes are the eigenvalues of A
+(one per pair with positive imaginary part), in the order of their frequencies |lambda| / 2 pi; each
+mode's shape at the contact is the velocity part C v of its eigenvector v (the direction of its residue).
+Their labels come from the FMU's declaration, else from the scenario's wheel definition by the modeshape
+(cosim/master/fmu_modes.py); ``label_note`` says how they were found.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import numpy as np
 from components.jacobian import central_difference_jacobian
 from components.structures.modal import StateSpace
 from cosim.master.blocks import STRUCTURE_INPUTS, STRUCTURE_OUTPUTS
+from cosim.master.fmu_modes import declared_modes, label_modes, label_note
 
 
 class LinearisedStructure:
@@ -49,17 +52,26 @@ class LinearisedStructure:
         b = central_difference_jacobian(in_inputs, np.zeros(len(ins)), step * fin)
         f(x0, u0)
         self.ss = StateSpace(a, b, c[:4], c[4])
-        lam = np.linalg.eigvals(a)
-        lam = lam[lam.imag > 0]
-        self._poles = lam
-        if labels_from is not None:
-            self.frequency_hz = np.asarray(labels_from.frequency_hz)
-            self.labels, self.mode_ids = labels_from.labels, labels_from.mode_ids
-        else:
-            self.frequency_hz = np.sort(np.abs(lam) / (2 * np.pi))
-            self.labels = tuple(f"{v:.0f} Hz" for v in self.frequency_hz)
-            self.mode_ids = tuple(range(1, len(self.labels) + 1))
-        self.kinds = tuple("flexible" for _ in self.labels)
+        lam, vec = np.linalg.eig(a)
+        keep = lam.imag > 0
+        lam, vec = lam[keep], vec[:, keep]
+        order = np.argsort(np.abs(lam))
+        self._poles = lam[order]
+        self.frequency_hz = np.abs(self._poles) / (2 * np.pi)
+        #: each mode's velocities at the contact (directions 1, 2, 3, 6), complex, of unit length
+        shapes = c[:4] @ vec[:, order]
+        self.contact_modeshape = shapes / np.maximum(np.linalg.norm(shapes, axis=0), 1e-300)
+        declared, source = declared_modes(block.path)
+        self.modes = label_modes(self.frequency_hz, self.contact_modeshape, labels_from, declared, source)
+        self.labels, self.mode_ids, self.kinds = self.modes.labels, self.modes.mode_ids, self.modes.kinds
+        self.label_note = label_note(self.modes, self.frequency_hz)
+
+    def mode_table(self) -> list[dict]:
+        """Per mode: frequency, label, how the label was found, and the MAC with the definition's mode."""
+        m = self.modes
+        return [{"frequency_hz": float(f), "label": lb, "found_by": how,
+                 "mac": None if not np.isfinite(q) else round(float(q), 4)}
+                for f, lb, how, q in zip(self.frequency_hz, m.labels, m.found_by, m.mac, strict=True)]
 
     def state_space(self) -> StateSpace:
         return self.ss

@@ -3,7 +3,12 @@
 Reports the FMI version and interface, then one problem per line: missing variables (after the
 optional role -> name mapping), wrong causality or variability, units that are not convertible to
 the role's SI unit, direct feedthrough where none is allowed, failure to instantiate, and a quick
-dynamic check: the point mobilities from a short impulse response must be passive (Re Y >= 0).
+dynamic check: the point mobilities from a short impulse response must be passive (Re Y >= 0). A
+wheel's declared mode labels (cosim/master/fmu_modes.py) are read and reported.
+
+The role -> name mapping comes from ``--map ROLE=NAME`` options and/or ``--map-file`` (:func:`read_map_file`):
+a YAML mapping as a scenario's ``wheel.fmu_variables``, or a scenario file itself, whose ``wheel`` (or
+``rail``) ``fmu_variables`` is taken.
 """
 
 from __future__ import annotations
@@ -14,6 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
+from components.io.errors import InputError, short_repr
+from components.io.yamlio import read_yaml
 from cosim.master.blocks import (
     CONTACT_INPUTS,
     CONTACT_OUTPUTS,
@@ -33,6 +40,54 @@ def _dims_of(block: FmuBlock, unit: str | None):
         return None
     dims = block.unit_dimensions(unit)
     return dims if dims is not None else SI_DIMS.get(unit)
+
+
+def role_names(role: str) -> tuple:
+    """The roles (variables of docs/fmu-interface.md) of an FMU of ``role``."""
+    if role in ("wheel", "rail"):
+        return (*STRUCTURE_INPUTS, *STRUCTURE_OUTPUTS)
+    return (*CONTACT_INPUTS, *CONTACT_OUTPUTS)
+
+
+def read_map_file(path, role: str) -> dict:
+    """{role: FMU variable name} from a YAML file: either that mapping itself (as a scenario's
+    ``wheel.fmu_variables``), or a scenario (a mapping with a ``wheel`` or ``rail`` section), whose
+    ``<role>.fmu_variables`` is taken as written in that file. Errors name the file, line and field."""
+    doc = read_yaml(path)
+    data, where = doc.data, ()
+    if not isinstance(data, dict):
+        raise doc.error((), "a mapping of role: FMU variable name (or a scenario file) is expected")
+    if "wheel" in data or "rail" in data:               # a scenario file
+        if role == "contact":
+            raise doc.error((), "a scenario names no contact FMU variables: give a mapping file for --role contact")
+        section = data.get(role)
+        if not isinstance(section, dict) or "fmu_variables" not in section:
+            raise doc.error((role,), f"this scenario has no {role}.fmu_variables to check the FMU with")
+        data, where = section["fmu_variables"], (role, "fmu_variables")
+        if not isinstance(data, dict):
+            raise doc.error(where, "a mapping of role: FMU variable name is expected")
+    roles = role_names(role)
+    out = {}
+    for k, v in data.items():
+        if k not in roles:
+            raise doc.error(where + (k,), f"not a role of the {role} interface (docs/fmu-interface.md: "
+                                          f"{', '.join(roles)})")
+        if not isinstance(v, str) or not v.strip():
+            raise doc.error(where + (k,), f"the FMU's variable name (text) is expected, got {short_repr(v)}")
+        out[k] = v.strip()
+    return out
+
+
+def mapping_from_options(role: str, map_file=None, maps=()) -> dict:
+    """The role -> name mapping of `cosim fmus check`: ``--map-file``'s, then each ``--map ROLE=NAME``
+    (which overrides the file's entry for that role)."""
+    names = read_map_file(map_file, role) if map_file else {}
+    for m in maps or ():
+        if "=" not in m:
+            raise InputError(f"--map needs ROLE=NAME (got {short_repr(m)})", field="--map")
+        k, v = m.split("=", 1)
+        names[k.strip()] = v.strip()
+    return names
 
 
 def check_fmu(path, role: str, names: dict | None = None, dynamic: bool = True) -> tuple[list[str], list[str]]:
@@ -120,11 +175,29 @@ def check_fmu(path, role: str, names: dict | None = None, dynamic: bool = True) 
                     problems.append(f"{names.get(o, o)}: direct feedthrough from {', '.join(ins)} "
                                     "(declare ModelStructure dependencies on the states only)")
             info.append(f"{b.n_states} continuous states")
+            if role == "wheel":
+                problems += _declared_modes(path, info)
             if dynamic and not problems:
                 problems += _passivity(b)
     finally:
         b.terminate()
     return info, problems
+
+
+def _declared_modes(path, info: list) -> list[str]:
+    """The mode labels a wheel FMU declares (docs/fmu-interface.md, Mode labels): an info line, or the problem."""
+    from cosim.master.fmu_modes import declared_modes
+
+    try:
+        modes, where = declared_modes(path)
+    except InputError as exc:
+        return [f"mode labels: {exc}"]
+    if modes:
+        info.append(f"mode labels: {len(modes)} declared in {where}")
+    else:
+        info.append("mode labels: none declared; they will be matched to wheel.definition by the modeshape at the "
+                    "contact")
+    return []
 
 
 def _passivity(b: FmuBlock) -> list[str]:
@@ -173,4 +246,4 @@ def _passivity(b: FmuBlock) -> list[str]:
     return out
 
 
-__all__ = ["SI_DIMS", "check_fmu"]
+__all__ = ["SI_DIMS", "role_names", "read_map_file", "mapping_from_options", "check_fmu"]
