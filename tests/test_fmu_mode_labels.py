@@ -16,7 +16,7 @@ from components.io.errors import InputError
 from components.io.shipped import DATA_DIR
 from components.structures.definitions import load_structure
 from cosim.analyses.acoustics import band_pressure_gains
-from cosim.analyses.stability import blocks_from_scenario, fmu_wheel, stability_summary
+from cosim.analyses.stability import blocks_from_scenario, fmu_wheel, radiating_wheel, stability_summary
 from cosim.analyses.time_domain import DIRS, VEL, analyse_run
 from cosim.frequency.nyquist import analyse
 from cosim.input.scenario import Scenario
@@ -66,12 +66,13 @@ def with_declaration(fmu, out, name, modes, where="resource"):
             data = src.read(item)
             if item.filename == "modelDescription.xml" and where == "annotation":
                 xml = data.decode()
+                tool = "curve_squeal.wheel_modes"
                 tags = "".join(f'<Mode frequency_hz="{f!r}" label="{lb}" kind="{k}"/>' for f, lb, k in modes)
                 if 'fmiVersion="3.0"' in xml:
-                    block = f'<Annotations><Annotation type="curve_squeal.wheel_modes">{tags}</Annotation></Annotations>'
+                    block = f'<Annotations><Annotation type="{tool}">{tags}</Annotation></Annotations>'
                     xml = xml.replace("</fmiModelDescription>", block + "</fmiModelDescription>")
                 else:
-                    block = f'<VendorAnnotations><Tool name="curve_squeal.wheel_modes">{tags}</Tool></VendorAnnotations>'
+                    block = f'<VendorAnnotations><Tool name="{tool}">{tags}</Tool></VendorAnnotations>'
                     xml = xml.replace("<ModelVariables>", block + "<ModelVariables>")
                 data = xml.encode()
             dst.writestr(item, data)
@@ -165,6 +166,17 @@ def test_labels_a_frequency_alone_gave_are_marked_approximate(built):
     assert w.label_note.startswith(f"{APPROXIMATE} for 17 of 44 modes (340 Hz,")
     s = synthetic_run(sc, 340.0)
     assert s["mode_labels"].startswith(APPROXIMATE) and s["radiating_modes"].startswith("approximate")
+
+
+def test_an_fmu_that_does_not_linearise_leaves_a_run_the_definition_s_labels_marked_approximate(built, monkeypatch):
+    sc = scenario(built.out, "fails", fmu=built.fmus[1.05])
+    monkeypatch.setenv("MODAL_WHEEL_FAIL_INSTANTIATE", "1")
+    w = radiating_wheel(sc)
+    assert w.labels == sc.wheel_structure().labels
+    assert w.label_note.startswith(f"{APPROXIMATE}: the FMU could not be linearised (")
+    assert "instantiate" in w.label_note
+    s = synthetic_run(sc, 1.05 * 1976.0)
+    assert s["mode_labels"] == w.label_note and s["radiating_modes"].startswith("approximate")
 
 
 @pytest.mark.parametrize("where,which", [("resource", "all_fe"), ("annotation", "all_fe"), ("annotation", "all_fe3")])

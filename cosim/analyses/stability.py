@@ -21,6 +21,7 @@ from cosim.analyses.verdict import stability_verdict
 from cosim.frequency.loop import LoopBlocks
 from cosim.frequency.multi_contact import ContactPoint, MultiContactBlocks, multi_contact_blocks
 from cosim.frequency.nyquist import analyse, count_unstable, unstable_roots
+from cosim.master.fmu_modes import APPROXIMATE
 from cosim.output.plotting import figure
 from cosim.output.results import ResultsFolder
 
@@ -56,10 +57,26 @@ def fmu_wheel(scenario):
     return wheel
 
 
+class _DefinitionModes:
+    """The definition's wheel standing in for an FMU that could not be linearised, saying so (``label_note``)."""
+
+    def __init__(self, wheel, why: str):
+        self._wheel, self.label_note = wheel, f"{APPROXIMATE}: the FMU could not be linearised ({why})"
+
+    def __getattr__(self, name):
+        return getattr(self._wheel, name)
+
+
 def radiating_wheel(scenario):
     """The wheel whose modes label a run's dominant mode and radiate its sound (cosim/analyses/acoustics.py):
-    the third-party wheel FMU's modes when the scenario names one (fmu_wheel), else the definition's."""
-    return fmu_wheel(scenario) or scenario.wheel_structure()
+    the third-party wheel FMU's modes when the scenario names one (fmu_wheel), else the definition's; also
+    the definition's, marked approximate, when the FMU fails to linearise (after a run it failed)."""
+    from cosim.master.fmu_block import FmuError
+
+    try:
+        return fmu_wheel(scenario) or scenario.wheel_structure()
+    except FmuError as exc:
+        return _DefinitionModes(scenario.wheel_structure(), str(exc))
 
 
 def blocks_from_scenario(scenario) -> LoopBlocks | MultiContactBlocks:
@@ -74,7 +91,7 @@ def blocks_from_scenario(scenario) -> LoopBlocks | MultiContactBlocks:
                                     [scenario.rail_structure(i) for i in patches],
                                     [ContactPoint(scenario.hertz_stiffness(i), d) for i, d in zip(patches, derivatives,
                                                                                                  strict=True)], speed)
-    wheel = radiating_wheel(scenario)
+    wheel = fmu_wheel(scenario) or scenario.wheel_structure()
     rail = scenario.rail_structure()
     if scenario.rail.fmu is not None:
         rail = _linearised_fmu(scenario, "rail", None)

@@ -256,12 +256,11 @@ def label_note(modes: ModeLabels, frequency_hz) -> str:
 
 
 def radiation_note(label_text: str) -> str:
-    """For a summary's sound: the radiation ratio of a band follows its mode's label (axial or radial, nodal
-    diameters: components/acoustics/radiation.py), so it is as approximate as the labels."""
+    """For a run's summary: the radiation ratio of a band follows its mode's label (axial or radial, nodal
+    diameters: components/acoustics/radiation.py), so it is as approximate as the labels (``label_text``)."""
     if label_text.startswith("approximate"):
-        return ("approximate: the radiating modes of the FMU's frequencies take the labels of the nearest frequency "
-                "in wheel.definition where the modeshapes did not tell (mode_labels), and a band's radiation ratio "
-                "follows its mode's kind and nodal diameters")
+        return ("approximate: a band's radiation ratio follows the kind and nodal diameters of its mode's label, "
+                "and some labels of the FMU's modes are approximate (mode_labels)")
     return "the FMU's modes (their frequencies from its linearisation, their labels " + re.sub(
         r"^from the FMU's modes: ", "", label_text) + ")"
 
