@@ -16,7 +16,7 @@ from components.io.errors import InputError
 from components.io.shipped import DATA_DIR
 from components.structures.definitions import load_structure
 from cosim.analyses.acoustics import band_pressure_gains
-from cosim.analyses.stability import blocks_from_scenario, fmu_wheel, radiating_wheel, stability_summary
+from cosim.analyses.stability import blocks_from_scenario, fmu_wheel, radiating_wheel, stability_summary, summary_text
 from cosim.analyses.time_domain import DIRS, VEL, analyse_run
 from cosim.frequency.nyquist import analyse
 from cosim.input.scenario import Scenario
@@ -166,6 +166,19 @@ def test_labels_a_frequency_alone_gave_are_marked_approximate(built):
     assert w.label_note.startswith(f"{APPROXIMATE} for 17 of 44 modes (340 Hz,")
     s = synthetic_run(sc, 340.0)
     assert s["mode_labels"].startswith(APPROXIMATE) and s["radiating_modes"].startswith("approximate")
+    assert s["dominant_mode_label_found_by"] == "nearest frequency"
+    assert synthetic_run(sc, 1976.0)["dominant_mode_label_found_by"] == "modeshape"
+    blocks = blocks_from_scenario(sc)
+    summary = stability_summary(sc, blocks, analyse(blocks, (0, 5000)))
+    assert summary["mode_labels"] == w.label_note
+    text = summary_text(summary, built.out)
+    assert f"wheel FMU mode labels: {APPROXIMATE}" in text
+    for u in summary["unstable"]:        # the unidentified FE modes (e.g. (0,x) at 402 Hz) are marked
+        k = int(np.argmin(np.abs(truth.frequency_hz - u["frequency_hz"])))
+        assert u["label_found_by"] == ("nearest frequency" if truth.labels[k].endswith(",x)") else "modeshape")
+        assert ("approximate label" in next(ln for ln in text.splitlines() if f"{u['frequency_hz']:9.1f} Hz" in ln)
+                ) == (u["label_found_by"] == "nearest frequency")
+    assert any(u["label_found_by"] == "nearest frequency" for u in summary["unstable"])
 
 
 def test_an_fmu_that_does_not_linearise_leaves_a_run_the_definition_s_labels_marked_approximate(built, monkeypatch):

@@ -17,11 +17,12 @@ import weakref
 import numpy as np
 
 from components.contact import friction_derivatives
+from components.io.errors import short_text
 from cosim.analyses.verdict import stability_verdict
 from cosim.frequency.loop import LoopBlocks
 from cosim.frequency.multi_contact import ContactPoint, MultiContactBlocks, multi_contact_blocks
 from cosim.frequency.nyquist import analyse, count_unstable, unstable_roots
-from cosim.master.fmu_modes import APPROXIMATE
+from cosim.master.fmu_modes import APPROXIMATE, NEAREST
 from cosim.output.plotting import figure
 from cosim.output.results import ResultsFolder
 
@@ -184,6 +185,8 @@ def stability_summary(scenario, blocks, r) -> dict:
     if getattr(wheel, "label_note", None):      # a third-party wheel FMU: how its modes got their labels
         out["mode_labels"] = wheel.label_note
         out["fmu_wheel_modes"] = wheel.mode_table()
+        for u in out["unstable"]:
+            u["label_found_by"] = wheel.modes.found_by[wheel.nearest_mode(u["frequency_hz"])]
     if blocks.n_contacts > 1:        # two-point contact: the second patch's steady state
         c = blocks.contacts[1]
         d2 = c.derivatives
@@ -302,11 +305,14 @@ def summary_text(summary: dict, out) -> str:
     lines = [summary["title"]]
     if summary["unstable"]:
         lines += [f"  unstable {u['frequency_hz']:9.1f} Hz  loop gain {u['loop_gain']:8.2f}  mode {u['mode']}"
+                  + (" (approximate label: nearest frequency)" if u.get("label_found_by") == NEAREST else "")
                   for u in summary["unstable"]]
     else:
         lines.append("  no eigenlocus crosses the positive real axis beyond 1: stable")
     lines.append(f"  generalised Nyquist: {summary['nyquist_unstable_count']} unstable closed-loop poles "
                  f"(full linearised model: {summary['unstable_root_count']['full']})")
+    if summary.get("mode_labels"):
+        lines.append(f"  wheel FMU mode labels: {short_text(summary['mode_labels'], 160)}")
     lines.append(f"  results: {out}")
     if summary.get("verdict"):
         lines.append(summary["verdict"]["text"])

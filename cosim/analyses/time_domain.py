@@ -181,13 +181,18 @@ def analyse_run(scenario, names, t, y, detectors, reason: str | None = None, sat
             "friction_power_W": None if None in power else float(sum(power)),
             **({"friction_power_W_per_patch": power} if len(power) > 1 else {}),
             "spectral_peaks": {d: {"frequency_hz": peaks[d][0], "amplitude_m_s": peaks[d][1]} for d in peaks},
-            **_fmu_mode_notes(wheel)}, spectra
+            **_fmu_mode_notes(wheel, i_mode)}, spectra
 
 
-def _fmu_mode_notes(wheel) -> dict:
-    """A third-party wheel FMU's: how its mode labels were found, and what that makes of the sound radiation."""
+def _fmu_mode_notes(wheel, i_mode) -> dict:
+    """A third-party wheel FMU's: how its mode labels were found (the dominant mode's too), and what that makes
+    of the sound radiation."""
     note = getattr(wheel, "label_note", None)
-    return {"mode_labels": note, "radiating_modes": radiation_note(note)} if note else {}
+    if not note:
+        return {}
+    found = getattr(wheel, "modes", None)
+    how = found.found_by[i_mode] if found is not None and i_mode is not None else None
+    return {"mode_labels": note, "dominant_mode_label_found_by": how, "radiating_modes": radiation_note(note)}
 
 
 def _plots(res, scenario, names, t, y, spectra, summary):

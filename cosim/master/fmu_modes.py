@@ -265,6 +265,6 @@ def radiation_note(label_text: str) -> str:
         r"^from the FMU's modes: ", "", label_text) + ")"
 
 
-__all__ = ["RESOURCE", "ANNOTATION", "DECLARED_TOLERANCE", "MIN_MAC", "FREQUENCY_WEIGHT", "APPROXIMATE",
+__all__ = ["RESOURCE", "ANNOTATION", "DECLARED_TOLERANCE", "MIN_MAC", "FREQUENCY_WEIGHT", "APPROXIMATE", "NEAREST",
            "DeclaredMode", "ModeLabels", "declared_modes", "mac_matrix", "match_by_modeshape", "label_modes",
            "label_note", "radiation_note"]
