@@ -58,11 +58,11 @@ class LinearisedStructure:
         order = np.argsort(np.abs(lam))
         self._poles = lam[order]
         self.frequency_hz = np.abs(self._poles) / (2 * np.pi)
-        #: each mode's velocities at the contact (directions 1, 2, 3, 6), complex, of unit length
+        #: each mode's velocities at the contact (directions 1, 2, 3, 6), complex, of unit length (not mass-normalised)
         shapes = c[:4] @ vec[:, order]
-        self.contact_modeshape = shapes / np.maximum(np.linalg.norm(shapes, axis=0), 1e-300)
+        self.contact_shape = shapes / np.maximum(np.linalg.norm(shapes, axis=0), 1e-300)
         declared, source = declared_modes(block.path)
-        self.modes = label_modes(self.frequency_hz, self.contact_modeshape, labels_from, declared, source)
+        self.modes = label_modes(self.frequency_hz, self.contact_shape, labels_from, declared, source)
         self.labels, self.mode_ids, self.kinds = self.modes.labels, self.modes.mode_ids, self.modes.kinds
         self.label_note = label_note(self.modes, self.frequency_hz)
 

@@ -47,6 +47,8 @@ MIN_MAC = 0.8
 FREQUENCY_WEIGHT = 0.1
 #: the largest declaration read (a wheel of 1000 modes takes some 60 kB)
 MAX_DECLARATION_BYTES = 2 * 2**20
+#: the largest modelDescription.xml searched for the annotation (an FE model's with many variables is large)
+MAX_MODEL_DESCRIPTION_BYTES = 256 * 2**20
 
 KINDS = ("rigid", "axle", "flexible")
 NEAREST = "nearest frequency"
@@ -115,6 +117,11 @@ def _declared_mode(m: dict) -> DeclaredMode:
 
 
 def _declared_from_xml(xml: bytes, where: str) -> list[DeclaredMode] | None:
+    if ANNOTATION.encode() not in xml:          # most FMUs: no need to parse a large model description again
+        return None
+    if b"<!ENTITY" in xml:
+        raise InputError("modelDescription.xml declares XML entities: its annotation is not read", file=where,
+                         field=ANNOTATION)
     try:
         root = ET.fromstring(xml)
     except ET.ParseError as exc:
@@ -136,24 +143,30 @@ def _declared_from_xml(xml: bytes, where: str) -> list[DeclaredMode] | None:
     return out
 
 
-def _read_member(path: Path, member: str) -> bytes | None:
+def _read_member(path: Path, member: str, limit: int) -> bytes | None:
     if path.is_dir():
         p = path / member
-        return p.read_bytes()[:MAX_DECLARATION_BYTES + 1] if p.is_file() else None
-    with zipfile.ZipFile(path) as z:
-        try:
-            info = z.getinfo(member)
-        except KeyError:
+        if not p.is_file():
             return None
-        if info.file_size > MAX_DECLARATION_BYTES:
-            raise InputError(f"{member} is larger than {MAX_DECLARATION_BYTES // 2**20} MiB", file=str(path))
-        return z.read(info)
+        size = p.stat().st_size
+        raw = p.read_bytes() if size <= limit else None
+    else:
+        with zipfile.ZipFile(path) as z:
+            try:
+                info = z.getinfo(member)
+            except KeyError:
+                return None
+            size = info.file_size
+            raw = z.read(info) if size <= limit else None
+    if raw is None:
+        raise InputError(f"{member} is larger than {limit // 2**20} MiB ({size / 2**20:.1f} MiB)", file=str(path))
+    return raw
 
 
 def declared_modes(fmu_path) -> tuple[list[DeclaredMode] | None, str | None]:
     """(the modes an FMU declares, where) or (None, None): docs/fmu-interface.md, Mode labels."""
     path = Path(fmu_path)
-    raw = _read_member(path, RESOURCE)
+    raw = _read_member(path, RESOURCE, MAX_DECLARATION_BYTES)
     if raw is not None:
         where = f"{path}!{RESOURCE}"
         try:
@@ -161,7 +174,7 @@ def declared_modes(fmu_path) -> tuple[list[DeclaredMode] | None, str | None]:
         except UnicodeDecodeError:
             raise InputError("not UTF-8 text", file=where) from None
         return _declared_from_yaml(text, where), RESOURCE
-    xml = _read_member(path, "modelDescription.xml")
+    xml = _read_member(path, "modelDescription.xml", MAX_MODEL_DESCRIPTION_BYTES)
     modes = _declared_from_xml(xml, f"{path}!modelDescription.xml") if xml is not None else None
     return (modes, f"modelDescription.xml annotation {ANNOTATION}") if modes else (None, None)
 
