@@ -12,14 +12,17 @@ the time domain diverges at once) gets no verdict: the summary says why (``compl
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 
 from components.contact import friction_derivatives
+from components.io.errors import short_text
 from cosim.analyses.verdict import stability_verdict
 from cosim.frequency.loop import LoopBlocks
 from cosim.frequency.multi_contact import ContactPoint, MultiContactBlocks, multi_contact_blocks
 from cosim.frequency.nyquist import analyse, count_unstable, unstable_roots
+from cosim.master.fmu_modes import APPROXIMATE, NEAREST
 from cosim.output.plotting import figure
 from cosim.output.results import ResultsFolder
 
@@ -36,6 +39,47 @@ def _linearised_fmu(scenario, role, labels_from):
         b.terminate()
 
 
+_FMU_WHEELS: dict = {}         # id(scenario) -> (weak reference to it, its linearised wheel FMU)
+
+
+def fmu_wheel(scenario):
+    """The scenario's third-party wheel FMU linearised, its modes labelled (cosim/master/fmu_modes.py: declared
+    by the FMU, else matched to wheel.definition by their modeshape), once per scenario object; None when the
+    scenario names no wheel FMU."""
+    if scenario.wheel.fmu is None:
+        return None
+    key = id(scenario)
+    hit = _FMU_WHEELS.get(key)
+    if hit is not None and hit[0]() is scenario:
+        return hit[1]
+    wheel = _linearised_fmu(scenario, "wheel", scenario.wheel_structure())
+    _FMU_WHEELS[key] = (weakref.ref(scenario), wheel)
+    weakref.finalize(scenario, _FMU_WHEELS.pop, key, None)
+    return wheel
+
+
+class _DefinitionModes:
+    """The definition's wheel standing in for an FMU that could not be linearised, saying so (``label_note``)."""
+
+    def __init__(self, wheel, why: str):
+        self._wheel, self.label_note = wheel, f"{APPROXIMATE}: the FMU could not be linearised ({why})"
+
+    def __getattr__(self, name):
+        return getattr(self._wheel, name)
+
+
+def radiating_wheel(scenario):
+    """The wheel whose modes label a run's dominant mode and radiate its sound (cosim/analyses/acoustics.py):
+    the third-party wheel FMU's modes when the scenario names one (fmu_wheel), else the definition's; also
+    the definition's, marked approximate, when the FMU fails to linearise (after a run it failed)."""
+    from cosim.master.fmu_block import FmuError
+
+    try:
+        return fmu_wheel(scenario) or scenario.wheel_structure()
+    except FmuError as exc:
+        return _DefinitionModes(scenario.wheel_structure(), str(exc))
+
+
 def blocks_from_scenario(scenario) -> LoopBlocks | MultiContactBlocks:
     """The loop of a scenario; a third-party wheel or rail FMU enters linearised (cosim/master/fmu_linear.py).
     With ``contact.second_patch`` the loop of both patches (cosim/frequency/multi_contact.py), from the wheel
@@ -48,9 +92,7 @@ def blocks_from_scenario(scenario) -> LoopBlocks | MultiContactBlocks:
                                     [scenario.rail_structure(i) for i in patches],
                                     [ContactPoint(scenario.hertz_stiffness(i), d) for i, d in zip(patches, derivatives,
                                                                                                  strict=True)], speed)
-    wheel = scenario.wheel_structure()
-    if scenario.wheel.fmu is not None:
-        wheel = _linearised_fmu(scenario, "wheel", wheel)
+    wheel = fmu_wheel(scenario) or scenario.wheel_structure()
     rail = scenario.rail_structure()
     if scenario.rail.fmu is not None:
         rail = _linearised_fmu(scenario, "rail", None)
@@ -139,6 +181,12 @@ def stability_summary(scenario, blocks, r) -> dict:
         "frequency_range_hz": scenario.frequency.range_hz,
         "grid": r.timings,
     }
+    wheel = getattr(blocks, "wheel", None)
+    if getattr(wheel, "label_note", None):      # a third-party wheel FMU: how its modes got their labels
+        out["mode_labels"] = wheel.label_note
+        out["fmu_wheel_modes"] = wheel.mode_table()
+        for u in out["unstable"]:
+            u["label_found_by"] = wheel.modes.found_by[wheel.nearest_mode(u["frequency_hz"])]
     if blocks.n_contacts > 1:        # two-point contact: the second patch's steady state
         c = blocks.contacts[1]
         d2 = c.derivatives
@@ -257,11 +305,14 @@ def summary_text(summary: dict, out) -> str:
     lines = [summary["title"]]
     if summary["unstable"]:
         lines += [f"  unstable {u['frequency_hz']:9.1f} Hz  loop gain {u['loop_gain']:8.2f}  mode {u['mode']}"
+                  + (" (approximate label: nearest frequency)" if u.get("label_found_by") == NEAREST else "")
                   for u in summary["unstable"]]
     else:
         lines.append("  no eigenlocus crosses the positive real axis beyond 1: stable")
     lines.append(f"  generalised Nyquist: {summary['nyquist_unstable_count']} unstable closed-loop poles "
                  f"(full linearised model: {summary['unstable_root_count']['full']})")
+    if summary.get("mode_labels"):
+        lines.append(f"  wheel FMU mode labels: {short_text(summary['mode_labels'], 160)}")
     lines.append(f"  results: {out}")
     if summary.get("verdict"):
         lines.append(summary["verdict"]["text"])
@@ -281,6 +332,6 @@ def summary_row(summary: dict) -> dict:
             "max_gain": summary["max_gain"]["loop_gain"], "max_gain_mode": summary["max_gain"]["mode"]}
 
 
-__all__ = ["blocks_from_scenario", "MAX_APPROACH_TO_PATCH", "StabilityUntrusted", "operating_point_problems",
-           "DIR_NAMES", "UNITS", "stability_summary", "run_stability",
+__all__ = ["fmu_wheel", "radiating_wheel", "blocks_from_scenario", "MAX_APPROACH_TO_PATCH", "StabilityUntrusted",
+           "operating_point_problems", "DIR_NAMES", "UNITS", "stability_summary", "run_stability",
            "run_case", "summary_row", "summary_text"]
