@@ -385,6 +385,11 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: 
     ``squeal_threshold_dba``)."""
     td = scenario.time_domain
     blocks = scenario.block_kinds(blocks)              # {role: "fmu" | "native"}
+    for body in ("wheel", "rail"):
+        if getattr(scenario, body).fmu is not None and blocks[body] == "native":
+            raise InputError(f"the scenario's {body} is the FMU {body}.fmu: a native {body} block would integrate "
+                             f"{body}.definition instead, another model (run it without --native, or set {body}.fmu: "
+                             "null to run the definition)", field="blocks")
     label = describe_blocks(blocks)
     until, duration = run_length(scenario, duration, until, max_duration)
     check_run_size(scenario, duration)
