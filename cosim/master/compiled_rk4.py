@@ -166,8 +166,13 @@ class CompiledRK4(Integrator):
 
 def rk4_for(system, step: float) -> Integrator:
     """RK4 for ``system``: the compiled path when it can take it (the standard loop, all native, with one
-    contact block per patch), else through the blocks."""
-    return CompiledRK4(step) if can_run_fast(system) else RK4(step)
+    contact block per patch; or with a wheel FMU and the native rail and contact: cosim.master.compiled_fmu),
+    else through the blocks."""
+    from cosim.master.compiled_fmu import CompiledFmuRK4, can_run_fmu_fast
+
+    if can_run_fast(system):
+        return CompiledRK4(step)
+    return CompiledFmuRK4(step) if can_run_fmu_fast(system) else RK4(step)
 
 
 def _contact_names(system) -> list:
