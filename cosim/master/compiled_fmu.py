@@ -78,14 +78,14 @@ def _rhs(t, x, fns, comp, vr_in, vr_out, buf, nr, ar, br, cr, p, idx, gain, off,
     """Derivatives into dx and the signals into y at (t, x); returns (failing call, FMI status), (0, 0) if none.
 
     fns: the FMU's (SetTime, SetContinuousStates, Set inputs, Get outputs, Get derivatives); buf: work arrays
-    (wheel states, derivatives, inputs, outputs; rail inputs; contact inputs; the last time set in [0, 0]);
+    (wheel states, derivatives, inputs, outputs; rail inputs; contact inputs; the time last set, NaN if none);
     calls[0] counts the FMU calls. Inputs in the flat tables idx, gain, off: the wheel's, the rail's, then 10
     per contact."""
     set_time, set_states, set_inputs, get_outputs, get_derivatives = fns
     xw, dxw, uw, yw, ur, uc, last = buf
     nw, nuw, nyw, nur = xw.size, uw.size, yw.size, ur.size
     nyr = cr.shape[0]
-    if last[0] != t or calls[0] == 0:
+    if last[0] != t:
         last[0] = t
         calls[0] += 1
         st = set_time(comp, t)
@@ -296,7 +296,7 @@ def run_fmu_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pu
     vr_in = np.array([v.valueReference for v in wheel.input_vars], dtype=np.uint32)
     vr_out = np.array([v.valueReference for v in wheel.output_vars], dtype=np.uint32)
     buf = (np.zeros(nw), np.zeros(nw), np.zeros(nuw), np.zeros(nyw), np.zeros(br.shape[1]), np.zeros(10),
-           np.full(1, np.nan))
+           np.full(1, wheel._t if wheel.call_count else np.nan))     # SetTime when the time changes (FmuBlock)
     p = np.ascontiguousarray(np.vstack([system.blocks[n].p for n in contacts]))
     idx, gain, off = _input_tables(system, [n for n in system.blocks])
     pulses_arr = _pulse_table(system, pulses, contacts)
@@ -339,10 +339,10 @@ def run_fmu_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pu
         else:
             stats.n_rhs += 1                      # the last evaluation (the sample at t_end, no step after it)
             t_reached = t0 + n_steps * h
-        wheel.set_time(float(buf[6][0]))         # the block knows the FMU's time again (no call if unchanged)
     except KeyboardInterrupt as exc:
         sink.reason = interrupted(exc)
     finally:
+        wheel._t = float(buf[6][0])              # the block knows the FMU's time again
         for ob in observers:
             ob.on_end()
     return x, sink.finish(stats, t_reached)
