@@ -48,7 +48,7 @@ def _values(fn, comp, vr, buf):
     raise NotImplementedError       # only compiled: see the overload
 
 
-@overload(_values)
+@overload(_values)  # noqa: V103 - numba calls it when it compiles _values
 def _values_impl(fn, comp, vr, buf):
     if len(fn.sig.args) == 5:
         return lambda fn, comp, vr, buf: fn(comp, vr.ctypes, vr.size, buf.ctypes, buf.size)

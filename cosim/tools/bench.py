@@ -160,9 +160,62 @@ def bench_timedomain(fmu_seconds: float = 0.05) -> dict:
                                             build_scenario_fmus(sc, roles=("wheel",))))
     rt_native, rt_fmu, rt_mixed = 1.0 / wall_native, fmu_seconds / wall_fmu, fmu_seconds / wall_mixed
     return {"td_native_case1_rt": rt_native, "td_fmu_case1_rt": rt_fmu, "td_wheel_fmu_only_case1_rt": rt_mixed,
+            **_c_wheel_fmu_rt(sc, pulse),
             "td_fmu_native_ratio": rt_fmu / rt_native,
             "td_fmi_calls_per_rhs": fmi_calls_per_rhs, "td_time_step_s": h,
             "td_recording_1s_20khz_peak_mb": peak / 2 ** 20}
+
+
+C_WHEEL_BUILDER = SCENARIO_DIR.parent / "tests" / "fmu_sources" / "c_wheel" / "build_c_wheel.py"
+
+
+def _c_wheel_fmu_rt(sc, pulse, seconds: float = 0.5) -> dict:
+    """A third-party wheel FMU (the tests' C wheel, FMI 3.0, built by gcc as tests/test_third_party_fmu.py
+    does) with the native rail and contact, Case 1: real-time factor of ``seconds`` on the path rk4_for picks
+    (cosim.master.compiled_fmu) after a warm-up; or why not measured (no gcc, no tests folder)."""
+    import importlib.util
+    import shutil
+    import tempfile
+
+    import yaml
+
+    from components.io.shipped import DATA_DIR
+    from cosim.input.scenario import Scenario
+    from cosim.master.assembly import loop_system
+    from cosim.master.blocks import STRUCTURE_INPUTS, STRUCTURE_OUTPUTS
+    from cosim.master.compiled_rk4 import rk4_for
+    from cosim.master.observers import Recorder
+
+    if shutil.which("gcc") is None or not C_WHEEL_BUILDER.is_file():
+        return {"td_c_wheel_fmu_rt": None, "td_c_wheel_fmu_skipped": "gcc or tests/fmu_sources/c_wheel not found: "
+                "the C wheel FMU cannot be built"}
+    spec = importlib.util.spec_from_file_location("build_c_wheel", C_WHEEL_BUILDER)
+    builder = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(builder)
+    kinds = {"wheel": "fmu", "rail": "native", "contact": "native"}
+    with tempfile.TemporaryDirectory() as tmp:
+        d = yaml.safe_load(sc.text)
+        d["wheel"]["definition"] = str(DATA_DIR / d["wheel"]["definition"])
+        d["rail"]["definition"] = str(DATA_DIR / d["rail"]["definition"])
+        fmu = builder.build_c_wheel(d["wheel"]["definition"], tmp, fmi_version=3)
+        names = dict(zip(STRUCTURE_INPUTS + STRUCTURE_OUTPUTS,
+                         [n for n, _ in builder.INPUTS + builder.OUTPUTS], strict=True))
+        d["wheel"].update({"fmu": str(fmu), "fmu_variables": names})
+        d.setdefault("time_domain", {})["blocks"] = kinds
+        p = Path(tmp) / "case01_c_wheel.yaml"
+        p.write_text(yaml.safe_dump(d, sort_keys=False))
+        c = Scenario.load(p)
+        system = loop_system(c, kinds, {"wheel": fmu})
+        try:
+            solver = rk4_for(system, c.time_domain.time_step_s)
+            dt_out = c.time_domain.output_interval_s
+            solver.run(system, system.initial_states(), 0.0, 0.01, dt_out, [Recorder()], pulse)     # compile, warm
+            t0 = time.perf_counter()
+            solver.run(system, system.initial_states(), 0.0, seconds, dt_out, [Recorder()], pulse)
+            wall = time.perf_counter() - t0
+        finally:
+            system.terminate()
+    return {"td_c_wheel_fmu_rt": seconds / wall, "td_c_wheel_fmu_solver": solver.name}
 
 
 def bench_curving() -> dict:
