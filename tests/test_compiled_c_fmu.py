@@ -98,3 +98,33 @@ def test_fmu_errors_stop_the_compiled_run_as_the_generic_one(fmus, tmp_path, ver
     assert np.array_equal(ta, tb) and 0.0049 < ta[-1] <= 0.0051          # the partial results, kept
     assert np.max(np.abs(ya - yb) / np.abs(yb).max(axis=0).clip(1e-300)) < 1e-11
 
+
+
+def test_cosim_run_takes_the_compiled_path_and_keeps_partial_results_on_a_fault(fmus, tmp_path):
+    """`cosim run` of a scenario with the C wheel FMU and native rail and contact: the compiled path, the
+    same response as our native wheel (recorded in SI), and a fault stops it with the FMU's status and the
+    samples so far."""
+    import json
+    import os
+    import subprocess
+
+    def cosim_run(sc, out):
+        return subprocess.run([sys.executable, "-m", "cosim.cli", "run", str(sc.path), "--duration", "0.02", "--out",
+                               str(out), "--quiet", "--no-plots"], cwd=REPO, capture_output=True, text=True,
+                              timeout=600, env={**os.environ, "TMPDIR": str(tmp_path)})
+
+    sc = scenario(tmp_path, fmus[3])
+    r = cosim_run(sc, tmp_path / "c")
+    assert r.returncode == 0, r.stderr
+    s = json.loads((tmp_path / "c" / "summary.json").read_text())
+    assert s["integration"]["method"] == CompiledFmuRK4.name
+    _, yb, _, _ = run(sc, fmus[3], RK4(sc.time_domain.time_step_s), 0.02)       # through the blocks
+    ya = np.load(tmp_path / "c" / "time_histories.npz")["y"]
+    assert np.max(np.abs(ya - yb) / np.abs(yb).max(axis=0)) < 1e-11
+    r = cosim_run(scenario(tmp_path, fmus[3], {"fault": 1, "fault_time": 0.005}), tmp_path / "f")
+    assert r.returncode == 1 and "GetFloat64 (outputs) returned Error" in r.stderr and "Traceback" not in r.stderr
+    s = json.loads((tmp_path / "f" / "summary.json").read_text())
+    assert s["complete"] is False and "GetFloat64 (outputs) returned Error" in s["reason"]
+    t = np.load(tmp_path / "f" / "time_histories.npz")["t"]
+    assert 0.0049 < t[-1] <= 0.0051
+    assert not list(tmp_path.glob("cosim_wheel_*"))      # the extracted FMU removed
