@@ -27,7 +27,6 @@ MAP = {"force_longitudinal": "Fx", "force_lateral": "Fy", "force_normal": "Fz", 
        "velocity_longitudinal": "vx", "velocity_lateral": "vy", "velocity_normal": "vz",
        "angular_velocity_spin": "wz", "displacement_normal": "uz"}
 KINDS = {"wheel": "fmu", "rail": "native", "contact": "native"}
-VERSIONS = pytest.mark.parametrize("version", [2, 3], ids=["fmi2", "fmi3"])
 
 
 @pytest.fixture(scope="module")
@@ -37,10 +36,10 @@ def fmus(tmp_path_factory):
     return {2: build_c_wheel(d, out), 3: build_c_wheel(d, out, fmi_version=3)}
 
 
-def scenario(tmp_path, fmu, params=None) -> Scenario:
+def scenario(tmp_path, fmu, params=None, rigid_rail: bool = False) -> Scenario:
     d = yaml.safe_load((SCENARIOS / "case01.yaml").read_text())
     d["wheel"]["definition"] = str(DATA_DIR / d["wheel"]["definition"])
-    d["rail"]["definition"] = str(DATA_DIR / d["rail"]["definition"])      # a rail block: native
+    d["rail"]["definition"] = None if rigid_rail else str(DATA_DIR / d["rail"]["definition"])   # native
     d["wheel"].update({"fmu": str(fmu), "fmu_variables": MAP, "fmu_parameters": params or {}})
     d.setdefault("time_domain", {})["blocks"] = dict(KINDS)
     p = tmp_path / f"third_party_{fmu.stem}.yaml"
@@ -65,9 +64,10 @@ def run(sc, fmu, solver, duration):
     return t, y, calls, err
 
 
-@VERSIONS
-def test_compiled_path_equals_the_generic_path(fmus, tmp_path, version):
-    sc = scenario(tmp_path, fmus[version])
+@pytest.mark.parametrize("version,rigid_rail", [(2, False), (3, False), (3, True)],
+                         ids=["fmi2", "fmi3", "fmi3-rigid-rail"])
+def test_compiled_path_equals_the_generic_path(fmus, tmp_path, version, rigid_rail):
+    sc = scenario(tmp_path, fmus[version], rigid_rail=rigid_rail)
     h = sc.time_domain.time_step_s
     system = loop_system(sc, KINDS, {"wheel": fmus[version]})
     try:
@@ -81,9 +81,10 @@ def test_compiled_path_equals_the_generic_path(fmus, tmp_path, version):
     assert calls_a == calls_b                       # the same FMI calls, in number
     scale = np.abs(yb).max(axis=0)
     assert np.all(scale > 0)                        # every signal moved (the pulse reached the rail and contact)
-    # the same arithmetic except the rail's matrix products' summation order: round-off, amplified by the
-    # contact's nonlinearity over 20 ms to about 1e-12 of a signal's peak
-    assert np.max(np.abs(ya - yb) / scale) < 1e-11
+    if rigid_rail:                                  # the same arithmetic, operation by operation
+        assert np.array_equal(ya, yb)
+    else:       # but for the rail's matrix products' summation order: round-off, grown to ~1e-12 of a peak in 20 ms
+        assert np.max(np.abs(ya - yb) / scale) < 1e-11
 
 
 @pytest.mark.parametrize("version,fault", [(2, 1), (2, 2), (2, 3), (3, 1), (3, 2), (3, 3)])
