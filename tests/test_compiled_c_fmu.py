@@ -129,3 +129,20 @@ def test_cosim_run_takes_the_compiled_path_and_keeps_partial_results_on_a_fault(
     t = np.load(tmp_path / "f" / "time_histories.npz")["t"]
     assert 0.0049 < t[-1] <= 0.0051
     assert not list(tmp_path.glob("cosim_wheel_*"))      # the extracted FMU removed
+
+
+def test_a_wheel_fmu_the_compiled_path_does_not_take_runs_through_the_blocks(fmus, tmp_path):
+    """With event indicators (which no master here handles in compiled code) or a value on top of a
+    connection, rk4_for falls back to RK4 through the blocks."""
+    sc = scenario(tmp_path, fmus[3])
+    h = sc.time_domain.time_step_s
+    system = loop_system(sc, KINDS, {"wheel": fmus[3]})
+    try:
+        assert isinstance(rk4_for(system, h), CompiledFmuRK4)
+        system.set_extra_input("wheel.force_lateral", 1.0)
+        assert type(rk4_for(system, h)) is RK4
+        system.set_extra_input("wheel.force_lateral", 0.0)
+        system.blocks["wheel"].md.numberOfEventIndicators = 1
+        assert type(rk4_for(system, h)) is RK4
+    finally:
+        system.terminate()
