@@ -41,6 +41,7 @@ from cosim.cli_curve import (
     refuse_options_with_file,
     write_curve_study,
 )
+from cosim.cli_export import is_ssp, parser_export, run_ssp_command
 from cosim.cli_wheels import parser_wheels
 from cosim.tools.bench import BENCHES
 from cosim.version import __version__
@@ -169,6 +170,8 @@ def cmd_run(args) -> int:
     if args.max_duration is not None and until == "duration":
         raise InputError("--max-duration bounds a run until its limit cycle, not a run --until duration",
                          field="--max-duration")
+    if is_ssp(args.scenario):                   # an SSP archive's loop (cosim/cli_export.py)
+        return run_ssp_command(args, until)
     sc = _load(args)
     out = _default_out(args, "run")
     blocks = "native" if args.native else ("fmu" if args.fmu else None)
@@ -365,7 +368,8 @@ def _parser_stability(sub):
 
 
 def _parser_run(sub):
-    r = _scenario_command(sub, "run", "time-domain co-simulation of the self-excited loop (limit cycle, spectra)",
+    r = _scenario_command(sub, "run", "time-domain co-simulation of the self-excited loop (limit cycle, spectra); "
+                          "the scenario may be an SSP archive (`cosim export`)",
                           cmd_run)
     r.add_argument("--duration", type=scenario_field("time_domain.duration_s"),
                    help="simulated time [s] (default: the scenario's; a run of this duration whatever the "
@@ -534,7 +538,7 @@ def _parser_bench(sub):
 #: one small function per sub-command, in the order of `cosim --help`
 SUBCOMMAND_PARSERS = (_parser_friction, _parser_stability, _parser_run, _parser_mitigate, _parser_scenarios,
                       parser_wheels, _parser_fmus, _parser_sweep, _parser_track, _parser_geometry, parser_curving,
-                      parser_bogie_squeal, _parser_fit, _parser_report, _parser_bench)
+                      parser_bogie_squeal, _parser_fit, _parser_report, parser_export, _parser_bench)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -58,10 +58,9 @@ class RunFailed(RuntimeError):
         self.reason, self.folder = reason, folder
 
 
-def build_system(scenario, blocks=None):
-    """The loop for ``blocks`` ("fmu", "native", a mapping per role, or None: the scenario's), and
-    the FMU files it uses."""
-    kinds = scenario.block_kinds(blocks)
+def scenario_fmu_paths(scenario, kinds: dict) -> dict:
+    """{role: FMU file} of the roles that ``kinds`` makes FMUs: the scenario's own (wheel.fmu, rail.fmu) or
+    ours, built into the cache (fmus/builder.py)."""
     wanted = [r for r, k in kinds.items() if k == "fmu" and (r != "rail" or has_rail_block(scenario))]
     paths = {}
     if wanted:
@@ -71,6 +70,14 @@ def build_system(scenario, blocks=None):
                if body in wanted and scenario.fmu_file(body) is not None}
         paths = build_scenario_fmus(scenario, roles=[r for r in wanted if r not in own])
         paths.update(own)
+    return paths
+
+
+def build_system(scenario, blocks=None):
+    """The loop for ``blocks`` ("fmu", "native", a mapping per role, or None: the scenario's), and
+    the FMU files it uses."""
+    kinds = scenario.block_kinds(blocks)
+    paths = scenario_fmu_paths(scenario, kinds)
     return loop_system(scenario, kinds, paths), list(paths.values())
 
 
@@ -236,7 +243,7 @@ def _plots(res, scenario, names, t, y, spectra, summary):
     res.save_figure("spectra.png", fig)
 
 
-def _phase_plane(res, scenario, blocks, quiet):
+def _phase_plane(res, scenario, blocks, quiet, build=build_system):
     """Chapter 4: runs from the given initial (displacement, creepage) pairs, plotted y vs gamma2."""
     td = scenario.time_domain
     ics = td.initial_conditions
@@ -245,7 +252,7 @@ def _phase_plane(res, scenario, blocks, quiet):
     fig, ax = figure()
     out = []
     for ic in ics:
-        system, _ = build_system(scenario, blocks)
+        system, _ = build(scenario, blocks)
         try:
             x0 = initial_states_for(system, scenario, ic.lateral_displacement_m, ic.lateral_creepage)
             rec = Recorder()
@@ -379,10 +386,11 @@ def level_source(summary: dict, detectors, until: UntilLimitCycle | None, last_s
 def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: str | None = None,
                     max_duration: float | None = None, blocks: str | None = None, quiet: bool = False,
                     plots: bool = True, outputs: str = "full", write_sound: bool = True,
-                    squeal_threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA) -> dict:
+                    squeal_threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA, build=build_system) -> dict:
     """A run (module docstring) into ``out_dir``: ``duration`` s, or ``until`` "limit_cycle" at most
     ``max_duration`` s (run_length); returns the summary, with its verdict (cosim/analyses/verdict.py, at
-    ``squeal_threshold_dba``)."""
+    ``squeal_threshold_dba``). ``build(scenario, blocks)`` gives the loop and its FMU files (default
+    build_system; an SSP's: cosim/analyses/ssp.py)."""
     td = scenario.time_domain
     blocks = scenario.block_kinds(blocks)              # {role: "fmu" | "native"}
     for body in ("wheel", "rail"):
@@ -403,7 +411,7 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: 
     w0 = time.perf_counter()
     signal_point("startup")
     try:
-        system, fmu_files = build_system(scenario, blocks)
+        system, fmu_files = build(scenario, blocks)
     except FmuError as exc:
         raise RunFailed(_failed_build(res, scenario, summary, exc), res.dir) from None
     except InputError as exc:
@@ -484,7 +492,7 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: 
                 _plots(res, scenario, names, t, y, spectra, summary)
                 band_plot(res, scenario, sound)
         if plots and reason is None and td.initial_conditions:
-            summary["phase_plane"] = _phase_plane(res, scenario, blocks, quiet)
+            summary["phase_plane"] = _phase_plane(res, scenario, blocks, quiet, build)
         summary["integration"] = integration_record()
         res.write_summary(summary, complete=reason is None, reason=reason, fmu_files=fmu_files)
     except KeyboardInterrupt as exc:
@@ -565,7 +573,8 @@ def summary_row(summary: dict) -> dict:
             "spl_dba": summary.get("spl_dba")}
 
 
-__all__ = ["DIRS", "VEL", "MAX_SAMPLES", "MAX_STEPS", "RunFailed", "build_system", "check_run_size", "diverged",
+__all__ = ["DIRS", "VEL", "MAX_SAMPLES", "MAX_STEPS", "RunFailed", "build_system", "scenario_fmu_paths",
+           "check_run_size", "diverged",
            "initial_states_for", "integrate", "analyse_run", "level_source", "run_length", "run_time_domain",
            "STUDIES_RUN_UNTIL_LIMIT_CYCLE", "study_run_settings", "study_run_text", "run_case", "summary_row",
            "summary_text"]

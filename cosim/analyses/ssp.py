@@ -1,0 +1,89 @@
+"""`cosim run FILE.ssp`: an SSP archive's coupled system through our master (cosim/input/ssp.py reads it).
+
+The loop is built from the SSD, not from the scenario: a block per component (its FMU from the archive, its
+parameters from the .ssv), a connection per SSD connection (unit conversion and linear transformation as the
+connection's gain and offset), an input no connection drives held at its FMU start value. The scenario the
+archive carries (resources/scenario.yaml, written by `cosim export`) gives the analysis its settings (time step,
+duration, disturbance, limit cycle, acoustics) and the signal roles of a third-party FMU (``fmu_variables``):
+the components must be named wheel, rail (if any) and contact, the roles of docs/fmu-interface.md.
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from pathlib import Path
+
+from components.io.errors import InputError
+from cosim.analyses.time_domain import run_time_domain
+from cosim.input.scenario import Scenario
+from cosim.input.ssp import SCENARIO_RESOURCE, SspSystem, read_ssp
+from cosim.master.system import Connection, InterconnectedSystem
+
+ROLES = ("wheel", "rail", "contact")
+
+
+def _role_names(scenario, component: str) -> dict:
+    """{role signal: FMU variable} of a component: a third-party wheel's or rail's fmu_variables, else the FMU's."""
+    body = getattr(scenario, component) if component in ("wheel", "rail") else None
+    return dict(body.fmu_variables) if body is not None and body.fmu is not None else {}
+
+
+def ssp_loop(ssp: SspSystem, scenario, path) -> tuple[InterconnectedSystem, list]:
+    """The loop of the SSP's components and connections (module docstring), and its FMU files."""
+    from fmpy import read_model_description
+
+    from cosim.master.fmu_block import FmuBlock
+
+    for name in ssp.components:
+        if name not in ROLES:
+            raise InputError(f"a component of the loop is named {', '.join(ROLES)} (the roles of "
+                             "docs/fmu-interface.md)", file=str(path), field=f"Component {name!r}")
+    for name in ("wheel", "contact"):
+        if name not in ssp.components:
+            raise InputError(f"the loop has no component {name!r}", file=str(path), field="System")
+    blocks, roles = [], {}
+    for name, comp in ssp.components.items():
+        names = _role_names(scenario, name)
+        roles[name] = {v: k for k, v in names.items()}
+        blocks.append(FmuBlock(name, comp.fmu, comp.parameters, names=names or None))
+    conns, driven = [], set()
+    for c in ssp.connections:
+        src = f"{c.start[0]}.{roles[c.start[0]].get(c.start[1], c.start[1])}"
+        dst = f"{c.end[0]}.{roles[c.end[0]].get(c.end[1], c.end[1])}"
+        conns.append(Connection(src, dst, c.factor, c.offset))
+        driven.add(dst)
+    fixed = {}
+    for name, comp in ssp.components.items():
+        md = read_model_description(str(comp.fmu), validate=False)
+        for v in md.modelVariables:
+            ref = f"{name}.{roles[name].get(v.name, v.name)}"
+            if v.causality == "input" and ref not in driven:
+                fixed[ref] = float(v.start) if v.start not in (None, "") else 0.0
+    system = InterconnectedSystem(blocks, conns, fixed, name=ssp.name or scenario.title)
+    return system, [c.fmu for c in ssp.components.values()]
+
+
+def run_ssp(path: str | Path, out_dir, blocks: str | None = None, **options) -> dict:
+    """`cosim run FILE.ssp` into ``out_dir`` (module docstring); ``options`` as run_time_domain's."""
+    path = Path(path)
+    if blocks == "native":
+        raise InputError("an SSP runs its FMUs: --native does not apply", field="--native")
+    folder = Path(tempfile.mkdtemp(prefix="cosim-ssp-"))
+    try:
+        ssp = read_ssp(path, folder)
+        if ssp.scenario is None:
+            raise InputError(f"no {SCENARIO_RESOURCE}: `cosim run` takes the analysis settings from the scenario "
+                             "the SSP carries (`cosim export SCENARIO --ssp FILE` writes it)", file=str(path),
+                             field=SCENARIO_RESOURCE)
+        scenario = Scenario.load(ssp.scenario)
+
+        def build(sc, _blocks):
+            return ssp_loop(ssp, sc, path)
+
+        return run_time_domain(scenario, out_dir, blocks="fmu", build=build, **options)
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+__all__ = ["ROLES", "ssp_loop", "run_ssp"]
