@@ -31,6 +31,7 @@ SSP_MAX_ENTRIES = 1000
 SSP_MAX_UNPACKED_BYTES = 2**31
 SSP_MAX_RATIO = 200
 SSP_RATIO_MIN_BYTES = 2**20
+FMU_MAX_DESCRIPTION_BYTES = 2**28
 #: the SSD's base-unit exponents (ssc:BaseUnit attributes)
 BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
 
@@ -147,9 +148,28 @@ def _parse(path: Path, file: Path):
     from lxml import etree
 
     try:
-        return etree.parse(str(file), etree.XMLParser(resolve_entities=False, no_network=True)).getroot()
+        tree = etree.parse(str(file), etree.XMLParser(resolve_entities=False, no_network=True))
     except (etree.XMLSyntaxError, OSError) as exc:
         raise _error(path, file.name, f"malformed XML ({short_text(str(exc), 300)})") from None
+    if tree.docinfo.doctype:
+        raise _error(path, file.name, "a document type declaration (DOCTYPE) is refused")
+    return tree.getroot()
+
+
+def _check_fmu(path: Path, comp_name: str, source: str, fmu: Path) -> None:
+    """The FMU is a zip archive whose model description is at most FMU_MAX_DESCRIPTION_BYTES, not compressed
+    more than SSP_MAX_RATIO:1 (read before the FMU block's own checks, cosim/master/fmu_block.py)."""
+    where = f"Component {comp_name!r}: source {short_repr(source)}"
+    try:
+        with zipfile.ZipFile(fmu) as z:
+            info = z.getinfo("modelDescription.xml")
+    except KeyError:
+        raise _error(path, where, "not an FMU: it has no modelDescription.xml") from None
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError):
+        raise _error(path, where, "not an FMU (a zip archive)") from None
+    if info.file_size > FMU_MAX_DESCRIPTION_BYTES or (
+            info.file_size > SSP_RATIO_MIN_BYTES and info.file_size > SSP_MAX_RATIO * max(info.compress_size, 1)):
+        raise _error(path, where, f"its modelDescription.xml unpacks to {info.file_size} bytes; refused")
 
 
 def _units(root) -> dict:
@@ -245,6 +265,9 @@ def read_ssp(path: str | Path, folder: str | Path) -> SspSystem:
     infos = check_ssp_archive(path)
     _unpack(path, infos, folder)
     root = _parse(path, folder / SSD)
+    for info in infos:                    # every XML document before FMPy's validation parses them
+        if info.filename.lower().endswith((".ssv", ".ssm", ".ssb")):
+            _parse(path, folder / info.filename)
     _validate(path)
     units = _units(root)
     system = root.find("ssd:System", NS)
@@ -265,6 +288,7 @@ def read_ssp(path: str | Path, folder: str | Path) -> SspSystem:
         for b in el.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
             if b.get("source"):
                 own.update(_ssv_values(path, folder, b.get("source"), f"Component {name!r}"))
+        _check_fmu(path, name, source, fmu)
         comp = SspComponent(name, fmu, source, _connectors(el), own)
         _check_connectors(path, comp)
         components[name] = comp
