@@ -194,7 +194,7 @@ OPTIONS = _options()
 def test_every_sub_command_with_options_is_covered():
     assert {c for c, _, _ in OPTIONS} >= {"run", "stability", "friction", "curving", "geometry", "track", "fit",
                                          "sweep", "bogie-squeal", "report", "bench", "fmus build", "fmus check",
-                                         "wheels export"}
+                                         "wheels export", "export"}
 
 
 def _value_text():
