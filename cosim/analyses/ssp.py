@@ -18,6 +18,7 @@ from components.io.errors import InputError
 from cosim.analyses.time_domain import run_time_domain
 from cosim.input.scenario import Scenario
 from cosim.input.ssp import SCENARIO_RESOURCE, SspSystem, read_ssp
+from cosim.master.blocks import STRUCTURE_INPUTS, STRUCTURE_OUTPUTS
 from cosim.master.system import Connection, InterconnectedSystem
 
 ROLES = ("wheel", "rail", "contact")
@@ -31,8 +32,6 @@ def _role_names(scenario, component: str) -> dict:
 
 def ssp_loop(ssp: SspSystem, scenario, path) -> tuple[InterconnectedSystem, list]:
     """The loop of the SSP's components and connections (module docstring), and its FMU files."""
-    from fmpy import read_model_description
-
     from cosim.master.fmu_block import FmuBlock
 
     for name in ssp.components:
@@ -43,24 +42,32 @@ def ssp_loop(ssp: SspSystem, scenario, path) -> tuple[InterconnectedSystem, list
         if name not in ssp.components:
             raise InputError(f"the loop has no component {name!r}", file=str(path), field="System")
     blocks, roles = [], {}
-    for name, comp in ssp.components.items():
-        names = _role_names(scenario, name)
-        roles[name] = {v: k for k, v in names.items()}
-        blocks.append(FmuBlock(name, comp.fmu, comp.parameters, names=names or None))
-    conns, driven = [], set()
-    for c in ssp.connections:
-        src = f"{c.start[0]}.{roles[c.start[0]].get(c.start[1], c.start[1])}"
-        dst = f"{c.end[0]}.{roles[c.end[0]].get(c.end[1], c.end[1])}"
-        conns.append(Connection(src, dst, c.factor, c.offset))
-        driven.add(dst)
-    fixed = {}
-    for name, comp in ssp.components.items():
-        md = read_model_description(str(comp.fmu), validate=False)
-        for v in md.modelVariables:
-            ref = f"{name}.{roles[name].get(v.name, v.name)}"
-            if v.causality == "input" and ref not in driven:
-                fixed[ref] = float(v.start) if v.start not in (None, "") else 0.0
-    system = InterconnectedSystem(blocks, conns, fixed, name=ssp.name or scenario.title)
+    try:
+        for name, comp in ssp.components.items():
+            names = _role_names(scenario, name)
+            roles[name] = {v: k for k, v in names.items()}
+            block = FmuBlock(name, comp.fmu, comp.parameters, names=names or None)
+            blocks.append(block)
+            missing = [r for r in (*STRUCTURE_INPUTS, *STRUCTURE_OUTPUTS) if name != "contact"
+                       and r not in (*block.input_names, *block.output_names)]
+            if missing:
+                raise InputError(f"its FMU {comp.source} has no signal for the roles {', '.join(missing)} (a "
+                                 f"third-party FMU's names map to the roles by the scenario's {name}.fmu_variables)",
+                                 file=str(path), field=f"Component {name!r}")
+        conns, driven = [], set()
+        for c in ssp.connections:
+            src = f"{c.start[0]}.{roles[c.start[0]].get(c.start[1], c.start[1])}"
+            dst = f"{c.end[0]}.{roles[c.end[0]].get(c.end[1], c.end[1])}"
+            conns.append(Connection(src, dst, c.factor, c.offset))
+            driven.add(dst)
+        fixed = {f"{b.name}.{n}": float(v.start) if v.start not in (None, "") else 0.0     # the FMU's start value
+                 for b in blocks for n, v in zip(b.input_names, b.input_vars, strict=True)
+                 if f"{b.name}.{n}" not in driven}
+        system = InterconnectedSystem(blocks, conns, fixed, name=ssp.name or scenario.title)
+    except BaseException:
+        for b in blocks:
+            b.terminate()
+        raise
     return system, [c.fmu for c in ssp.components.values()]
 
 
@@ -77,6 +84,12 @@ def run_ssp(path: str | Path, out_dir, blocks: str | None = None, **options) -> 
                              "the SSP carries (`cosim export SCENARIO --ssp FILE` writes it)", file=str(path),
                              field=SCENARIO_RESOURCE)
         scenario = Scenario.load(ssp.scenario)
+        for body in ("wheel", "rail"):          # the scenario's own FMU is the SSD's (not a file outside the archive)
+            own = scenario.fmu_file(body)
+            comp = ssp.components.get(body)
+            if own is not None and (comp is None or Path(own).resolve() != comp.fmu):
+                raise InputError(f"names {getattr(scenario, body).fmu}, not the SSD's {body} component's FMU",
+                                 file=str(path), field=f"{SCENARIO_RESOURCE}: {body}.fmu")
 
         def build(sc, _blocks):
             return ssp_loop(ssp, sc, path)

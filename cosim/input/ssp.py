@@ -298,6 +298,8 @@ def read_ssp(path: str | Path, folder: str | Path) -> SspSystem:
         where = f"Connection {ends[0][0]}.{ends[0][1]} -> {ends[1][0]}.{ends[1][1]}"
         found = []
         for (el, conn), kind in zip(ends, ("output", "input"), strict=True):
+            if el is None:
+                raise _error(path, where, "connections to the system's own connectors are not supported")
             if el not in components:
                 raise _error(path, where, f"no component {el!r} (components: {', '.join(components)})")
             k = components[el].connectors.get(conn)
