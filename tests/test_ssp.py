@@ -95,15 +95,17 @@ def test_an_ssp_with_a_third_party_wheel_in_other_units_runs(case01, tmp_path):
     assert np.max(np.abs(y["y"] - yb) / scale) < 1e-6
 
 
-def _edited(src, dst, ssd=None, drop=(), add=None):
-    """A copy of the SSP ``src`` with its SSD replaced by ``ssd(text)``, entries ``drop`` left out, ``add`` added."""
+def _edited(src, dst, ssd=None, ssv=None, drop=(), add=None):
+    """A copy of the SSP ``src`` with its SSD replaced by ``ssd(text)`` (its .ssv by ``ssv(text)``), entries
+    ``drop`` left out, ``add`` added."""
     with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
         for info in zin.infolist():
             if info.filename in drop:
                 continue
             data = zin.read(info)
-            if info.filename == "SystemStructure.ssd" and ssd is not None:
-                data = ssd(data.decode()).encode()
+            edit = {"SystemStructure.ssd": ssd, "resources/parameters.ssv": ssv}.get(info.filename)
+            if edit is not None:
+                data = edit(data.decode()).encode()
             zout.writestr(info.filename, data)
         for name, data in (add or {}).items():
             zout.writestr(name, data)
@@ -133,6 +135,11 @@ BAD = {
                      ["Component 'wheel': Connector 'velocity_lateral'", "unit N", "m/s"]),
     "unit mismatch on a connection": (dict(ssd=_rewire), ["Connection wheel.displacement_normal -> "
                                                           "contact.wheel_velocity_normal", "unit mismatch"]),
+    "parameter renamed": (dict(ssv=lambda t: t.replace('name="contact.mu0"', 'name="contact.mu_0"', 1)),
+                          ["ParameterValues: contact.mu_0", "no variable"]),
+    "parameter unit changed": (dict(ssv=lambda t: re.sub(r'(name="wheel.lateral_offset">\s*<ssv:Real value="[^"]*" '
+                                                         r'unit=)"m"', r'\1"mm"', t, count=1)),
+                               ["ParameterValues: wheel.lateral_offset", "unit mm", "in m"]),
     "malformed XML": (dict(ssd=lambda t: t[: len(t) // 2]), ["SystemStructure.ssd", "malformed XML"]),
     "schema error": (dict(ssd=lambda t: t.replace('kind="output"', 'kind="sideways"', 1)),
                      ["SystemStructure.ssd", "not a valid SSP 1.0 document", "kind", "sideways"]),

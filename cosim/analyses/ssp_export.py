@@ -22,7 +22,7 @@ import yaml
 
 from components.io.errors import InputError
 from cosim.analyses.time_domain import scenario_fmu_paths
-from cosim.input.ssp import BASE_UNITS, NS, SCENARIO_RESOURCE, SSD
+from cosim.input.ssp import BASE_UNITS, NS, SCENARIO_RESOURCE, SSD, variable_unit
 from cosim.master.assembly import (
     contact_fmu_parameters,
     has_rail_block,
@@ -49,10 +49,6 @@ def _parameters(scenario, role: str) -> dict:
 def _names(scenario, role: str) -> dict:
     body = getattr(scenario, role) if role in ("wheel", "rail") else None
     return dict(body.fmu_variables) if body is not None and body.fmu is not None else {}
-
-
-def _unit(v):
-    return v.declaredType.unit if v.declaredType is not None and getattr(v.declaredType, "unit", None) else v.unit
 
 
 def _element(parent, tag: str, ns: str = "ssd", **attrs):
@@ -88,7 +84,7 @@ def ssd_and_ssv(scenario, fmu_paths: dict) -> tuple[bytes, bytes]:
         used[role] = {}
         for v in md.modelVariables:
             if v.causality in ("input", "output"):
-                used[role][v.name] = (v.causality, SSP_TYPES.get(v.type, "Real"), _unit(v))
+                used[role][v.name] = (v.causality, SSP_TYPES.get(v.type, "Real"), variable_unit(v))
         for name, value in _parameters(scenario, role).items():
             v = variables.get(name)
             if v is None:
@@ -97,8 +93,8 @@ def ssd_and_ssv(scenario, fmu_paths: dict) -> tuple[bytes, bytes]:
             if t is None:
                 raise InputError(f"parameter {name!r} of type {v.type} cannot be written to an SSP",
                                  field=f"{role}.fmu_parameters")
-            used[role][name] = ("parameter", t, _unit(v) if t == "Real" else None)
-            params[f"{role}.{name}"] = (t, value, _unit(v) if t == "Real" else None)
+            used[role][name] = ("parameter", t, variable_unit(v) if t == "Real" else None)
+            params[f"{role}.{name}"] = (t, value, variable_unit(v) if t == "Real" else None)
 
     root = etree.Element(f"{{{NS['ssd']}}}SystemStructureDescription", nsmap={"ssd": NS["ssd"], "ssc": NS["ssc"]},
                          version="1.0", name=scenario.title or "cosim",

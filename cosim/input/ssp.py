@@ -193,12 +193,23 @@ def _connectors(el) -> dict:
     return out
 
 
-def _ssv_values(path: Path, folder: Path, source: str, owner: str) -> dict:
-    """{parameter name: value} of a bound .ssv file."""
-    file = (folder / source).resolve()
-    if folder.resolve() not in file.parents or not file.is_file():
-        raise _error(path, f"{owner}: ParameterBinding source {short_repr(source)}", "not in the archive")
-    root = _parse(path, file)
+def _binding_values(path: Path, folder: Path, binding, owner: str) -> dict:
+    """{parameter name: (value, unit or None)} of a ParameterBinding: its source .ssv or its inline values."""
+    where = f"{owner}: ParameterBinding"
+    if binding.get("prefix") or binding.find("ssd:ParameterMapping", NS) is not None:
+        raise _error(path, where, "prefixes and parameter mappings are not supported: name the parameters "
+                     "component.variable")
+    source = binding.get("source")
+    if source:
+        file = (folder / source).resolve()
+        if folder.resolve() not in file.parents or not file.is_file():
+            raise _error(path, f"{where} source {short_repr(source)}", "not in the archive")
+        root = _parse(path, file)
+    else:
+        source = where
+        root = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
+        if root is None:
+            return {}
     out = {}
     for p in root.findall("ssv:Parameters/ssv:Parameter", NS):
         for t in ("Real", "Integer", "Boolean"):
@@ -206,7 +217,7 @@ def _ssv_values(path: Path, folder: Path, source: str, owner: str) -> dict:
             if v is not None:
                 text = v.get("value")
                 out[p.get("name")] = (float(text) if t == "Real" else int(text) if t == "Integer"
-                                      else text.strip().lower() in ("true", "1"))
+                                      else text.strip().lower() in ("true", "1"), v.get("unit"))
                 break
         else:
             raise _error(path, f"{source}: Parameter {short_repr(p.get('name'))}", "only Real, Integer and Boolean "
@@ -225,8 +236,14 @@ def _fmu_variables(path: Path, comp: SspComponent) -> dict:
     return {v.name: v for v in md.modelVariables}
 
 
-def _check_connectors(path: Path, comp: SspComponent) -> None:
-    """Each connector is a variable of the component's FMU, of its causality and unit."""
+def variable_unit(v) -> str | None:
+    """The unit of an FMU variable (FMPy's model description): its own, or its declared type's."""
+    return v.declaredType.unit if v.declaredType is not None and getattr(v.declaredType, "unit", None) else v.unit
+
+
+def _check_connectors(path: Path, comp: SspComponent, parameter_units: dict) -> None:
+    """Each connector is a variable of the component's FMU, of its causality and unit; so is each parameter
+    value (of the FMU's unit, if the value gives one)."""
     variables = _fmu_variables(path, comp)
     for c in comp.connectors.values():
         v = variables.get(c.name)
@@ -235,14 +252,16 @@ def _check_connectors(path: Path, comp: SspComponent) -> None:
             raise _error(path, where, f"the FMU {comp.source} has no variable of this name")
         if c.kind in ("input", "output", "parameter") and v.causality != c.kind:
             raise _error(path, where, f"kind {c.kind}, but the FMU's variable is a {v.causality}")
-        fmu_unit = v.declaredType.unit if v.declaredType is not None and getattr(v.declaredType, "unit", None) \
-            else v.unit
+        fmu_unit = variable_unit(v)
         if c.unit is not None and fmu_unit is not None and c.unit != fmu_unit:
             raise _error(path, where, f"unit {c.unit}, but the FMU's variable is in {fmu_unit}")
     for name in comp.parameters:
+        where = f"ParameterValues: {comp.name}.{name}"
         if name not in variables:
-            raise _error(path, f"ParameterValues: {comp.name}.{name}", f"the FMU {comp.source} has no variable "
-                         "of this name")
+            raise _error(path, where, f"the FMU {comp.source} has no variable of this name")
+        unit, fmu_unit = parameter_units.get(name), variable_unit(variables[name])
+        if unit is not None and fmu_unit is not None and unit != fmu_unit:
+            raise _error(path, where, f"unit {unit}, but the FMU's variable is in {fmu_unit}")
 
 
 def _conversion(path: Path, units: dict, where: str, a: str | None, b: str | None) -> tuple[float, float]:
@@ -273,8 +292,7 @@ def read_ssp(path: str | Path, folder: str | Path) -> SspSystem:
     system = root.find("ssd:System", NS)
     params = {}
     for b in system.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
-        if b.get("source"):
-            params.update(_ssv_values(path, folder, b.get("source"), f"System {system.get('name')!r}"))
+        params.update(_binding_values(path, folder, b, f"System {system.get('name')!r}"))
     components = {}
     for el in system.findall("ssd:Elements/*", NS):
         name = el.get("name")
@@ -286,11 +304,10 @@ def read_ssp(path: str | Path, folder: str | Path) -> SspSystem:
             raise _error(path, f"Component {name!r}: source {short_repr(source)}", "missing FMU: not in the archive")
         own = {k[len(name) + 1:]: v for k, v in params.items() if k.startswith(name + ".")}
         for b in el.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
-            if b.get("source"):
-                own.update(_ssv_values(path, folder, b.get("source"), f"Component {name!r}"))
+            own.update(_binding_values(path, folder, b, f"Component {name!r}"))
         _check_fmu(path, name, source, fmu)
-        comp = SspComponent(name, fmu, source, _connectors(el), own)
-        _check_connectors(path, comp)
+        comp = SspComponent(name, fmu, source, _connectors(el), {k: v for k, (v, _) in own.items()})
+        _check_connectors(path, comp, {k: u for k, (_, u) in own.items() if u})
         components[name] = comp
     connections = []
     for c in system.findall("ssd:Connections/ssd:Connection", NS):
@@ -318,5 +335,5 @@ def read_ssp(path: str | Path, folder: str | Path) -> SspSystem:
                      scenario if scenario.is_file() else None, folder)
 
 
-__all__ = ["SSD", "SCENARIO_RESOURCE", "NS", "BASE_UNITS", "SspConnector", "SspComponent", "SspConnection",
-           "SspSystem", "check_ssp_archive", "read_ssp"]
+__all__ = ["SSD", "SCENARIO_RESOURCE", "NS", "BASE_UNITS", "variable_unit", "SspConnector", "SspComponent",
+           "SspConnection", "SspSystem", "check_ssp_archive", "read_ssp"]
