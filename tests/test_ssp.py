@@ -140,6 +140,8 @@ BAD = {
     "parameter unit changed": (dict(ssv=lambda t: re.sub(r'(name="wheel.lateral_offset">\s*<ssv:Real value="[^"]*" '
                                                          r'unit=)"m"', r'\1"mm"', t, count=1)),
                                ["ParameterValues: wheel.lateral_offset", "unit mm", "in m"]),
+    "component not named by its role": (dict(ssd=lambda t: t.replace('"rail"', '"track"')),
+                                        ["Component 'track'", "named wheel, rail, contact"]),
     "malformed XML": (dict(ssd=lambda t: t[: len(t) // 2]), ["SystemStructure.ssd", "malformed XML"]),
     "schema error": (dict(ssd=lambda t: t.replace('kind="output"', 'kind="sideways"', 1)),
                      ["SystemStructure.ssd", "not a valid SSP 1.0 document", "kind", "sideways"]),
@@ -163,3 +165,11 @@ def test_bad_ssps_exit_2_naming_the_element(case01, tmp_path, capsys, case):
 def test_export_refuses_a_file_that_is_not_an_ssp(tmp_path, capsys):
     assert main(["export", "case01", "--ssp", str(tmp_path / "case01.zip")]) == 2
     assert "--ssp" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("option,words", [(["--native"], "an SSP runs its FMUs"),
+                                          (["--set", "contact.friction.mu0=0.4"], "export the scenario again")])
+def test_options_that_do_not_apply_to_an_ssp_exit_2(case01, tmp_path, capsys, option, words):
+    rc = main(["run", str(case01["ssp"]), "--duration", "0.001", "--out", str(tmp_path / "out"), *option])
+    err = capsys.readouterr().err
+    assert rc == 2 and option[0] in err and words in err, err

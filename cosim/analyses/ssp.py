@@ -30,10 +30,8 @@ def _role_names(scenario, component: str) -> dict:
     return dict(body.fmu_variables) if body is not None and body.fmu is not None else {}
 
 
-def ssp_loop(ssp: SspSystem, scenario, path) -> tuple[InterconnectedSystem, list]:
-    """The loop of the SSP's components and connections (module docstring), and its FMU files."""
-    from cosim.master.fmu_block import FmuBlock
-
+def check_roles(ssp: SspSystem, path) -> None:
+    """The components are named by their roles: wheel, rail (if any), contact."""
     for name in ssp.components:
         if name not in ROLES:
             raise InputError(f"a component of the loop is named {', '.join(ROLES)} (the roles of "
@@ -41,6 +39,13 @@ def ssp_loop(ssp: SspSystem, scenario, path) -> tuple[InterconnectedSystem, list
     for name in ("wheel", "contact"):
         if name not in ssp.components:
             raise InputError(f"the loop has no component {name!r}", file=str(path), field="System")
+
+
+def ssp_loop(ssp: SspSystem, scenario, path) -> tuple[InterconnectedSystem, list]:
+    """The loop of the SSP's components and connections (module docstring), and its FMU files."""
+    from cosim.master.fmu_block import FmuBlock
+
+    check_roles(ssp, path)
     blocks, roles = [], {}
     try:
         for name, comp in ssp.components.items():
@@ -79,6 +84,7 @@ def run_ssp(path: str | Path, out_dir, blocks: str | None = None, **options) -> 
     folder = Path(tempfile.mkdtemp(prefix="cosim-ssp-"))
     try:
         ssp = read_ssp(path, folder)
+        check_roles(ssp, path)
         if ssp.scenario is None:
             raise InputError(f"no {SCENARIO_RESOURCE}: `cosim run` takes the analysis settings from the scenario "
                              "the SSP carries (`cosim export SCENARIO --ssp FILE` writes it)", file=str(path),
@@ -99,4 +105,4 @@ def run_ssp(path: str | Path, out_dir, blocks: str | None = None, **options) -> 
         shutil.rmtree(folder, ignore_errors=True)
 
 
-__all__ = ["ROLES", "ssp_loop", "run_ssp"]
+__all__ = ["ROLES", "check_roles", "ssp_loop", "run_ssp"]
