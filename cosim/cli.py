@@ -592,7 +592,12 @@ def _exit_after_fmus(rc: int) -> None:
 def parse_args(argv=None) -> argparse.Namespace:
     """The parsed and checked command line: a bad option exits with status 2 (argparse names it), a
     bad --out raises InputError naming --out. Nothing is run."""
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    for a in sys.argv[1:] if argv is None else argv:
+        option, eq, value = str(a).partition("=")
+        if eq and value == "--" and option.startswith("-"):     # argparse drops a "--" value, leaving []
+            parser.error(f"argument {option}: '--' is not a value")
+    args = parser.parse_args(argv)
     args.quiet = bool(getattr(args, "quiet", False))
     _check_out(args)
     return args

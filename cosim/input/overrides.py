@@ -139,7 +139,7 @@ def apply_overrides(doc: YamlDocument, overrides: dict | None, origin="--set") -
         if origin is None:
             where = (doc.file, None)
         else:
-            where = origin(k) if callable(origin) else (short_text(f"{origin} {k}={_value_text(v)}", 300), None)
+            where = origin(k) if callable(origin) else (short_text(f"{origin} {k}={_value_text(v)}", 160), None)
             sources[key] = where
         try:
             set_path(data, k, v)
