@@ -138,3 +138,25 @@ def test_the_damping_threshold_of_mitigate_divides_the_stable_wheels_from_the_un
     for factor, stable in ((1.02, True), (0.98, False)):
         sc = case1.with_overrides({"wheel.damping_factor": factor * m.threshold})
         assert cosim.stability(sc, tmp_path / f"at {factor}", plots=False).stable is stable
+
+
+def test_the_bogie_study_through_the_api_gives_the_direct_run_of_its_contact(tmp_path):
+    """cosim.bogie_squeal end to end on Dask (one wheel, the thesis' contacts of R 150 m, 6 m/s, mu0 0.3, 0.3 s of
+    time domain) against cosim.run of the contact scenario the study wrote: two paths (the study's cases shipped to
+    a worker as data; one run in this process), the same dominant line and level to round-off."""
+    from scenarios import SCENARIO_DIR
+
+    out = tmp_path / "bogie"
+    short = {"time_domain.duration_s": 0.3}
+    r = cosim.bogie_squeal(SCENARIO_DIR / "bogie_squeal_class158_hertz.yaml", out, contacts_from="table", workers=1,
+                           overrides={"curves": ["curving_R150_V6.yaml"], "frictions": [0.3],
+                                      "example": {"curve": "curving_R150_V6.yaml", "friction": 0.3},
+                                      "contacts": ["leading_inner"], "squeal.set": short})
+    assert isinstance(r, BogieResult) and not r.failed and [w.wheel for w in r.wheels] == ["leading inner"]
+    scenario = next((out / "scenarios").glob("*leading_inner.yaml"))
+    direct = cosim.run(cosim.Scenario.load(scenario, short), tmp_path / "direct", quiet=True, plots=False)
+    wheel = r.wheels[0]
+    assert wheel.frequency == f"{direct.dominant_frequency_hz:.0f} Hz"
+    assert wheel.mode == direct.dominant_mode
+    assert wheel.spl.startswith(f"{direct.spl_dba:.1f}")
+    assert (wheel.squeals == "yes") == direct.verdict.squeals
