@@ -13,12 +13,12 @@ linear transformation. Every problem is an InputError naming the archive and the
 
 from __future__ import annotations
 
-import os
 import stat
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from components.io.archive import ESCAPES, OVERSIZE, RATIO, TOTAL, ArchiveRefused, check_entries, extract_entries
 from components.io.errors import InputError, short_repr, short_text
 
 SSD = "SystemStructure.ssd"
@@ -89,43 +89,26 @@ def check_ssp_archive(path: Path) -> list:
         raise InputError("not an SSP archive (a zip file)", file=str(path)) from None
     if len(infos) > SSP_MAX_ENTRIES:
         raise InputError(f"{len(infos)} archive entries, more than {SSP_MAX_ENTRIES}; refused", file=str(path))
-    root, total = Path("/__ssp__"), 0
-    for info in infos:
-        target = Path(os.path.normpath(root / info.filename))
-        if info.filename.startswith(("/", "\\")) or (target != root and root not in target.parents):
-            raise _error(path, short_repr(info.filename), "archive entry escapes its folder; refused")
-        if info.file_size > SSP_RATIO_MIN_BYTES and info.file_size > SSP_MAX_RATIO * max(info.compress_size, 1):
-            raise _error(path, short_repr(info.filename), f"compressed more than {SSP_MAX_RATIO}:1; refused")
-        total += info.file_size
-        if total > SSP_MAX_UNPACKED_BYTES:
-            raise _error(path, short_repr(info.filename), f"the archive unpacks to more than "
-                         f"{SSP_MAX_UNPACKED_BYTES} bytes; refused")
+    try:
+        check_entries(infos, max_ratio=SSP_MAX_RATIO, ratio_min_bytes=SSP_RATIO_MIN_BYTES,
+                      max_bytes=SSP_MAX_UNPACKED_BYTES)
+    except ArchiveRefused as exc:
+        raise _error(path, short_repr(exc.info.filename), {
+            ESCAPES: "archive entry escapes its folder; refused",
+            RATIO: f"compressed more than {SSP_MAX_RATIO}:1; refused",
+            TOTAL: f"the archive unpacks to more than {SSP_MAX_UNPACKED_BYTES} bytes; refused"}[exc.reason]) from None
     if SSD not in {i.filename for i in infos}:
         raise _error(path, SSD, "missing: an SSP has its system structure in SystemStructure.ssd")
     return infos
 
 
 def _unpack(path: Path, infos: list, dest: Path) -> None:
-    root = dest.resolve()
-    written = 0
-    with zipfile.ZipFile(path) as z:
-        for info in infos:
-            target = (dest / info.filename).resolve()
-            if root != target and root not in target.parents:
-                raise _error(path, short_repr(info.filename), "archive entry escapes its folder; refused")
-            if info.is_dir():
-                target.mkdir(parents=True, exist_ok=True)
-                continue
-            target.parent.mkdir(parents=True, exist_ok=True)
-            with z.open(info) as src, open(target, "wb") as out:
-                entry = 0
-                while chunk := src.read(2**20):
-                    entry += len(chunk)
-                    written += len(chunk)
-                    if entry > info.file_size or written > SSP_MAX_UNPACKED_BYTES:
-                        raise _error(path, short_repr(info.filename), "unpacks to more than its header says; "
-                                     "refused")
-                    out.write(chunk)
+    try:
+        extract_entries(path, infos, dest, SSP_MAX_UNPACKED_BYTES)
+    except ArchiveRefused as exc:
+        raise _error(path, short_repr(exc.info.filename), {
+            ESCAPES: "archive entry escapes its folder; refused",
+            OVERSIZE: "unpacks to more than its header says; refused"}[exc.reason]) from None
 
 
 def _validate(path: Path) -> None:

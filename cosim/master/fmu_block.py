@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from components.io.archive import ESCAPES, RATIO, ArchiveRefused, check_entries, extract_entries
 from components.io.errors import short_repr, short_text
 from cosim.master.blocks import Block
 
@@ -86,21 +87,18 @@ def check_archive(path: str | Path) -> list:
         raise FmuError(f"FMU {path}: not a valid FMU archive") from None
     if len(infos) > FMU_MAX_ENTRIES:
         raise FmuError(f"FMU {path}: {len(infos)} archive entries, more than {FMU_MAX_ENTRIES}; refused")
-    root = Path("/__fmu__")
-    total = 0
-    for info in infos:
-        name = short_repr(info.filename)
-        target = Path(os.path.normpath(root / info.filename))
-        if info.filename.startswith(("/", "\\")) or (target != root and root not in target.parents):
-            raise FmuError(f"FMU {path}: archive entry {name} escapes its folder; refused")
-        if info.file_size > FMU_RATIO_MIN_BYTES and info.file_size > FMU_MAX_RATIO * max(info.compress_size, 1):
+    try:
+        check_entries(infos, max_ratio=FMU_MAX_RATIO, ratio_min_bytes=FMU_RATIO_MIN_BYTES, max_bytes=limit)
+    except ArchiveRefused as exc:
+        info, name = exc.info, short_repr(exc.info.filename)
+        if exc.reason == ESCAPES:
+            raise FmuError(f"FMU {path}: archive entry {name} escapes its folder; refused") from None
+        if exc.reason == RATIO:
             raise FmuError(f"FMU {path}: archive entry {name} unpacks to {_mib(info.file_size)} from "
                            f"{info.compress_size} bytes, compressed more than {FMU_MAX_RATIO}:1 (a zip bomb?); "
-                           "refused")
-        total += info.file_size
-        if total > limit:
-            raise FmuError(f"FMU {path}: unpacks to more than {_mib(limit)} (at archive entry {name}); refused "
-                           f"(${FMU_MAX_UNPACKED_ENV} raises the limit)")
+                           "refused") from None
+        raise FmuError(f"FMU {path}: unpacks to more than {_mib(limit)} (at archive entry {name}); refused "
+                       f"(${FMU_MAX_UNPACKED_ENV} raises the limit)") from None
     return infos
 
 
@@ -108,33 +106,15 @@ def safe_extract(path: Path, dest: Path) -> None:
     """Unpack a checked FMU (check_archive) into ``dest``, counting the bytes written: an entry that
     unpacks to more than its header says stops the extraction (the caller removes ``dest``)."""
     infos = check_archive(path)
-    limit = fmu_unpack_limit()
-    root = dest.resolve()
-    for info in infos:
-        target = (dest / info.filename).resolve()
-        if root != target and root not in target.parents:
-            raise FmuError(f"FMU {path}: archive entry {short_repr(info.filename)} escapes its folder; refused")
-    written = 0
     try:
-        with zipfile.ZipFile(path) as z:
-            for info in infos:
-                target = (dest / info.filename).resolve()
-                if info.is_dir():
-                    target.mkdir(parents=True, exist_ok=True)
-                    continue
-                target.parent.mkdir(parents=True, exist_ok=True)
-                with z.open(info) as src, open(target, "wb") as out:
-                    entry = 0
-                    while chunk := src.read(2**20):
-                        entry += len(chunk)
-                        written += len(chunk)
-                        if entry > info.file_size or written > limit:
-                            raise FmuError(f"FMU {path}: archive entry {short_repr(info.filename)} unpacks to "
-                                           "more than its header says or than the limit; refused")
-                        out.write(chunk)
+        extract_entries(path, infos, dest, fmu_unpack_limit())
+    except ArchiveRefused as exc:
+        name = short_repr(exc.info.filename)
+        if exc.reason == ESCAPES:
+            raise FmuError(f"FMU {path}: archive entry {name} escapes its folder; refused") from None
+        raise FmuError(f"FMU {path}: archive entry {name} unpacks to more than its header says or than the "
+                       "limit; refused") from None
     except (zipfile.BadZipFile, EOFError, zlib.error, NotImplementedError, RuntimeError) as exc:
-        if isinstance(exc, FmuError):
-            raise
         raise FmuError(f"FMU {path}: not a valid FMU archive ({short_text(str(exc), 200)})") from None
     except OSError as exc:
         raise FmuError(f"FMU {path}: cannot unpack ({exc.strerror or exc})") from None
