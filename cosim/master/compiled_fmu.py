@@ -25,9 +25,17 @@ from numba.extending import overload
 
 from components.contact.dynamics import contact_outputs_kernel
 from cosim.master.blocks import ContactBlock, StructureBlock
-from cosim.master.compiled_rk4 import _contact_names, _csr, _csr_matvec, _matrices, _matvec_add
+from cosim.master.compiled_rk4 import (
+    ChunkedRecording,
+    CompiledRK4,
+    _contact_names,
+    _csr,
+    _csr_matvec,
+    _matrices,
+    _matvec_add,
+)
 from cosim.master.fmu_block import STATUS, FmuBlock, FmuError
-from cosim.master.integrators import Integrator, RunStats, _Sink, fixed_steps, interrupted
+from cosim.master.integrators import interrupted
 
 # the C prototypes: the instance pointer as a size_t (an address, passed in an integer register like a
 # pointer), the arrays as void pointers
@@ -213,18 +221,15 @@ def can_run_fmu_fast(system) -> bool:
         all(isinstance(system.blocks[n], ContactBlock) and system.blocks[n].n_states == 0 for n in contacts)
 
 
-class CompiledFmuRK4(Integrator):
+class CompiledFmuRK4(CompiledRK4):
     """RK4 of the standard loop with a wheel FMU in compiled code (run_fmu_fast_rk4): the same stages, calls and
     samples as RK4 through the blocks."""
 
     name = "rk4 (wheel FMU, compiled)"
 
-    def __init__(self, step: float, chunk_s: float = 0.02):
-        self.step, self.chunk_s = step, chunk_s
-
-    def run(self, system, x0, t0, t_end, output_interval, observers=(), manipulators=(), bounds=None):
-        return run_fmu_fast_rk4(system, x0, t0, t_end, self.step, output_interval, observers, manipulators,
-                                chunk_s=self.chunk_s, bounds=bounds)
+    @staticmethod
+    def runner(*args, **kwargs):
+        return run_fmu_fast_rk4(*args, **kwargs)
 
 
 def _fmu_calls(wheel):
@@ -300,18 +305,11 @@ def run_fmu_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pu
     p = np.ascontiguousarray(np.vstack([system.blocks[n].p for n in contacts]))
     idx, gain, off = _input_tables(system, [n for n in system.blocks])
     pulses_arr = _pulse_table(system, pulses, contacts)
-    names = system.signal_names()
     si_gain, si_off = system.si_transforms()
-    bvec = np.full(len(names), np.inf)
-    for k, v in (bounds or {}).items():
-        bvec[system.signal_index(k)] = v
-    every, n_steps = fixed_steps(t0, t_end, h, output_interval)
-    sink = _Sink.started(observers, system, t0, t_end, n_steps // every + 2)
-    stats = RunStats(CompiledFmuRK4.name)
+    rec = ChunkedRecording(system, observers, t0, t_end, h, output_interval, chunk_s, bounds, CompiledFmuRK4.name)
+    bvec, every, n_steps, sink, stats = rec.bounds, rec.every, rec.n_steps, rec.sink, rec.stats
+    steps_per_chunk, t_rec, y_rec = rec.steps_per_chunk, rec.t_rec, rec.y_rec
     x = np.array(x0, dtype=float)
-    steps_per_chunk = max(every * max(int(round(chunk_s / (h * every))), 1), every)
-    t_rec = np.empty(steps_per_chunk // every + 2)
-    y_rec = np.empty((len(t_rec), len(names)))
     calls = np.zeros(1, dtype=np.int64)
     fail = np.zeros(3)
     n, m, t_reached = 0, 0, t0

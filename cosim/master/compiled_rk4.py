@@ -152,16 +152,38 @@ def _matrices(block):
 
 class CompiledRK4(Integrator):
     """RK4 of the standard all-native loop in compiled code (run_fast_rk4): the same stages and
-    samples as RK4, the fast path."""
+    samples as RK4, the fast path. A subclass names another compiled ``runner`` of that signature."""
 
     name = "rk4 (native, compiled)"
 
     def __init__(self, step: float, chunk_s: float = 0.02):
         self.step, self.chunk_s = step, chunk_s
 
+    @staticmethod
+    def runner(*args, **kwargs):
+        return run_fast_rk4(*args, **kwargs)
+
     def run(self, system, x0, t0, t_end, output_interval, observers=(), manipulators=(), bounds=None):
-        return run_fast_rk4(system, x0, t0, t_end, self.step, output_interval, observers, manipulators,
-                            chunk_s=self.chunk_s, bounds=bounds)
+        return self.runner(system, x0, t0, t_end, self.step, output_interval, observers, manipulators,
+                           chunk_s=self.chunk_s, bounds=bounds)
+
+
+class ChunkedRecording:
+    """What a compiled RK4 run records into, in chunks that observers see sample by sample: the signals' bounds
+    (``bounds`` {signal: largest |value|}), the steps and the output stride, the sink to the observers and the
+    chunk's sample buffers."""
+
+    def __init__(self, system, observers, t0, t_end, h, output_interval, chunk_s, bounds, solver: str):
+        names = system.signal_names()
+        self.bounds = np.full(len(names), np.inf)
+        for k, v in (bounds or {}).items():
+            self.bounds[system.signal_index(k)] = v
+        self.every, self.n_steps = fixed_steps(t0, t_end, h, output_interval)
+        self.sink = _Sink.started(observers, system, t0, t_end, self.n_steps // self.every + 2)
+        self.stats = RunStats(solver)
+        self.steps_per_chunk = max(self.every * max(int(round(chunk_s / (h * self.every))), 1), self.every)
+        self.t_rec = np.empty(self.steps_per_chunk // self.every + 2)
+        self.y_rec = np.empty((len(self.t_rec), len(names)))
 
 
 def rk4_for(system, step: float) -> Integrator:
@@ -208,16 +230,10 @@ def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses
         pl.append([0.0 if bname == "wheel" else 1.0, inputs.index(sig), m.value, m.start, m.end])
     pulses_arr = np.array(pl, dtype=float).reshape(-1, 5)
     names = system.signal_names()
-    bvec = np.full(len(names), np.inf)
-    for k, v in (bounds or {}).items():
-        bvec[system.signal_index(k)] = v
-    every, n_steps = fixed_steps(t0, t_end, h, output_interval)
-    sink = _Sink.started(observers, system, t0, t_end, n_steps // every + 2)
-    stats = RunStats("rk4 (native, compiled)")
+    rec = ChunkedRecording(system, observers, t0, t_end, h, output_interval, chunk_s, bounds, CompiledRK4.name)
+    bvec, every, n_steps, sink, stats = rec.bounds, rec.every, rec.n_steps, rec.sink, rec.stats
+    steps_per_chunk, t_rec, y_rec = rec.steps_per_chunk, rec.t_rec, rec.y_rec
     x = np.array(x0, dtype=float)
-    steps_per_chunk = max(every * max(int(round(chunk_s / (h * every))), 1), every)
-    t_rec = np.empty(steps_per_chunk // every + 2)
-    y_rec = np.empty((len(t_rec), len(names)))
     n = 0
     try:
         while n <= n_steps:
@@ -250,4 +266,4 @@ def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses
     return x, sink.finish(stats, float(t_rec[max(m - 1, 0)]) if stats.n_steps else t0)
 
 
-__all__ = ["CompiledRK4", "rk4_for", "can_run_fast", "run_fast_rk4"]
+__all__ = ["CompiledRK4", "ChunkedRecording", "rk4_for", "can_run_fast", "run_fast_rk4"]
