@@ -314,6 +314,17 @@ static const char *resources_of(fmi3String resourcePath, char *buf, size_t n)
     return buf;
 }
 
+/* The resource folder an instantiation passes on (resources_of), once Python is up and this package imports:
+   NULL (the failure logged) when it is not. */
+static const char *ready_resources(fmi3String resourcePath, char *buf, size_t n, fmi3InstanceEnvironment env,
+                                   fmi3LogMessageCallback logMessage)
+{
+    const char *resources = resources_of(resourcePath, buf, n);
+    if (ensure_ready(resources, env, logMessage) != 0 || probe_import(resources, env, logMessage) != 0)
+        return NULL;
+    return resources;
+}
+
 FMI3_Export const char *fmi3GetVersion(void) { return fmi3Version; }
 
 FMI3_Export fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
@@ -321,9 +332,8 @@ FMI3_Export fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, f
     fmi3LogMessageCallback logMessage)
 {
     char buf[4200];
-    resourcePath = resources_of(resourcePath, buf, sizeof buf);
-    if (ensure_ready(resourcePath, instanceEnvironment, logMessage) != 0 ||
-        probe_import(resourcePath, instanceEnvironment, logMessage) != 0)
+    resourcePath = ready_resources(resourcePath, buf, sizeof buf, instanceEnvironment, logMessage);
+    if (resourcePath == NULL)
         return NULL;
     return real_fmi3InstantiateModelExchange(instanceName, instantiationToken, resourcePath, visible, loggingOn,
                                              instanceEnvironment, logMessage);
@@ -336,9 +346,8 @@ FMI3_Export fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fm
     fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback intermediateUpdate)
 {
     char buf[4200];
-    resourcePath = resources_of(resourcePath, buf, sizeof buf);
-    if (ensure_ready(resourcePath, instanceEnvironment, logMessage) != 0 ||
-        probe_import(resourcePath, instanceEnvironment, logMessage) != 0)
+    resourcePath = ready_resources(resourcePath, buf, sizeof buf, instanceEnvironment, logMessage);
+    if (resourcePath == NULL)
         return NULL;
     return real_fmi3InstantiateCoSimulation(instanceName, instantiationToken, resourcePath, visible, loggingOn,
                                             eventModeUsed, earlyReturnAllowed, requiredIntermediateVariables,
@@ -352,9 +361,8 @@ FMI3_Export fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceNa
     fmi3UnlockPreemptionCallback unlockPreemption)
 {
     char buf[4200];
-    resourcePath = resources_of(resourcePath, buf, sizeof buf);
-    if (ensure_ready(resourcePath, instanceEnvironment, logMessage) != 0 ||
-        probe_import(resourcePath, instanceEnvironment, logMessage) != 0)
+    resourcePath = ready_resources(resourcePath, buf, sizeof buf, instanceEnvironment, logMessage);
+    if (resourcePath == NULL)
         return NULL;
     return real_fmi3InstantiateScheduledExecution(instanceName, instantiationToken, resourcePath, visible, loggingOn,
                                                   instanceEnvironment, logMessage, clockUpdate, lockPreemption,
