@@ -358,6 +358,9 @@ def level_source(summary: dict, detectors, until: UntilLimitCycle | None, last_s
     t1 = summary["simulated_s"]
     kind, growth = summary.get("response"), summary.get("growth_rate_per_s")
     if until is not None and until.stopped == LIMIT_CYCLE_REACHED:
+        if until.modulation is not None:
+            return (f"limit cycle, modulated: peaks within {100 * until.modulation:.0f} % of their mean, steady on "
+                    f"average (onset t = {until.onset_s:.3g} s)")
         return f"limit cycle (onset t = {until.onset_s:.3g} s)"
     if until is not None and until.stopped == VIBRATION_DIED_OUT:
         return f"decaying (died out at t = {t1:.3g} s)"
@@ -432,7 +435,8 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: 
         stop = None
         if until == "limit_cycle":     # after the detectors: it reads the windows they have just closed
             stop = UntilLimitCycle(detectors, max(td.spectrum.last_s, lc.windows * lc.window_s), died_out=DIED_OUT,
-                                   confirm=_level_steady(scenario, rec, 20 * np.log10(1 + lc.tolerance)))
+                                   confirm=_level_steady(scenario, rec, 20 * np.log10(1 + lc.tolerance)),
+                                   max_modulation=lc.max_modulation or None)
             observers.append(stop)
         if os.environ.get(TEST_SIGNAL_ENV, "").startswith("integration:"):
             observers.append(_SignalAtHalfTime())
@@ -467,7 +471,8 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: 
                                      saturated=stop is not None and stop.stopped == LIMIT_CYCLE_REACHED)
             summary.update(s)
             if stop is not None:     # where the run until its limit cycle found it steady (None: it did not)
-                summary["limit_cycle"].update({"saturated_from_s": stop.onset_s, "saturated_signal": stop.signal})
+                summary["limit_cycle"].update({"saturated_from_s": stop.onset_s, "saturated_signal": stop.signal,
+                                               "modulation": stop.modulation})
             summary["level_from"] = level_source(summary, detectors, stop, td.spectrum.last_s)
             summary["level_window_s"] = [max(float(t[-1]) - td.spectrum.last_s, float(t[0])), float(t[-1])]
         signal_point("postprocess")

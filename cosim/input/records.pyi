@@ -302,6 +302,11 @@ class ContactSettingsTimeDomainLimitCycle:
     """[s] 0.1 ms (two samples) to the longest run"""
     windows: int
     tolerance: float
+    max_modulation: float
+    """a run until: limit_cycle also stops on a modulated limit cycle (a beat, a slow wander): window peaks within
+    this of their mean, and their means over three blocks of half the spectrum's last_s within the tolerance; 0:
+    only a steady amplitude stops it
+    """
     def as_dict(self) -> dict[str, Any]: ...
 
 @dataclass(frozen=True)

@@ -205,6 +205,11 @@ CONTACT_SCHEMA = Section({
                               doc="0.1 ms (two samples) to the longest run"),
             "windows": Field("int", default=5, minimum=2, maximum=1000),
             "tolerance": Field("float", default=0.02, minimum=0, exclusive_minimum=True, maximum=1.0),
+            "max_modulation": Field("float", default=0.25, minimum=0.0, maximum=1.0,
+                                    doc="a run until: limit_cycle also stops on a modulated limit cycle (a beat, a "
+                                        "slow wander): window peaks within this of their mean, and their means over "
+                                        "three blocks of half the spectrum's last_s within the tolerance; 0: only "
+                                        "a steady amplitude stops it"),
         }, doc="steady amplitude: the half peak-to-peak values of consecutive windows within the tolerance of "
                "their mean (windows of them for the detector's onset; over the spectrum's last_s to stop a run "
                "until: limit_cycle)"),

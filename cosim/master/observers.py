@@ -181,6 +181,27 @@ class LimitCycleDetector(Observer):
             return last[0][0]
         return None
 
+    def stationary_start(self, n: int, blocks: int = 3, max_modulation: float = 0.25) -> tuple | None:
+        """(start, modulation) of the last ``blocks`` blocks of ``n // 2`` windows if the amplitude is steady on
+        average over them, though not window by window (a limit cycle modulated by a slow beat or a wander):
+        the blocks' mean peaks within the tolerance of their mean (no trend, no slow growth beyond the
+        tolerance per block), every window's peak within ``max_modulation`` of that mean (not an intermittent
+        burst), every RMS above ``min_rms``; the modulation is the largest window's departure from the mean
+        (relative). Else None."""
+        size = max(n // 2, 1)
+        if len(self.history) < blocks * size:
+            return None
+        last = self.history[-blocks * size:]
+        rms = np.array([h[1] for h in last])
+        peak = np.array([h[2] for h in last])
+        mean = peak.mean()
+        means = peak.reshape(blocks, size).mean(axis=1)
+        modulation = float(np.abs(peak - mean).max() / mean) if mean > 0 else math.inf
+        if rms.min() > self.min_rms and means.max() - means.min() <= self.tolerance * mean \
+                and modulation <= max_modulation:
+            return last[0][0], modulation
+        return None
+
     def summary(self) -> dict:
         if self.history:
             last = self.history[-1]
@@ -199,26 +220,35 @@ class UntilLimitCycle(Observer):
     ``tolerance`` per ``windows`` windows passes; and, with ``confirm``, ``confirm(start, end)`` is true of that
     stretch (the sound level steady too: a mode growing under a saturated stronger one changes the level more than
     the peak amplitude). ``onset_s`` is the start of that steady stretch.
+    Saturated and modulated (only with ``max_modulation``): the amplitude is not steady window by window, but it
+    is on average over three blocks of half ``hold_s`` each (LimitCycleDetector.stationary_start: no trend
+    beyond the tolerance between blocks, no window further than ``max_modulation`` from the mean), confirmed
+    as above over those blocks; ``modulation`` is then the largest window's departure from the mean (None for a
+    steady one). A stick-slip cycle beating with a second mode or wandering slowly is such a vibration: its
+    level is settled though its peaks are not.
     Died out (only with ``died_out``): the RMS of every signal (but those that stayed zero) has fallen to
     ``died_out`` of its largest window and is lower at the end of the last ``hold_s`` than at its start.
     The detectors must come before this observer (they close their windows on the same sample).
     """
 
-    def __init__(self, detectors, hold_s: float, died_out: float | None = None, confirm=None):
+    def __init__(self, detectors, hold_s: float, died_out: float | None = None, confirm=None,
+                 max_modulation: float | None = None):
         self.detectors = list(detectors)
         self.hold_s = hold_s
         self.died_out = died_out
         self.confirm = confirm
+        self.max_modulation = max_modulation
         self.onset_s = None
         self.signal = None
         self.stopped = None
+        self.modulation = None
 
     def on_start(self, system, t0, t_end, n_samples=None):
         d = self.detectors[0]
         self.n_hold = max(d.windows, math.ceil(self.hold_s / d.window - 1e-9))
         self.seen = 0
         self.largest_rms = [0.0] * len(self.detectors)
-        self.onset_s = self.signal = self.stopped = None
+        self.onset_s = self.signal = self.stopped = self.modulation = None
 
     def on_sample(self, t, x, y):
         n = len(self.detectors[0].history)
@@ -231,6 +261,12 @@ class UntilLimitCycle(Observer):
         if start is not None and (self.confirm is None or self.confirm(start, t)):
             self.onset_s, self.signal, self.stopped = start, strongest.signal, LIMIT_CYCLE_REACHED
             return LIMIT_CYCLE_REACHED
+        if self.max_modulation is not None:
+            found = strongest.stationary_start(self.n_hold, max_modulation=self.max_modulation)
+            if found is not None and (self.confirm is None or self.confirm(found[0], t)):
+                self.onset_s, self.modulation = found
+                self.signal, self.stopped = strongest.signal, LIMIT_CYCLE_REACHED
+                return LIMIT_CYCLE_REACHED
         if self.died_out is not None and n > self.n_hold and all(
                 r == 0.0 or (d.history[-1][1] <= self.died_out * r and d.history[-1][1] < d.history[-self.n_hold][1])
                 for d, r in zip(self.detectors, self.largest_rms, strict=True)):
