@@ -107,7 +107,8 @@ class Curve:
 def curve(radius: float, speed: float, **options) -> Curve:
     """A curve without a scenario file, as `cosim curving --radius R --speed V ...` makes it: ``radius`` [m],
     ``speed`` [m/s] and any of cant_deg, friction, vehicle ("class158" | "wickens"), rail_inclination (1:N),
-    wheel_profile, rail_profile (CSV files), settle [s], contact_model ("hertz" | "non_hertzian"); the others
+    wheel_profile, rail_profile (profile files), settle [s], solver ("newton" | "rk4"), contact_model ("hertz" |
+    "non_hertzian"); the others
     take the curving scenario's defaults (docs/scenarios.md)."""
     from cosim.input.curve_study import CURVE_FIELDS
     from cosim.input.curving import curving_document

@@ -41,7 +41,9 @@ CURVE_HELP = {
                      "folder (docs/contact-geometry.md); none: S1002",
     "rail_profile": "measured rail head profile, a CSV, MiniProf .ban or SIMPACK .prr file relative to the current "
                     "folder; none: UIC 60",
-    "settle": "seconds of RK4 before the Newton iteration",
+    "settle": "seconds of RK4 from rest before the Newton iteration (--solver rk4)",
+    "solver": "newton: the steady state by Newton from the track centre; rk4: RK4 from rest first, with the "
+              "settling history and its figures (Figures 3-17, 3-20)",
     "contact_model": "contact model: Hertz ellipses or the non-Hertzian patches",
 }
 #: the options of a curve without a scenario: option -> (field of the curving scenario, help); their defaults and
@@ -189,8 +191,8 @@ def cmd_bogie_squeal(args) -> int:
 
 def parser_curving(sub):
     cv = subcommand(sub, "curving", "steady-state curving of the 17-DOF vehicle (Tables 7-1/7-2)", cmd_curving,
-                    "RK4 from rest, then Newton to the steady state of Eq 3.21; per contact of the leading bogie the "
-                    "columns of Tables 7-1/7-2")
+                    "the steady state of Eq 3.21 by Newton (or RK4 from rest first, --solver rk4); per contact of "
+                    "the leading bogie the columns of Tables 7-1/7-2")
     cv.add_argument("scenario", nargs="?", help="a curving scenario (kind: curving), or a shipped one by name; "
                     "without it the options below")
     cv.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override a scenario field")

@@ -205,12 +205,10 @@ def test_installed_cosim_runs_a_shipped_scenario_by_name_from_any_folder(install
     r = _run_installed(installed, "bench", "--only", "fastsim")
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["fastsim_us"] > 0
-    r = _run_installed(installed, "curving", "curving_R150_V6", "--settle", "0.05", "--out", "curv", "--quiet")
-    # 1: so short a settle may leave the roll unbalanced or no Newton equilibrium near the RK4 state;
-    # either way the folder is written (an incomplete one says why)
-    assert r.returncode in (0, 1), r.stderr
+    r = _run_installed(installed, "curving", "curving_R150_V6", "--out", "curv", "--quiet")
+    assert r.returncode == 0, r.stderr
     s = json.loads((installed["work"] / "curv" / "summary.json").read_text())
-    assert s["complete"] or "equilibrium" in s["reason"]
+    assert s["complete"] and s["roll_balance"] and s["solver"].startswith("newton from the track centre")
     assert s["thesis_tables_7_1_7_2"]["leading_outer"]["delta_deg"] == 39.0   # Table 7-1, shipped as data
 
 

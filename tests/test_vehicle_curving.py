@@ -176,8 +176,8 @@ def test_a_curving_without_equilibrium_keeps_its_settling_history_marked_incompl
 
     monkeypatch.setattr(vehicle_module.Vehicle, "steady_state", no_equilibrium)
     out = tmp_path / "curv"
-    assert main(["curving", "curving_R150_V6", "--settle", "0.01", "--contact-model", "hertz", "--out", str(out),
-                 "--quiet"]) == 1
+    assert main(["curving", "curving_R150_V6", "--solver", "rk4", "--settle", "0.01", "--contact-model", "hertz",
+                 "--out", str(out), "--quiet"]) == 1
     s = json.loads((out / "summary.json").read_text())
     assert s["complete"] is False and "no vehicle equilibrium" in s["reason"] and "--settle" in s["reason"]
     assert s["thesis_tables_7_1_7_2"]["leading_outer"]["delta_deg"] == 39.0

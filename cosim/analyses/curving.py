@@ -1,10 +1,12 @@
 """`cosim curving`: steady-state curving of the 17-DOF vehicle (thesis Chapter 3, Tables 7-1/7-2).
 
 Pipeline: contact table of S1002 on UIC 60 or of measured profiles (components.geometry.contact_geometry,
-components.geometry.measured_profiles; with a fine grid over the flange root), RK4 from rest at the track
-centre for `settle` seconds (Section 3.4), then Newton iteration on Eq 3.21 to the steady state; the
-residual and whether the RK4 had already converged are reported. Per contact of the leading bogie:
-the columns of Tables 7-1/7-2 in the thesis' vehicle-dynamics sign (its frame is ours turned by 180
+components.geometry.measured_profiles; with a fine grid over the flange root), then the steady state of Eq
+3.21: by default (integration.solver newton) Newton's iteration from the track centre, continued in the curve,
+and the RK4 path only where that fails (said in the summary); with solver rk4, RK4 from rest at the track
+centre for `settle` seconds (Section 3.4), then Newton's iteration, its settling history kept and plotted
+(Figures 3-17, 3-20). The residual and whether the RK4 had already converged are reported. Per contact of
+the leading bogie: the columns of Tables 7-1/7-2 in the thesis' vehicle-dynamics sign (its frame is ours turned by 180
 deg about x: lateral and spin creepages and the right wheel's contact angle change sign, wheel/rail
 lateral positions are mirrored).
 """
@@ -263,7 +265,8 @@ def run_curving(curving: CurvingScenario, out_dir, progress=None) -> dict:
             q, forces = veh.steady_state(table, curve, qs[-1])
         except RuntimeError as exc:     # no equilibrium near the RK4 state: the settling history is kept
             reason = (f"{exc} (after {settle:g} s of RK4 from rest; a longer settling time, integration.settle_s "
-                      "or --settle, brings the Newton iteration closer)")
+                      "or --settle, brings the Newton iteration closer)"
+                      + (f"; {solver_text}" if curving.integration.solver == "newton" else ""))
             plot_behaviour(res, t, qs, None, label)
             final = {k: float(v) for k, v in zip(COORDINATES, qs[-1], strict=True)}
             res.write_summary({**summary, "rk4_final_state": final}, complete=False, reason=reason)

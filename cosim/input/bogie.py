@@ -76,6 +76,12 @@ BOGIE_SQUEAL_SCHEMA = Section({
                                "contact its patch of the largest normal force, as its equivalent ellipse, and "
                                "its next most loaded patch as its second patch (contact.second_patch, in the "
                                "stability and the time domain); hertz, one Hertz ellipse per wheel"),
+    "curving_histories": Field("bool", default=True,
+                               doc="contacts_from curving: run each curving by the RK4 path from rest (its "
+                                   "integration.solver rk4), whose settling histories draw Figure 3-21 and each "
+                                   "curving's Figures 3-17 and 3-20; false: each curving scenario's own solver "
+                                   "(default Newton, well under a second: a network study's choice). The steady "
+                                   "states are the same"),
     "contact_table": Field("str", nullable=True, default=None,
                            doc="a curving-results file (kind: curving_results, the layout of "
                                "components/data/thesis_curving_results.yaml) relative to this file; null: the "

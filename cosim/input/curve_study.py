@@ -27,6 +27,7 @@ CURVE_FIELDS = {
     "wheel_profile": "track.wheel_profile",
     "rail_profile": "track.rail_profile",
     "settle": "integration.settle_s",
+    "solver": "integration.solver",
     "contact_model": "contact.model",
 }
 #: the vehicles of Table D-1 as the titles name them

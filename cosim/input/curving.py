@@ -56,12 +56,14 @@ CURVING_SCHEMA = Section({
     }, doc="wheel/rail contact model"),
     "integration": Section({
         "settle_s": Field("float", default=0.5, minimum=0.0, exclusive_minimum=True, maximum=60.0, unit="s",
-                          doc="RK4 from rest before the Newton iteration to the steady state"),
-        "solver": Field("str", default="rk4", choices=("rk4", "newton"),
-                        doc="rk4: RK4 from rest for settle_s, then Newton's iteration (Section 3.4; its history "
-                            "plotted, Figures 3-17 and 3-20); newton: Newton's iteration on Eq 3.21 from the track "
-                            "centre, continued in the curve if needed, the RK4 path only as a fallback, said in the "
-                            "summary (no history; a network study's choice, docs/network.md)"),
+                          doc="solver rk4 (and Newton's fallback): RK4 from rest before the Newton iteration to "
+                              "the steady state"),
+        "solver": Field("str", default="newton", choices=("newton", "rk4"),
+                        doc="newton: Newton's iteration on Eq 3.21 from the track centre, continued in the curve "
+                            "if needed, the RK4 path only as a fallback, said in the summary (no history; well "
+                            "under a second); rk4: RK4 from rest for settle_s, then Newton's iteration (Section "
+                            "3.4), with the settling history plotted (Figures 3-17 and 3-20; a bogie study's "
+                            "curvings, for Figure 3-21). Both give the same steady state (docs/network.md)"),
     }, doc="solution"),
 })
 

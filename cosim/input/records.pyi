@@ -500,11 +500,12 @@ class CurvingFieldsContact:
 class CurvingFieldsIntegration:
     """solution (a record of cosim.input.curving)"""
     settle_s: float
-    """[s] RK4 from rest before the Newton iteration to the steady state"""
+    """[s] solver rk4 (and Newton's fallback): RK4 from rest before the Newton iteration to the steady state"""
     solver: str
-    """rk4: RK4 from rest for settle_s, then Newton's iteration (Section 3.4; its history plotted, Figures 3-17 and
-    3-20); newton: Newton's iteration on Eq 3.21 from the track centre, continued in the curve if needed, the
-    RK4 path only as a fallback, said in the summary (no history; a network study's choice, docs/network.md)
+    """newton: Newton's iteration on Eq 3.21 from the track centre, continued in the curve if needed, the RK4 path
+    only as a fallback, said in the summary (no history; well under a second); rk4: RK4 from rest for settle_s,
+    then Newton's iteration (Section 3.4), with the settling history plotted (Figures 3-17 and 3-20; a bogie
+    study's curvings, for Figure 3-21). Both give the same steady state (docs/network.md)
     """
     def as_dict(self) -> dict[str, Any]: ...
 
@@ -608,6 +609,11 @@ class BogieStudyFields:
     wheel's squeal contact its patch of the largest normal force, as its equivalent ellipse, and its next most
     loaded patch as its second patch (contact.second_patch, in the stability and the time domain); hertz, one
     Hertz ellipse per wheel
+    """
+    curving_histories: bool
+    """contacts_from curving: run each curving by the RK4 path from rest (its integration.solver rk4), whose
+    settling histories draw Figure 3-21 and each curving's Figures 3-17 and 3-20; false: each curving scenario's
+    own solver (default Newton, well under a second: a network study's choice). The steady states are the same
     """
     contact_table: str | None
     """a curving-results file (kind: curving_results, the layout of components/data/thesis_curving_results.yaml)

@@ -53,8 +53,10 @@ def curving_case_id(curving_path: str, friction: float) -> str:
 
 def curving_overrides(study: BogieStudy, friction: float | None = None) -> dict:
     """The overrides a study gives each curving (the study's contact model wins over a curving file's own
-    contact.model, so that the report names one model), with curve.friction when ``friction`` is given."""
-    out = {**study.curve_overrides, "contact.model": study.contact_model}
+    contact.model, so that the report names one model; with ``curving_histories`` the RK4 path, unless the study's
+    own --set names the solver), with curve.friction when ``friction`` is given."""
+    out = {**({"integration.solver": "rk4"} if study.curving_histories else {}), **study.curve_overrides,
+           "contact.model": study.contact_model}
     return out if friction is None else {**out, "curve.friction": friction}
 
 

@@ -62,7 +62,8 @@ class CurvingAtFriction:
         path = Path(o["scenario"])
         if not path.exists():
             raise InputError(f"the curving this case comes from is not there: {path}", field="curving.scenario")
-        data, key = curving_task(str(path), {**o["overrides"], "curve.friction": mu})
+        # the steady state alone (no settling history): Newton, whatever the study's curvings ran
+        data, key = curving_task(str(path), {**o["overrides"], "curve.friction": mu, "integration.solver": "newton"})
         s = run_curving_case(data, key, self.out_dir / f"mu{mu:.6g}")
         if s.get("status") == "failed" or "contacts" not in s:
             raise CurvingFailed(f"the curving {path.name} at mu0 = {mu:g} has no steady state ({s.get('reason')}); "

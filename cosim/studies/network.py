@@ -120,6 +120,7 @@ def write_bogie_study(study: NetworkStudy, cases: list[dict], out: Path) -> Path
              "curves": [f"curves/{n}.yaml" for n in names],
              "frictions": sorted({f.mu0 for f in study.frictions}),
              "contacts": list(study.contacts), "contact_model": study.contact_model,
+             "curving_histories": False,           # the curves' own solver: Newton
              # the network's squeal section is the bogie study's (its defaults aside): every field passed on
              "squeal": {k: dict(getattr(sq, k)) if k == "set" else getattr(sq, k) for k in SQUEAL.fields}}
     path = out / "bogie_study.yaml"
