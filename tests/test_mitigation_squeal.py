@@ -157,8 +157,9 @@ def test_a_study_case_records_its_curving_and_re_solved_at_its_own_friction_is_i
     summary = curving.run_curving(SimpleNamespace(curve=SimpleNamespace(friction=0.4)), tmp_path)   # the fake
     cases, meta = plan(study, {(path, 0.4): summary}, tmp_path / "out")
     case = Scenario.load(meta[0]["scenario"])
-    assert case.data["curving"] == {"scenario": path, "overrides": {"contact.model": "hertz"},
-                                    "contact": "leading_inner"}
+    # the study's curvings ran the RK4 path (curving_histories, for Figure 3-21): the record says so
+    assert case.data["curving"] == {"scenario": path, "contact": "leading_inner",
+                                    "overrides": {"integration.solver": "rk4", "contact.model": "hertz"}}
     again = CurvingAtFriction(case, tmp_path / "m")(0.4)
     for p in CURVING_FIELDS:
         a, b = again.data, case.data
