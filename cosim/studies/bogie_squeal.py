@@ -19,6 +19,7 @@ Re-running resumes: complete curving and squeal cases are reused.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import time
 from pathlib import Path
@@ -173,14 +174,17 @@ def study_curvings(study: BogieStudy, out: Path, client, quiet: bool = False) ->
 
 
 def run_bogie_squeal(study: BogieStudy, out_dir, scheduler: str | None = None, workers: int | None = None,
-                     quiet: bool = False) -> dict:
+                     quiet: bool = False, client=None) -> dict:
+    """The study into ``out_dir``; its summary. On ``client`` (a Dask client the caller keeps open, e.g. a network
+    study's for its mitigation after it), else on ``scheduler`` or a local cluster of ``workers`` opened here."""
     t0 = time.perf_counter()
     out = Path(out_dir)
     res = ResultsFolder(out)
     res.write_text("study.yaml", Path(study.file).read_text())
     n_curving = len(curving_cases(study))
     n_cases = n_curving * len(study.contacts) * (1 + len(study.variants))
-    with dask_client(scheduler, workers, n_cases, quiet=quiet) as client:
+    with (contextlib.nullcontext(client) if client is not None else
+          dask_client(scheduler, workers, n_cases, quiet=quiet)) as client:
         if not quiet:
             print(f"{study.title}: {n_curving} curving solution(s), then up to {n_cases} squeal case(s)",
                   flush=True)

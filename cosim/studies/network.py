@@ -45,6 +45,7 @@ from cosim.output.report import table as html_table
 from cosim.output.results import ResultsFolder
 from cosim.studies.bogie_squeal import curving_case_id, run_bogie_squeal
 from cosim.studies.bogie_verdict import verdict_text
+from cosim.studies.executor import dask_client
 from cosim.studies.network_mitigation import curve_stops, run_network_mitigation
 
 #: the verdict table's heading of what stops a curve, per lever of mitigation_levers
@@ -316,14 +317,16 @@ def run_network(study: NetworkStudy, out_dir, scheduler: str | None = None, work
               f"{len(study.frictions)} friction state(s) = {len(cases)} operating cases; {n_curvings} distinct "
               f"curve(s) and speed(s) to run", flush=True)
     bogie = load_bogie_squeal(write_bogie_study(study, cases, out))
-    s = run_bogie_squeal(bogie, out / "bogie", scheduler=scheduler, workers=workers, quiet=quiet)
-    rows = case_rows(study, cases, s["cases"])
-    curves = curve_rows(study, rows)
     levers = study.mitigation_levers if study.mitigation else []
     mitigation = {}
-    if levers:                      # what stops each squealing curve (cosim/studies/network_mitigation.py)
-        mitigation = run_network_mitigation(study, bogie, rows, out, scheduler=scheduler, workers=workers,
-                                            quiet=quiet)
+    # one Dask cluster for the bogie study and the mitigation after it (a local one started once)
+    with dask_client(scheduler, workers, n_curvings * len(study.contacts), quiet=quiet) as client:
+        s = run_bogie_squeal(bogie, out / "bogie", quiet=quiet, client=client)
+        rows = case_rows(study, cases, s["cases"])
+        if levers:                  # what stops each squealing curve (cosim/studies/network_mitigation.py)
+            mitigation = run_network_mitigation(study, bogie, rows, out, client, quiet=quiet)
+    curves = curve_rows(study, rows)
+    if levers:
         stops = curve_stops(rows, mitigation)
         for c in curves:
             for name in levers:

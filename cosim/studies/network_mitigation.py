@@ -21,7 +21,7 @@ import dataclasses
 from pathlib import Path
 
 from cosim.studies.bogie_squeal import plan, study_curvings
-from cosim.studies.executor import dask_client, execute
+from cosim.studies.executor import execute
 from cosim.studies.mitigation import lever as make_lever
 
 
@@ -30,27 +30,26 @@ def squealing_case_ids(rows: list[dict]) -> list[str]:
     return list(dict.fromkeys(r["case_id"] for r in rows if r["squeal"] is True and r["case_id"]))
 
 
-def run_network_mitigation(study, bogie, rows: list[dict], out: Path, scheduler=None, workers=None,
-                           quiet: bool = False) -> dict:
+def run_network_mitigation(study, bogie, rows: list[dict], out: Path, client, quiet: bool = False) -> dict:
     """{lever: {case_id: row}} of the mitigation cases of the squealing wheel cases ``rows`` (cases.csv's rows)
-    of the network ``study`` whose bogie study ``bogie`` ran into ``out / "bogie"``."""
+    of the network ``study`` whose bogie study ``bogie`` ran into ``out / "bogie"``, on the study's Dask
+    ``client``."""
     ids = set(squealing_case_ids(rows))
     if not ids:
         return {name: {} for name in study.mitigation_levers}
     base = dataclasses.replace(bogie, variants=())
     result = {}
-    with dask_client(scheduler, workers, len(ids), quiet=quiet) as client:
-        curvings = study_curvings(base, out / "bogie", client, quiet=True)     # complete: read, not solved
-        cases, _meta = plan(base, curvings, out / "mitigation")
-        cases = [c for c in cases if c["id"] in ids]
-        for name in study.mitigation_levers:
-            lv = make_lever(name, 1.0)
-            if not quiet:
-                print(f"{study.title}: the {name} threshold of {len(cases)} squealing wheel case(s)", flush=True)
-            result[name] = execute(cases, None, out / "mitigation" / name, ["mitigate"], quiet=quiet, client=client,
-                                   outputs="full", options={"mitigate": {
-                                       "lever": name, "range": [lv.low, lv.high], "confirm": False,
-                                       "squeal_threshold_dBA": study.squeal.squeal_threshold_dBA}})
+    curvings = study_curvings(base, out / "bogie", client, quiet=True)     # complete: read, not solved
+    cases, _meta = plan(base, curvings, out / "mitigation")
+    cases = [c for c in cases if c["id"] in ids]
+    for name in study.mitigation_levers:
+        lv = make_lever(name, 1.0)
+        if not quiet:
+            print(f"{study.title}: the {name} threshold of {len(cases)} squealing wheel case(s)", flush=True)
+        result[name] = execute(cases, None, out / "mitigation" / name, ["mitigate"], quiet=quiet, client=client,
+                               outputs="full", options={"mitigate": {
+                                   "lever": name, "range": [lv.low, lv.high], "confirm": False,
+                                   "squeal_threshold_dBA": study.squeal.squeal_threshold_dBA}})
     return result
 
 
