@@ -346,3 +346,25 @@ def test_the_hertz_contact_table_is_cached_by_its_inputs_and_read_back_whole(tmp
     steeper = load_curving(SCENARIOS / "curving_R150_V6.yaml", {"track.rail_inclination": 40.0})
     assert ptc.cached_contact_table(steeper, cg, 0.42, **grid)[1] is False
     assert len(list(folder.glob("*.npz"))) == 3
+
+
+def test_a_definition_parsed_once_in_a_process_is_read_again_when_its_content_changes(tmp_path):
+    """load_structure keeps what it parsed keyed by the file's content: the same text is not parsed again, an edit
+    is seen even with the old date and size (a one-character change), and a caller's copy changed in place does
+    not change what the next caller gets."""
+    from components.structures.definitions import load_structure
+
+    wheel = tmp_path / "w.yaml"
+    text = (DATA_DIR / "class158_wheel_right.yaml").read_text()
+    wheel.write_text(text)
+    first = load_structure(wheel)
+    first.frequency_hz[:] = 0.0                       # a caller that scribbles on its copy
+    again = load_structure(wheel)
+    assert again.frequency_hz.min() > 0 and again is not first
+    st = wheel.stat()
+    i = text.index("damping_ratio: 0.") + len("damping_ratio: 0.")
+    edited = text[:i] + ("1" if text[i] != "1" else "2") + text[i + 1:]           # same length
+    wheel.write_text(edited)
+    os.utime(wheel, ns=(st.st_atime_ns, st.st_mtime_ns))
+    changed = load_structure(wheel)
+    assert not np.array_equal(changed.damping_ratio, again.damping_ratio)

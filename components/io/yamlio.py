@@ -249,6 +249,13 @@ def _check_stat(st, path: Path, limit: int | None = MAX_FILE_BYTES) -> None:
 
 
 def read_yaml(path: str | Path) -> YamlDocument:
+    """The YAML document of the file ``path`` (read_text_file's bounds), its errors naming file and line."""
+    return read_yaml_text(read_text_file(path), str(path))
+
+
+def read_text_file(path: str | Path) -> str:
+    """The UTF-8 text of the regular file ``path`` of at most MAX_FILE_BYTES (InputError naming the file
+    otherwise: missing, a FIFO or device, too large, not UTF-8)."""
     path = Path(path)
     try:
         # O_NONBLOCK: opening a FIFO does not wait for a writer; it is refused below by fstat
@@ -270,7 +277,7 @@ def read_yaml(path: str | Path) -> YamlDocument:
     finally:
         if fd is not None:
             os.close(fd)
-    return read_yaml_text(text, str(path))
+    return text
 
 
 def dump_yaml(data: Any) -> str:

@@ -7,6 +7,7 @@ field, e.g. ``my_wheel.yaml:31: modes[3].modal_mass_kg: must be greater than 0 (
 from __future__ import annotations
 
 import copy
+import hashlib
 import textwrap
 from functools import lru_cache
 from pathlib import Path
@@ -17,7 +18,7 @@ import yaml
 from components.io.errors import DefinitionError, short_repr
 from components.io.schema import Field, ListOf, Section, validate
 from components.io.shipped import DATA_DIR
-from components.io.yamlio import YamlDocument, read_yaml
+from components.io.yamlio import YamlDocument, read_text_file, read_yaml, read_yaml_text
 from components.structures.modal import ModalStructure
 from components.structures.rail import DIRECTION_KEYS, RationalRail, rational_rail_from_coefficients
 
@@ -122,9 +123,26 @@ def _rational(doc: YamlDocument) -> RationalRail:
     return rail
 
 
+#: the definitions a process has parsed, {(resolved path, SHA-256 of the text): structure}: a study's worker loads
+#: the same wheel and rail for every case, and parsing the Class 158 wheel's YAML takes about 0.1 s
+_PARSED: dict = {}
+_PARSED_MAX = 64
+
+
 def load_structure(path: str | Path) -> ModalStructure | RationalRail:
-    """Load a wheel or rail definition (``kind: modal`` or ``kind: rational``)."""
-    doc = read_yaml(path)
+    """Load a wheel or rail definition (``kind: modal`` or ``kind: rational``). A file read before in this
+    process with the same content (keyed by its SHA-256, so an edited file is read again) is not parsed again:
+    a fresh copy of its structure is returned."""
+    text = read_text_file(path)
+    key = (str(Path(path).resolve()), hashlib.sha256(text.encode("utf-8")).hexdigest())
+    if key not in _PARSED:
+        if len(_PARSED) >= _PARSED_MAX:
+            _PARSED.pop(next(iter(_PARSED)))
+        _PARSED[key] = _parse_structure(read_yaml_text(text, str(path)))
+    return copy.deepcopy(_PARSED[key])
+
+
+def _parse_structure(doc: YamlDocument) -> ModalStructure | RationalRail:
     if not isinstance(doc.data, dict):
         raise _fail(doc, (), "must be a mapping with a 'kind' field")
     kind = doc.data.get("kind")
