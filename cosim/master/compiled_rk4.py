@@ -249,9 +249,7 @@ def run_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pulses
                 _rhs(t0 + n_steps * h, x, nw, aw, bw, cw, nr, ar, br, cr, p, pulses_arr, dx, y, _work(p.shape[0]))
                 t_rec[m], y_rec[m] = t0 + n_steps * h, y
                 m += 1
-            for i in range(m):
-                if not sink.sample(t_rec[i], None, y_rec[i]):
-                    break
+            sink.samples(t_rec[:m], y_rec[:m])
             if status == 1 and sink.reason is None:
                 sink.reason = f"divergence: a signal is not finite or beyond its bound at t = {t_rec[m - 1]:.6g} s"
             if sink.reason is not None:

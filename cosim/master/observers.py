@@ -25,6 +25,20 @@ class Observer:
     def on_sample(self, t: float, x: np.ndarray, y: np.ndarray) -> str | None:
         return None
 
+    def stop_points(self, t: np.ndarray) -> np.ndarray | None:
+        """The indices of the samples at times ``t`` (the next ones) at which this observer may stop the run, for
+        a run fed in blocks (_Sink.samples); None: at any sample, so it takes the samples one by one."""
+        return None
+
+    def on_block(self, t: np.ndarray, y: np.ndarray) -> str | None:
+        """Samples t[i], y[i] in order, as on_sample one by one would take them (no states); the block ends at
+        the latest at this observer's next stop point, so it can only stop the run at the block's last sample."""
+        for ti, yi in zip(t, y, strict=True):
+            r = self.on_sample(ti, None, yi)
+            if r is not None:
+                return r
+        return None
+
     def on_end(self) -> None:
         pass
 
@@ -63,6 +77,17 @@ class Recorder(Observer):
         self.n += 1
         return None
 
+    def stop_points(self, t):
+        return np.zeros(0, dtype=int)
+
+    def on_block(self, t, y):
+        while self.n + len(t) > len(self.t):
+            self._grow()
+        self.t[self.n:self.n + len(t)] = t
+        self.y[self.n:self.n + len(t)] = y * self.si_gain + self.si_offset if self._convert else y
+        self.n += len(t)
+        return None
+
     def result(self):
         return self.t[:self.n], self.y[:self.n], (self.x[:self.n] if self.x is not None else None)
 
@@ -95,6 +120,12 @@ class Progress(Observer):
             self.stream.flush()
             self.printed = True
         return None
+
+    def stop_points(self, t):
+        return np.zeros(0, dtype=int)
+
+    def on_block(self, t, y):
+        return self.on_sample(t[-1], None, y[-1]) if len(t) else None
 
     def on_end(self):
         if self.enabled and self.printed:
@@ -152,21 +183,48 @@ class LimitCycleDetector(Observer):
     def on_sample(self, t, x, y):
         self.acc.append(y[self.i])
         if t - self.win_start >= self.window:
-            a = np.asarray(self.acc)
-            a = a - a.mean()
-            # amplitude = half the peak-to-peak value (independent of the window's mean, which
-            # depends on how many periods of a non-symmetric stick-slip cycle the window holds)
-            self.history.append((self.win_start, float(np.sqrt(np.mean(a * a))), 0.5 * float(np.ptp(a))))
-            self.acc = []
-            self.win_start = t
-            if self.onset_s is None:
-                start = self.steady_start(self.windows)
-                if start is not None:
-                    self.onset_s = start
-                    self.amplitude = self.history[-1][2]
-                    self.rms = self.history[-1][1]
-                    if self.stop:
-                        return LIMIT_CYCLE_REACHED
+            return self._close(t, np.asarray(self.acc))
+        return None
+
+    def window_ends(self, t) -> np.ndarray:
+        """The indices of the samples at times ``t`` (the next ones) that close a window (on_sample's test)."""
+        ends, start, k = [], self.win_start, 0
+        while k < len(t):
+            j = int(np.argmax(t[k:] - start >= self.window))
+            if not t[k + j] - start >= self.window:
+                break
+            ends.append(k + j)
+            start, k = t[k + j], k + j + 1
+        return np.array(ends, dtype=int)
+
+    def stop_points(self, t):
+        return self.window_ends(t)
+
+    def on_block(self, t, y):
+        """A block that closes at most one window, at its last sample (the sink cuts blocks at window_ends)."""
+        if not len(t):
+            return None
+        self.acc.append(np.array(y[:, self.i]))
+        if t[-1] - self.win_start >= self.window:
+            return self._close(t[-1], np.concatenate([np.atleast_1d(v) for v in self.acc]))
+        return None
+
+    def _close(self, t, a):
+        """Close the window at the sample ``t`` with its values ``a``."""
+        a = a - a.mean()
+        # amplitude = half the peak-to-peak value (independent of the window's mean, which
+        # depends on how many periods of a non-symmetric stick-slip cycle the window holds)
+        self.history.append((self.win_start, float(np.sqrt(np.mean(a * a))), 0.5 * float(np.ptp(a))))
+        self.acc = []
+        self.win_start = t
+        if self.onset_s is None:
+            start = self.steady_start(self.windows)
+            if start is not None:
+                self.onset_s = start
+                self.amplitude = self.history[-1][2]
+                self.rms = self.history[-1][1]
+                if self.stop:
+                    return LIMIT_CYCLE_REACHED
         return None
 
     def steady_start(self, n: int) -> float | None:
@@ -273,6 +331,13 @@ class UntilLimitCycle(Observer):
             self.stopped = VIBRATION_DIED_OUT
             return VIBRATION_DIED_OUT
         return None
+
+    def stop_points(self, t):
+        """Where its detectors close a window (it acts only then)."""
+        return np.unique(np.concatenate([d.window_ends(t) for d in self.detectors]))
+
+    def on_block(self, t, y):
+        return self.on_sample(t[-1], None, y[-1]) if len(t) else None
 
 
 __all__ = ["Observer", "Recorder", "Progress", "DivergenceGuard", "LimitCycleDetector", "UntilLimitCycle",
