@@ -46,13 +46,13 @@ def no_pictures(monkeypatch):
 def reads(monkeypatch):
     """How often each definition file is read (by its name), from now on."""
     counts = collections.Counter()
-    original = definitions.read_yaml
+    original = definitions.read_text_file         # load_structure's read of the file (then parsed, or not)
 
     def counting(path):
         counts[Path(path).name] += 1
         return original(path)
 
-    monkeypatch.setattr(definitions, "read_yaml", counting)
+    monkeypatch.setattr(definitions, "read_text_file", counting)
     return counts
 
 
