@@ -57,15 +57,17 @@ def _match(wheel, fitted):
 
 
 def test_modes_in_the_band_come_back(class158, fit):
-    """Every fitted mode is one of the wheel's (no noise modes), within 0.5 % in frequency and 20 % in damping;
-    every lightly damped mode (zeta 1e-4, the modes that squeal in the thesis) of the band is found."""
+    """Every mode of the wheel in the band is found, the heavily damped ones (zeta 1e-3, 1e-2, peaks 40-70 Hz
+    wide beside lightly damped ones) too, and every fitted mode is one of the wheel's (no noise modes), within
+    0.5 % in frequency and 20 % in damping."""
     match = _match(class158, fit)
     assert len(set(match)) == len(match)                        # one fitted mode per original mode
     for m, r in zip(fit.modes, match, strict=True):
         assert abs(m.frequency_hz / class158.frequency_hz[r] - 1) < 0.005, class158.labels[r]
         assert abs(m.damping_ratio / class158.damping_ratio[r] - 1) < 0.2, class158.labels[r]
-    light = {r for r in _in_band(class158) if class158.damping_ratio[r] <= 1e-4}
-    assert light <= set(match), [class158.labels[r] for r in light - set(match)]
+    in_band = set(_in_band(class158).tolist())
+    assert {r for r in in_band if class158.damping_ratio[r] > 1e-4}          # the test covers damped modes
+    assert set(match) == in_band, [class158.labels[r] for r in in_band - set(match)]
 
 
 def test_modeshapes_are_the_mass_normalised_ones(class158, fit):

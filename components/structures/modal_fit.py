@@ -24,9 +24,14 @@ residual terms of the modes outside it. The estimators are the SDyPy library sdy
    half-power bandwidths about it, the residues by LSFD inside the fit (the LSCF damping of a mode of
    damping 1e-4 is 10-60 % too high at the orders the chart reaches);
 4. the residues A_jkr of the chosen poles by LSFD over the band with the lower and upper residual terms
-   (``sdypy.EMA.EMA.LSFD``, ``frf_form='mobility'``), then the modal constants (below); a pole whose
-   constants are not those of a real mode (``maximum_rank1_error``, ``maximum_complexity``) is dropped and
-   named in the notes, and the others fitted again.
+   (``sdypy.EMA.EMA.LSFD``, ``frf_form='mobility'``), then the modal constants (below). A pole is a real
+   mode when its constants are (``maximum_rank1_error``, ``maximum_complexity``) and it stands out of the
+   fit's misfit (``minimum_prominence``, :func:`_prominence`: a pole fitting noise gives about 1); the others
+   are dropped, their neighbours refined again and all fitted again, until every pole is a mode;
+5. each pole dropped judged again beside the modes alone (:func:`_second_look`): a real mode beside noise
+   poles (on the flank of a lightly damped peak) has its constants spoilt by them in the pass that drops them
+   all. It is a mode if it is one in its own window (the modes there, residual terms) and over the band, the
+   other modes staying modes; the poles dropped for good are named in the notes.
 
 Residues to modal constants. The modal wheel's mobility (components/structures/modal.py, Eqs 5.3-5.6):
     Y_jk(omega) = sum_r j omega phi_jr phi_kr / (omega_r^2 - omega^2 + 2 j zeta_r omega_r omega),
@@ -37,11 +42,8 @@ so Y_jk = j omega sum_r [A_jkr / (j omega - s_r) + A_jkr* / (j omega - s_r*)] wi
 (2 j omega_dr): the form LSFD fits to a mobility. Hence the modal constant
     R_jkr = phi_jr phi_kr = 2 j omega_dr A_jkr,
 real for real (proportionally damped) modes; its imaginary part against its real part is the mode's
-complexity (reported, then dropped). The modeshape: |phi_jr| = sqrt(R_jjr) from each point FRF, the
-reference direction the one of the largest R_jjr (phi positive there), the signs of the others those of the
-cross constants R_ref,k (or, without that cross FRF, R_ik with a direction i of known sign); a direction with
-a cross FRF to the reference and no point FRF gets phi_kr = R_ref,kr / phi_ref,r. Each mode's ``rank1_error``
-says how well phi phi^T reproduces all the measured constants R_jk (0: exactly).
+complexity. The modeshape and its ``rank1_error`` (how well phi phi^T reproduces the measured constants R_jk,
+0: exactly) are the least-squares rank-1 fit of components/structures/modal_constants.py.
 
 Residual terms. LSFD adds to each FRF a lower residual LR / (j omega) (mass-like: modes below the band, rigid
 modes, seen as 1 / mass) and an upper residual j omega UR (spring-like: modes above the band, a compliance).
@@ -60,6 +62,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from components.structures.modal import ModalStructure, modal_mobility
+from components.structures.modal_constants import modal_constants
 from components.structures.transform import CONTACT_DIRECTIONS, DIRECTION_NAMES
 
 #: the rows of a 6-entry modeshape (translations 1, 2, 3; rotations about 1, 2, 3) for directions 1, 2, 3, 6
@@ -80,6 +83,7 @@ class StabilityCriteria:
     maximum_damping: float = 0.2             # poles more damped than this are noise, not modes
     maximum_rank1_error: float = 0.3         # a mode's constants R_jk must be phi_j phi_k within this (relative)
     maximum_complexity: float = 0.3          # and nearly real: |Im R| / |Re R| at most this
+    minimum_prominence: float = 10.0         # its own mobility against the fit's residual about it (RMS)
 
 
 @dataclass(frozen=True)
@@ -267,38 +271,48 @@ def _refine(ema, chosen, frf, freq, max_half_width_hz, which=None):
     """Each chosen pole refined by non-linear least squares on its frequency and damping, the residues by
     LSFD (with residual terms) inside the fit, over its window (:func:`_window`), the other chosen poles there
     held: the LSCF poles of a lightly damped mode converge slowly with the model order (its damping too high
-    at the orders the chart reaches), the refined one fits the measured peak."""
-    from scipy.optimize import minimize
-
+    at the orders the chart reaches), the refined one fits the measured peak. A search that ends on its
+    lowest damping (a twentieth of the start's) has not converged: it goes on from there (at most twice more)."""
     out = chosen.copy()
     sweeps = [*range(len(chosen))] * 2 if which is None else [*which]   # two: close modes settle together
     for r in sweeps:
-        idx = _window(freq, out[r], max_half_width_hz)
-        if len(idx) < 8:                          # moved out of the band: left as it is (and dropped)
-            continue
-        lo, hi = freq[idx[0]], freq[idx[-1]]
-        others = [q for i, q in enumerate(out) if i != r and lo <= q.imag / (2 * np.pi) <= hi]
-        y = frf[:, idx]
-        scale = np.maximum(np.sqrt(np.mean(np.abs(y) ** 2, axis=1, keepdims=True)), 1e-300)
-        w0, z0 = abs(out[r]), -out[r].real / abs(out[r])
-
-        def cost(x, idx=idx, others=others, y=y, scale=scale, w0=w0, z0=z0):
-            w, z = w0 * (1 + z0 * x[0]), z0 * np.exp(x[1])
-            poles = np.array([-z * w + 1j * w * np.sqrt(1 - z * z), *others])
-            h = ema.LSFD(poles, y, freq[idx], True, True, 0, len(idx), "mobility")[1]
-            return float(np.sum(np.abs((h - y) / scale) ** 2))
-
-        # the cost is sharp in the damping: start from the best of a coarse scan of it (a quarter to twice),
-        # then a simplex search in (frequency in half-power bandwidths, log damping)
-        scan = np.linspace(np.log(0.25), np.log(2.0), 9)
-        start = scan[int(np.argmin([cost(np.array([0.0, v])) for v in scan]))]
-        x = minimize(cost, np.array([0.0, start]), method="Nelder-Mead",
-                     bounds=[(-2.0, 2.0), (np.log(0.05), np.log(min(4.0, 0.5 / z0)))],
-                     options={"initial_simplex": [[0.0, start], [0.3, start], [0.0, start + 0.1]],
-                              "xatol": 1e-2, "fatol": 1e-9, "maxfev": 60}).x
-        w, z = w0 * (1 + z0 * x[0]), z0 * np.exp(x[1])
-        out[r] = -z * w + 1j * w * np.sqrt(1 - z * z)
+        for _ in range(3):
+            z0 = -out[r].real / abs(out[r])
+            out[r] = _refine_one(ema, out, r, frf, freq, max_half_width_hz)
+            if -out[r].real / abs(out[r]) > 0.051 * z0:
+                break
     return out
+
+
+def _refine_one(ema, poles_now, r, frf, freq, max_half_width_hz):
+    """Pole ``r`` refined once (:func:`_refine`), the others held."""
+    from scipy.optimize import minimize
+
+    idx = _window(freq, poles_now[r], max_half_width_hz)
+    if len(idx) < 8:                              # moved out of the band: left as it is (and dropped)
+        return poles_now[r]
+    lo, hi = freq[idx[0]], freq[idx[-1]]
+    others = [q for i, q in enumerate(poles_now) if i != r and lo <= q.imag / (2 * np.pi) <= hi]
+    y = frf[:, idx]
+    scale = np.maximum(np.sqrt(np.mean(np.abs(y) ** 2, axis=1, keepdims=True)), 1e-300)
+    w0, z0 = abs(poles_now[r]), -poles_now[r].real / abs(poles_now[r])
+
+    def cost(x):
+        w, z = w0 * (1 + z0 * x[0]), z0 * np.exp(x[1])
+        poles = np.array([-z * w + 1j * w * np.sqrt(1 - z * z), *others])
+        h = ema.LSFD(poles, y, freq[idx], True, True, 0, len(idx), "mobility")[1]
+        return float(np.sum(np.abs((h - y) / scale) ** 2))
+
+    # the cost is sharp in the damping: start from the best of a coarse scan of it (a quarter to twice),
+    # then a simplex search in (frequency in half-power bandwidths, log damping)
+    scan = np.linspace(np.log(0.25), np.log(2.0), 9)
+    start = scan[int(np.argmin([cost(np.array([0.0, v])) for v in scan]))]
+    x = minimize(cost, np.array([0.0, start]), method="Nelder-Mead",
+                 bounds=[(-2.0, 2.0), (np.log(0.05), np.log(min(4.0, 0.5 / z0)))],
+                 options={"initial_simplex": [[0.0, start], [0.3, start], [0.0, start + 0.1]],
+                          "xatol": 1e-2, "fatol": 1e-9, "maxfev": 60}).x
+    w, z = w0 * (1 + z0 * x[0]), z0 * np.exp(x[1])
+    return -z * w + 1j * w * np.sqrt(1 - z * z)
 
 
 def _distinct(poles, n_orders, c: StabilityCriteria):
@@ -311,42 +325,6 @@ def _distinct(poles, n_orders, c: StabilityCriteria):
             keep.append(i)
     keep = np.sort(np.array(keep, dtype=int))
     return poles[keep], n_orders[keep]
-
-
-def modal_constants(residues: np.ndarray, poles: np.ndarray, pairs) -> list:
-    """Mass-normalised modeshapes at the contact from the LSFD residues (module docstring): per pole a tuple
-    (phi by direction, complexity, rank-1 error, signs known). ``pairs`` must hold a point FRF."""
-    directions = sorted({d for p in pairs for d in p})
-    out = []
-    for r in range(len(poles)):
-        const = 2j * poles[r].imag * residues[:, r]               # R_jk = 2 j omega_d A_jk
-        big = int(np.argmax(np.abs(const)))
-        complexity = float(abs(const[big].imag) / max(abs(const[big].real), 1e-300))
-        real = {frozenset(p): v for p, v in zip(pairs, const.real, strict=True)}
-        points = {j: real[frozenset((j,))] for j in directions if frozenset((j,)) in real}
-        ref = max(points, key=points.get)
-        phi = {ref: np.sqrt(max(points[ref], 0.0))}
-        todo = [d for d in directions if d != ref]
-        progress = True
-        while todo and progress:                                   # signs through the directions signed so far
-            progress = False
-            for d in list(todo):
-                via = next((i for i in phi if frozenset((i, d)) in real and phi[i] != 0.0), None)
-                if via is None:
-                    continue
-                cross = real[frozenset((via, d))]
-                if d in points:
-                    phi[d] = np.sqrt(max(points[d], 0.0)) * (1.0 if cross * phi[via] >= 0 else -1.0)
-                else:
-                    phi[d] = cross / phi[via]
-                todo.remove(d)
-                progress = True
-        for d in todo:                                             # no path of cross FRFs: sign unknown (+)
-            phi[d] = np.sqrt(max(points.get(d, 0.0), 0.0))
-        model = np.array([phi[j] * phi[k] for j, k in pairs])
-        err = float(np.linalg.norm(const.real - model) / max(np.linalg.norm(const.real), 1e-300))
-        out.append((phi, complexity, err, not todo))
-    return out
 
 
 def fit_modal_set(frequency_hz, frf: dict, band_hz=None, criteria: StabilityCriteria | None = None) -> ModalFit:
@@ -391,42 +369,97 @@ def _fit(freq, pairs, y, lo, hi, c: StabilityCriteria) -> ModalFit:
     chart, _ = _stack(rows)
     inside = (freq >= lo) & (freq <= hi)
     freq_b, y_b = freq[inside], y[:, inside]
-    notes = []
-    chosen = np.array([p for p, _ in picked], dtype=complex)
+    chosen, n_orders, notes = _choose(ema, picked, y_b, freq_b, pairs, (lo, hi), c)
     modes, lr, ur, h = [], np.zeros(len(pairs), complex), np.zeros(len(pairs), complex), np.zeros_like(y_b)
-    n_orders = np.array([n for _, n in picked], dtype=int)
-    shapes, which = [], None
-    while len(chosen):       # refine, drop the poles that are no real modes, then refine their neighbours again
-        chosen = _refine(ema, chosen, y_b, freq_b, 0.25 * c.segment_hz, which)
-        chosen, n_orders = _distinct(chosen, n_orders, c)
-        inside = (chosen.imag >= 2 * np.pi * lo) & (chosen.imag <= 2 * np.pi * hi)
-        chosen, n_orders = chosen[inside], n_orders[inside]
-        if not len(chosen):
-            break
-        a, h, lr, ur = ema.LSFD(chosen, y_b, freq_b, True, True, 0, len(freq_b), "mobility")
-        shapes = modal_constants(a, chosen, pairs)
-        good = np.array([err <= c.maximum_rank1_error and cx <= c.maximum_complexity for _, cx, err, _ in shapes])
-        if np.all(good):
-            break
-        notes += [f"pole at {p.imag / (2 * np.pi):.1f} Hz (damping {-p.real / abs(p):.2g}) is stable in the chart, "
-                  f"but its modal constants are not those of a real mode (rank-1 error {sh[2]:.2f}, complexity "
-                  f"{sh[1]:.2f}): not a mode" for p, sh, g in zip(chosen, shapes, good, strict=True) if not g]
-        dropped = chosen[~good].imag / (2 * np.pi)
-        chosen, n_orders = chosen[good], n_orders[good]
-        near = np.abs(chosen.imag[:, None] / (2 * np.pi) - dropped[None, :]) <= 0.25 * c.segment_hz
-        which = np.flatnonzero(near.any(axis=1))
-    if not len(chosen):
-        shapes = []
-    for pole, n, (phi, complexity, err, signs) in zip(chosen, n_orders, shapes, strict=True):
-        wr = abs(pole)
-        modes.append(FittedMode(float(wr / (2 * np.pi)), float(-pole.real / wr), phi, complexity, err, int(n), signs))
-        if not signs:
-            notes.append(f"mode at {wr / (2 * np.pi):.1f} Hz: no cross FRF links every direction, some signs "
-                         "are guesses")
+    if len(chosen):
+        (a, h, lr, ur), shapes, _, _ = _judge(ema, chosen, y_b, freq_b, pairs, c)
+        for pole, n, (phi, complexity, err, signs) in zip(chosen, n_orders, shapes, strict=True):
+            wr = abs(pole)
+            modes.append(FittedMode(float(wr / (2 * np.pi)), float(-pole.real / wr), phi, complexity, err, int(n),
+                                    signs))
+            if not signs:
+                notes.append(f"mode at {wr / (2 * np.pi):.1f} Hz: no cross FRF links every direction, some signs "
+                             "are guesses")
     if not modes:
         notes.append("no stable poles in the band: no modes")
     return ModalFit(tuple(modes), (lo, hi), pairs, freq_b, y_b, np.asarray(h), np.asarray(lr), np.asarray(ur),
                     chart, c, notes)
+
+
+def _prominence(poles, residues, fitted, frf, freq, r, max_half_width_hz) -> float:
+    """How far pole ``r`` stands out of the fit's misfit: in its window (:func:`_window`) the RMS of its own
+    mobility j omega [A / (j omega - s) + A* / (j omega - s*)] over that of the residual (measured less
+    fitted), in the FRF where it is largest. A pole that fits noise gives about 1."""
+    idx = _window(freq, poles[r], max_half_width_hz)
+    jw = 2j * np.pi * freq[idx]
+    own = jw * (residues[:, r, None] / (jw - poles[r]) + np.conj(residues[:, r, None]) / (jw - np.conj(poles[r])))
+    misfit = frf[:, idx] - fitted[:, idx]
+    return float(np.sqrt(np.max(np.mean(np.abs(own) ** 2, axis=1)
+                                / np.maximum(np.mean(np.abs(misfit) ** 2, axis=1), 1e-300))))
+
+
+def _judge(ema, poles, frf, freq, pairs, c: StabilityCriteria):
+    """The LSFD of ``frf`` with ``poles`` and residual terms; each pole's constants (modal_constants), its
+    prominence, and whether it is a real mode (constants nearly rank 1 and real, prominent)."""
+    fit = ema.LSFD(poles, frf, freq, True, True, 0, len(freq), "mobility")
+    shapes = modal_constants(fit[0], poles, pairs)
+    prominence = [_prominence(poles, fit[0], fit[1], frf, freq, r, 0.25 * c.segment_hz) for r in range(len(poles))]
+    good = np.array([err <= c.maximum_rank1_error and cx <= c.maximum_complexity and pr >= c.minimum_prominence
+                     for (_, cx, err, _), pr in zip(shapes, prominence, strict=True)], dtype=bool)
+    return fit, shapes, prominence, good
+
+
+def _choose(ema, picked, frf, freq, pairs, band, c: StabilityCriteria):
+    """The modes among the poles picked from the chart: refined, judged (:func:`_judge`) over the band, the
+    poles that are no real modes dropped and their neighbours refined again, until all are modes; then each
+    pole dropped judged again with the modes alone (:func:`_second_look`). The poles, their stable orders and
+    the notes on the poles dropped."""
+    chosen = np.array([p for p, _ in picked], dtype=complex)
+    n_orders = np.array([n for _, n in picked], dtype=int)
+    rejected, which = [], None
+    while len(chosen):       # refine, drop the poles that are no real modes, then refine their neighbours again
+        chosen = _refine(ema, chosen, frf, freq, 0.25 * c.segment_hz, which)
+        chosen, n_orders = _distinct(chosen, n_orders, c)
+        inside = (chosen.imag >= 2 * np.pi * band[0]) & (chosen.imag <= 2 * np.pi * band[1])
+        chosen, n_orders = chosen[inside], n_orders[inside]
+        if not len(chosen):
+            break
+        _, shapes, prominence, good = _judge(ema, chosen, frf, freq, pairs, c)
+        if np.all(good):
+            break
+        rejected += [(p, n, f"pole at {p.imag / (2 * np.pi):.1f} Hz (damping {-p.real / abs(p):.2g}) is stable in "
+                      f"the chart, but not a real mode (rank-1 error {sh[2]:.2f}, complexity {sh[1]:.2f}, "
+                      f"prominence {pr:.1f})")
+                     for p, n, sh, pr, g in zip(chosen, n_orders, shapes, prominence, good, strict=True) if not g]
+        dropped = chosen[~good].imag / (2 * np.pi)
+        chosen, n_orders = chosen[good], n_orders[good]
+        near = np.abs(chosen.imag[:, None] / (2 * np.pi) - dropped[None, :]) <= 0.25 * c.segment_hz
+        which = np.flatnonzero(near.any(axis=1))
+    chosen, n_orders, notes = _second_look(ema, chosen, n_orders, rejected, frf, freq, pairs, c)
+    return chosen, n_orders, notes
+
+
+def _second_look(ema, chosen, n_orders, rejected, frf, freq, pairs, c: StabilityCriteria):
+    """Each pole dropped as no real mode (most stable orders first) judged again beside the accepted modes
+    only: the constants of a real mode are spoilt by the noise poles beside it that are dropped in the same
+    pass. It is judged first in its own window (:func:`_window`, the modes there and residual terms), then, if
+    a mode there, over the band with all the modes; a pole that settles on a mode is left out."""
+    notes = []
+    for p, n, why in sorted(rejected, key=lambda x: -x[1]):
+        trial = np.r_[chosen, p]
+        if len(_distinct(trial, np.r_[n_orders, -1], c)[0]) < len(trial):
+            continue
+        idx = _window(freq, p, 0.25 * c.segment_hz)
+        near = (trial.imag >= 2 * np.pi * freq[idx[0]]) & (trial.imag <= 2 * np.pi * freq[idx[-1]])
+        if len(idx) < 8 or not _judge(ema, trial[near], frf[:, idx], freq[idx], pairs, c)[3][-1]:
+            notes.append(why)
+            continue
+        if np.all(_judge(ema, trial, frf, freq, pairs, c)[3]):
+            chosen, n_orders = trial, np.r_[n_orders, n]
+        else:
+            notes.append(why)
+    order = np.argsort(chosen.imag)
+    return chosen[order], n_orders[order], notes
 
 
 def fitted_structure(fit: ModalFit, labels: dict | None = None, name: str = "fitted wheel",
