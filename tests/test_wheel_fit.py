@@ -14,7 +14,15 @@ import pytest
 
 from components.structures.definitions import load_shipped, load_structure
 from components.structures.modal import ModalStructure
-from components.structures.modal_fit import fit_modal_set, fitted_structure
+from components.structures.modal_constants import modal_constants
+from components.structures.modal_fit import (
+    StabilityCriteria,
+    _sdypy,
+    _second_look,
+    _symmetric_pairs,
+    fit_modal_set,
+    fitted_structure,
+)
 from cosim.analyses.stability import blocks_from_scenario
 from cosim.analyses.wheel_fit import read_frf, run_wheel_fit
 from cosim.frequency.closed_loop import full_closed_loop, roots
@@ -155,6 +163,46 @@ def test_command_writes_a_loadable_wheel_and_plots(tmp_path, class158):
     folder = tmp_path / "my_wheel_fit"
     assert (folder / "stabilisation_chart.png").stat().st_size > 0
     assert (folder / "frf_lateral-lateral.png").stat().st_size > 0
+
+
+def test_a_direction_the_mode_does_not_move_in_comes_out_near_zero():
+    """The (0,r) has no longitudinal or spin motion at the contact: its constants R_jk = phi_j phi_k with noise
+    of 1e-5 (about 0.5 % of its largest) give phi_1 and phi_6 of the order of the noise over phi_3, not the
+    square root of the noise in R_11 and R_66 (sqrt(1e-5) = 3e-3), and a rank-1 error at most that of the true
+    modeshape."""
+    phi = {1: 0.0, 2: -0.0092, 3: 0.0474, 6: 0.0}
+    pairs = tuple((j, k) for j in DIRECTIONS for k in DIRECTIONS if j <= k)
+    noise = 1e-5 * np.random.default_rng(0).standard_normal(len(pairs))
+    pole = 2 * np.pi * 2994.0 * (-1e-3 + 1j)
+    residues = np.array([(phi[j] * phi[k] + e) / (2j * pole.imag) for (j, k), e in zip(pairs, noise, strict=True)])
+    (got, complexity, rank1_error, signs), = modal_constants(residues[:, None], np.array([pole]), pairs)
+    assert signs and complexity < 1e-12
+    assert abs(got[2] - phi[2]) < 0.05 * abs(phi[2]) and abs(got[3] - phi[3]) < 0.01 * phi[3]
+    assert abs(got[1]) < 3e-5 / phi[3] and abs(got[6]) < 3e-5 / phi[3]      # sqrt(1e-5) would be 3e-3
+    # the least-squares fit is no worse than the true modeshape, whose misfit is the noise itself
+    measured_constants = np.array([phi[j] * phi[k] for j, k in pairs]) + noise
+    assert rank1_error <= np.linalg.norm(noise) / np.linalg.norm(measured_constants)
+
+
+def test_a_mode_dropped_beside_noise_poles_is_judged_again_with_the_modes_alone(class158):
+    """The second look (components/structures/modal_fit.py, step 5): beside the (5,0) alone, the wheel's own
+    (0,r) pole, dropped in a pass with noise poles, is a mode; a pole at 3030 Hz where the wheel has none is
+    not, and is named in the notes."""
+    band = (2900.0, 3050.0)
+    f, frf = measured(class158, band)
+    pairs, y = _symmetric_pairs(frf)
+
+    def pole(label):
+        r = class158.labels.index(label)
+        w, z = 2 * np.pi * class158.frequency_hz[r], class158.damping_ratio[r]
+        return -z * w + 1j * w * np.sqrt(1 - z * z)
+
+    noise_pole = 2 * np.pi * 3030.0 * (-0.005 + 1j)
+    rejected = [(pole("(0,r)"), 10, "the (0,r)"), (noise_pole, 10, "the noise pole")]
+    chosen, _, notes = _second_look(_sdypy(), np.array([pole("(5,0)")]), np.array([20]), rejected, y, f, pairs,
+                                    StabilityCriteria())
+    assert np.allclose(chosen, [pole("(5,0)"), pole("(0,r)")])
+    assert notes == ["the noise pole"]
 
 
 def test_noise_alone_gives_no_modes():

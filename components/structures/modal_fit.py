@@ -267,31 +267,33 @@ def _window(freq, pole, max_half_width_hz, min_steps=20):
     return np.flatnonzero(np.abs(freq - f) <= half)
 
 
-def _refine(ema, chosen, frf, freq, max_half_width_hz, which=None):
+def _refine(ema, chosen, frf, freq, max_half_width_hz, which=None, hold_beyond=0.0):
     """Each chosen pole refined by non-linear least squares on its frequency and damping, the residues by
     LSFD (with residual terms) inside the fit, over its window (:func:`_window`), the other chosen poles there
-    held: the LSCF poles of a lightly damped mode converge slowly with the model order (its damping too high
-    at the orders the chart reaches), the refined one fits the measured peak. A search that ends on its
+    (and ``hold_beyond`` times its half-width beyond) held: the LSCF poles of a lightly damped mode converge
+    slowly with the model order (its damping too high at the orders the chart reaches), the refined one fits
+    the measured peak. A search that ends on its
     lowest damping (a twentieth of the start's) has not converged: it goes on from there (at most twice more)."""
     out = chosen.copy()
     sweeps = [*range(len(chosen))] * 2 if which is None else [*which]   # two: close modes settle together
     for r in sweeps:
         for _ in range(3):
             z0 = -out[r].real / abs(out[r])
-            out[r] = _refine_one(ema, out, r, frf, freq, max_half_width_hz)
+            out[r] = _refine_one(ema, out, r, frf, freq, max_half_width_hz, hold_beyond)
             if -out[r].real / abs(out[r]) > 0.051 * z0:
                 break
     return out
 
 
-def _refine_one(ema, poles_now, r, frf, freq, max_half_width_hz):
+def _refine_one(ema, poles_now, r, frf, freq, max_half_width_hz, hold_beyond):
     """Pole ``r`` refined once (:func:`_refine`), the others held."""
     from scipy.optimize import minimize
 
     idx = _window(freq, poles_now[r], max_half_width_hz)
     if len(idx) < 8:                              # moved out of the band: left as it is (and dropped)
         return poles_now[r]
-    lo, hi = freq[idx[0]], freq[idx[-1]]
+    beyond = hold_beyond * (freq[idx[-1]] - freq[idx[0]]) / 2
+    lo, hi = freq[idx[0]] - beyond, freq[idx[-1]] + beyond
     others = [q for i, q in enumerate(poles_now) if i != r and lo <= q.imag / (2 * np.pi) <= hi]
     y = frf[:, idx]
     scale = np.maximum(np.sqrt(np.mean(np.abs(y) ** 2, axis=1, keepdims=True)), 1e-300)
@@ -391,6 +393,8 @@ def _prominence(poles, residues, fitted, frf, freq, r, max_half_width_hz) -> flo
     mobility j omega [A / (j omega - s) + A* / (j omega - s*)] over that of the residual (measured less
     fitted), in the FRF where it is largest. A pole that fits noise gives about 1."""
     idx = _window(freq, poles[r], max_half_width_hz)
+    if not len(idx):                              # a pole outside these frequencies (a local fit)
+        return 0.0
     jw = 2j * np.pi * freq[idx]
     own = jw * (residues[:, r, None] / (jw - poles[r]) + np.conj(residues[:, r, None]) / (jw - np.conj(poles[r])))
     misfit = frf[:, idx] - fitted[:, idx]
@@ -398,12 +402,13 @@ def _prominence(poles, residues, fitted, frf, freq, r, max_half_width_hz) -> flo
                                 / np.maximum(np.mean(np.abs(misfit) ** 2, axis=1), 1e-300))))
 
 
-def _judge(ema, poles, frf, freq, pairs, c: StabilityCriteria):
-    """The LSFD of ``frf`` with ``poles`` and residual terms; each pole's constants (modal_constants), its
-    prominence, and whether it is a real mode (constants nearly rank 1 and real, prominent)."""
+def _judge(ema, poles, frf, freq, pairs, c: StabilityCriteria, which=None):
+    """The LSFD of ``frf`` with ``poles`` and residual terms; each pole's (or each in ``which``'s) constants
+    (modal_constants), prominence, and whether it is a real mode (constants nearly rank 1 and real, prominent)."""
     fit = ema.LSFD(poles, frf, freq, True, True, 0, len(freq), "mobility")
-    shapes = modal_constants(fit[0], poles, pairs)
-    prominence = [_prominence(poles, fit[0], fit[1], frf, freq, r, 0.25 * c.segment_hz) for r in range(len(poles))]
+    which = range(len(poles)) if which is None else which
+    shapes = modal_constants(fit[0][:, which], poles[which], pairs)
+    prominence = [_prominence(poles, fit[0], fit[1], frf, freq, r, 0.25 * c.segment_hz) for r in which]
     good = np.array([err <= c.maximum_rank1_error and cx <= c.maximum_complexity and pr >= c.minimum_prominence
                      for (_, cx, err, _), pr in zip(shapes, prominence, strict=True)], dtype=bool)
     return fit, shapes, prominence, good
@@ -436,22 +441,26 @@ def _choose(ema, picked, frf, freq, pairs, band, c: StabilityCriteria):
         near = np.abs(chosen.imag[:, None] / (2 * np.pi) - dropped[None, :]) <= 0.25 * c.segment_hz
         which = np.flatnonzero(near.any(axis=1))
     chosen, n_orders, notes = _second_look(ema, chosen, n_orders, rejected, frf, freq, pairs, c)
+    # the modes refined once more with the modes within twice each window's half-width held: a lightly damped
+    # peak just outside a window is more than the residual terms can take (the (0,r), 44 Hz above the (5,0),
+    # came out 6 % too damped, the (1,c) 9 %); during the choice, wider windows drag the noise poles otherwise
+    chosen = _refine(ema, chosen, frf, freq, 0.25 * c.segment_hz, range(len(chosen)), hold_beyond=1.0)
     return chosen, n_orders, notes
 
 
 def _second_look(ema, chosen, n_orders, rejected, frf, freq, pairs, c: StabilityCriteria):
     """Each pole dropped as no real mode (most stable orders first) judged again beside the accepted modes
     only: the constants of a real mode are spoilt by the noise poles beside it that are dropped in the same
-    pass. It is judged first in its own window (:func:`_window`, the modes there and residual terms), then, if
-    a mode there, over the band with all the modes; a pole that settles on a mode is left out."""
+    pass. It is judged first in its own window (:func:`_window`; all the modes held, with residual terms: a
+    lightly damped peak just outside the window is more than the residual terms can take), then, if a mode
+    there, over the band, where the other modes must stay modes; a pole that settles on a mode is left out."""
     notes = []
     for p, n, why in sorted(rejected, key=lambda x: -x[1]):
         trial = np.r_[chosen, p]
         if len(_distinct(trial, np.r_[n_orders, -1], c)[0]) < len(trial):
             continue
         idx = _window(freq, p, 0.25 * c.segment_hz)
-        near = (trial.imag >= 2 * np.pi * freq[idx[0]]) & (trial.imag <= 2 * np.pi * freq[idx[-1]])
-        if len(idx) < 8 or not _judge(ema, trial[near], frf[:, idx], freq[idx], pairs, c)[3][-1]:
+        if len(idx) < 8 or not _judge(ema, trial, frf[:, idx], freq[idx], pairs, c, [len(chosen)])[3][0]:
             notes.append(why)
             continue
         if np.all(_judge(ema, trial, frf, freq, pairs, c)[3]):
