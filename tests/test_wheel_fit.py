@@ -79,11 +79,10 @@ def test_modes_in_the_band_come_back(class158, fit):
 
 
 def test_modeshapes_are_the_mass_normalised_ones(class158, fit):
-    """The modal constants turned into modeshapes (phi from the point FRFs, signs from the cross FRFs) give
-    the wheel's mass-normalised modeshape at the contact, up to the sign of the whole mode."""
+    """The modal constants turned into modeshapes (the rank-1 fit to them, signs from the cross FRFs) give the
+    wheel's mass-normalised modeshape at the contact for every mode, the heavily damped ones too, up to the
+    sign of the whole mode."""
     for m, r in zip(fit.modes, _match(class158, fit), strict=True):
-        if class158.damping_ratio[r] > 1e-4:
-            continue
         true = class158.contact_modeshape[:, r]
         got = np.array([m.modeshape[d] for d in DIRECTIONS])
         got = got * np.sign(got @ true)

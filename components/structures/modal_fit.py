@@ -26,12 +26,10 @@ residual terms of the modes outside it. The estimators are the SDyPy library sdy
 4. the residues A_jkr of the chosen poles by LSFD over the band with the lower and upper residual terms
    (``sdypy.EMA.EMA.LSFD``, ``frf_form='mobility'``), then the modal constants (below). A pole is a real
    mode when its constants are (``maximum_rank1_error``, ``maximum_complexity``) and it stands out of the
-   fit's misfit (``minimum_prominence``, :func:`_prominence`: a pole fitting noise gives about 1); the others
-   are dropped, their neighbours refined again and all fitted again, until every pole is a mode;
-5. each pole dropped judged again beside the modes alone (:func:`_second_look`): a real mode beside noise
-   poles (on the flank of a lightly damped peak) has its constants spoilt by them in the pass that drops them
-   all. It is a mode if it is one in its own window (the modes there, residual terms) and over the band, the
-   other modes staying modes; the poles dropped for good are named in the notes.
+   fit's misfit (``minimum_prominence``, :func:`_prominence`); the others are dropped, their neighbours
+   refined again and all fitted again, until every pole is a mode;
+5. each pole dropped judged again beside the modes alone (:func:`_second_look`), the poles dropped for good
+   named in the notes; the modes refined once more, the modes near each held (:func:`_choose`).
 
 Residues to modal constants. The modal wheel's mobility (components/structures/modal.py, Eqs 5.3-5.6):
     Y_jk(omega) = sum_r j omega phi_jr phi_kr / (omega_r^2 - omega^2 + 2 j zeta_r omega_r omega),
@@ -417,8 +415,8 @@ def _judge(ema, poles, frf, freq, pairs, c: StabilityCriteria, which=None):
 def _choose(ema, picked, frf, freq, pairs, band, c: StabilityCriteria):
     """The modes among the poles picked from the chart: refined, judged (:func:`_judge`) over the band, the
     poles that are no real modes dropped and their neighbours refined again, until all are modes; then each
-    pole dropped judged again with the modes alone (:func:`_second_look`). The poles, their stable orders and
-    the notes on the poles dropped."""
+    pole dropped judged again with the modes alone (:func:`_second_look`), and the modes refined once more.
+    The poles, their stable orders and the notes on the poles dropped."""
     chosen = np.array([p for p, _ in picked], dtype=complex)
     n_orders = np.array([n for _, n in picked], dtype=int)
     rejected, which = [], None
