@@ -360,6 +360,15 @@ def bench_network(workers=(1, 2)) -> dict:
                                                                if c.get("analysis") == "stability")
             out[f"network_{n}_worker_time_domain_case_s"] = sum(c.get("wall_time_s", 0.0) for c in cases
                                                                  if c.get("analysis") != "stability")
+            # per wheel case (issue 28's compact case: its stability, and its time domain where that finds an
+            # unstable mode, until the limit cycle): the mean, and the median of those with a time domain
+            per_case = {}
+            for p in (folder / "bogie" / "cases").glob("*/*/summary.json"):
+                per_case[p.parent.parent.name] = per_case.get(p.parent.parent.name, 0.0) + json.loads(
+                    p.read_text()).get("wall_time_s", 0.0)
+            with_run = sorted(v for k, v in per_case.items() if (folder / "bogie" / "cases" / k / "run").is_dir())
+            out[f"network_{n}_worker_compact_case_mean_s"] = sum(per_case.values()) / max(len(per_case), 1)
+            out[f"network_{n}_worker_unstable_case_median_s"] = (with_run[len(with_run) // 2] if with_run else None)
             out[f"network_{n}_worker_folder_mb"] = sum(p.stat().st_size for p in folder.rglob("*")
                                                        if p.is_file()) / 2 ** 20
             out["network_squealing_curves"] = s["n_squealing_curves"]
