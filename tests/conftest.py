@@ -18,9 +18,10 @@ needs_shared = pytest.mark.skipif(
 #: that the two pytest-xdist processes (pyproject.toml: --dist loadfile) end together; the rest follow
 #: in their usual order
 LONGEST_FIRST = ("test_cluster.py", "test_packaging.py", "test_mitigation.py", "test_bogie_squeal.py",
-                 "test_sweep.py", "test_measured_profiles.py", "test_bogie_curving.py", "test_third_party_fmu.py",
-                 "test_wheelset_curving.py", "test_vehicle_curving.py", "test_timedomain.py",
-                 "test_results_folders.py", "test_sound.py")
+                 "test_sweep.py", "test_measured_profiles.py", "test_python_api.py", "test_wheel_fit.py",
+                 "test_network.py", "test_bogie_curving.py", "test_third_party_fmu.py", "test_wheelset_curving.py",
+                 "test_vehicle_curving.py", "test_timedomain.py", "test_results_folders.py", "test_sound.py",
+                 "test_modulated_limit_cycle.py")
 
 
 def pytest_collection_modifyitems(config, items):
