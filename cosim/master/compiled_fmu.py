@@ -323,10 +323,9 @@ def run_fmu_fast_rk4(system, x0, t0, t_end, h, output_interval, observers=(), pu
             wheel.call_count += int(calls[0] - calls0)
             stats.n_steps += done
             stats.n_rhs += 4 * done
-            for i in range(m):
-                t_reached = float(t_rec[i])
-                if not sink.sample(t_rec[i], None, y_rec[i]):
-                    break
+            taken = sink.samples(t_rec[:m], y_rec[:m])
+            if taken:
+                t_reached = float(t_rec[taken - 1])
             if status == 2:
                 raise _error(wheel, int(fail[0]), int(fail[1]), float(fail[2]), buf[3])
             if status == 1 and sink.reason is None:

@@ -97,16 +97,17 @@ class _Sink:
                 self.reason = r
         return self.reason is None
 
-    def samples(self, t, y) -> bool:
-        """The samples t[i], y[i] (no states) as sample() one by one would give them, and whether the run goes on.
-        When every observer says where it may stop (Observer.stop_points), they take them in blocks cut at those
-        points (the same values in the same order, a stop at the same sample); else one by one."""
+    def samples(self, t, y) -> int:
+        """The samples t[i], y[i] (no states) as sample() one by one would give them; how many the observers took
+        (all, or up to and with the one at which the run stops). When every observer says where it may stop
+        (Observer.stop_points), they take them in blocks cut at those points (the same values in the same order, a
+        stop at the same sample); else one by one."""
         points = [ob.stop_points(t) for ob in self.observers]
         if any(p is None for p in points):
             for i in range(len(t)):
                 if not self.sample(t[i], None, y[i]):
-                    return False
-            return True
+                    return i + 1
+            return len(t)
         cuts = np.unique(np.concatenate([np.asarray(p, dtype=int) for p in points] + [[len(t) - 1]]))
         start = 0
         for end in cuts:
@@ -117,9 +118,9 @@ class _Sink:
                 if r is not None and self.reason is None:
                     self.reason = r
             if self.reason is not None:
-                return False
+                return end + 1
             start = end + 1
-        return True
+        return len(t)
 
     def finish(self, stats: RunStats, t_end_reached: float) -> RunStats:
         """Close the run's statistics: how far it got, complete or why not."""
