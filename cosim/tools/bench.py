@@ -352,7 +352,10 @@ def bench_network(workers=(1, 2)) -> dict:
             t0 = time.perf_counter()
             s = run_network(study, folder, workers=n, quiet=True)
             wall = time.perf_counter() - t0
-            cases = [json.loads(p.read_text()) for p in (folder / "bogie" / "cases").glob("*/*/summary.json")]
+            # {(wheel case, analysis folder): summary}: stability/, and run/ where the time domain ran
+            summaries = {(p.parent.parent.name, p.parent.name): json.loads(p.read_text())
+                         for p in (folder / "bogie" / "cases").glob("*/*/summary.json")}
+            cases = list(summaries.values())
             out[f"network_{n}_worker_curves_per_min"] = s["n_curves"] / wall * 60.0
             out[f"network_{n}_worker_wall_s"] = wall
             out[f"network_{n}_worker_curving_s"] = s["wall_time_s_curving"]
@@ -363,10 +366,9 @@ def bench_network(workers=(1, 2)) -> dict:
             # per wheel case (issue 28's compact case: its stability, and its time domain where that finds an
             # unstable mode, until the limit cycle): the mean, and the median of those with a time domain
             per_case = {}
-            for p in (folder / "bogie" / "cases").glob("*/*/summary.json"):
-                per_case[p.parent.parent.name] = per_case.get(p.parent.parent.name, 0.0) + json.loads(
-                    p.read_text()).get("wall_time_s", 0.0)
-            with_run = sorted(v for k, v in per_case.items() if (folder / "bogie" / "cases" / k / "run").is_dir())
+            for (case, _analysis), c in summaries.items():
+                per_case[case] = per_case.get(case, 0.0) + c.get("wall_time_s", 0.0)
+            with_run = sorted(per_case[case] for case, analysis in summaries if analysis == "run")
             out[f"network_{n}_worker_compact_case_mean_s"] = sum(per_case.values()) / max(len(per_case), 1)
             out[f"network_{n}_worker_unstable_case_median_s"] = (with_run[len(with_run) // 2] if with_run else None)
             out[f"network_{n}_worker_folder_mb"] = sum(p.stat().st_size for p in folder.rglob("*")
