@@ -38,7 +38,8 @@ class Result(Mapping):
 @dataclass(frozen=True)
 class Verdict:
     """One answer (cosim/analyses/verdict.py): ``squeals`` True / False, None when there is no answer (a run too
-    short for a level, a diverged run); ``text`` the line the command prints; ``criterion`` in words."""
+    short for a level, a diverged run, a run still growing below the threshold at its end); ``text`` the line the
+    command prints; ``criterion`` in words."""
 
     squeals: bool | None
     text: str

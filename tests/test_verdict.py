@@ -47,7 +47,7 @@ def test_a_squealing_run_says_frequency_mode_direction_level_and_receiver():
 @pytest.mark.parametrize("changes,start", [
     ({"stable": True, "response": "decaying"}, "no squeal: the vibration decays (stable)"),
     ({"spl_dba": 47.0, "response": "growing", "level_from": "still growing at t = 0.3 s"},
-     "no squeal yet: still growing at t = 0.3 s, 47.0 dB(A)"),
+     "no verdict yet: still growing at t = 0.3 s, 47.0 dB(A)"),
     ({"spl_dba": 47.0, "response": "intermittent", "level_from": "intermittent, not steady, at t = 1 s"},
      "no squeal: the vibration does not decay (intermittent, not steady, at t = 1 s) but stays at 47.0 dB(A)"),
     ({"response": "diverged", "level_from": "diverged at t = 0.1 s"}, "no verdict: the run diverged at t = 0.1 s"),
@@ -56,6 +56,23 @@ def test_a_squealing_run_says_frequency_mode_direction_level_and_receiver():
 def test_a_run_that_does_not_squeal_says_why(changes, start):
     v = run_verdict({**SQUEALING, **changes})
     assert v["text"].startswith(start) and not v["squeal"]
+
+
+def test_a_run_still_growing_below_the_threshold_has_no_verdict_yet():
+    """A run that ended before its vibration saturated, below the threshold: neither squeal nor quiet, in the
+    run's verdict, in a study's row (whose network probability counts it as unknown) and in its table."""
+    from cosim.analyses.verdict import case_verdict
+
+    growing = {**SQUEALING, "spl_dba": 72.3, "response": "growing",
+               "level_from": "still growing at t = 10 s (0.51 1/s); no limit cycle within max_duration_s = 10 s"}
+    assert run_verdict(growing)["squeal"] is None
+    row = {"status": "complete", "run.spl_dba": 72.3, "run.stable": False, "run.response": "growing"}
+    assert squeals(row) is None
+    assert case_verdict(row)["squeal"] == "?" and "still growing" in case_verdict(row)["why"]
+    # the same level of a run that has stopped growing is an answer: no squeal
+    assert squeals({**row, "run.response": "sustained"}) is False
+    # and a growing run already above the threshold squeals
+    assert squeals({**row, "run.spl_dba": 85.0}) is True
 
 
 def test_the_stability_verdict_lists_the_unstable_modes_and_the_largest_gain():

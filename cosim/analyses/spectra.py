@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+#: the lowest frequency of a squeal line: below lie the rigid-body (suspension) modes, a drift of the wheelset
+#: and the slow wander of an intermittent response, not squeal
+SQUEAL_FROM_HZ = 20.0
+
 
 def amplitude_spectrum(t: np.ndarray, v: np.ndarray, last_s: float = 0.5, window_s: float = 0.25):
     """Amplitude spectrum (peak amplitude per line) of the last ``last_s`` seconds of ``v``.

@@ -24,7 +24,8 @@ from components.interface import contact_block_name, patch_suffix
 from components.io.errors import InputError
 from cosim.analyses.acoustics import band_plot, loudest_stretch, sound_files, stretch_level_dba, wheel_sound
 from cosim.analyses.response import DIED_OUT, classify_response
-from cosim.analyses.spectra import amplitude_spectrum
+from cosim.analyses.run_start import start_state
+from cosim.analyses.spectra import SQUEAL_FROM_HZ, amplitude_spectrum
 from cosim.analyses.stability import radiating_wheel
 from cosim.analyses.verdict import DEFAULT_SQUEAL_THRESHOLD_DBA, run_verdict
 from cosim.input.scenario import describe_blocks
@@ -33,7 +34,6 @@ from cosim.master.compiled_rk4 import rk4_for
 from cosim.master.fmu_block import FmuError
 from cosim.master.fmu_modes import radiation_note
 from cosim.master.integrators import ScipyIntegrator
-from cosim.master.manipulators import ForcePulse
 from cosim.master.observers import (
     LIMIT_CYCLE_REACHED,
     VIBRATION_DIED_OUT,
@@ -116,10 +116,12 @@ def diverged(reason: str | None) -> bool:
     return reason is not None and reason.startswith("divergence")
 
 
-def analyse_run(scenario, names, t, y, detectors, reason: str | None = None, saturated: bool = False) -> dict:
+def analyse_run(scenario, names, t, y, detectors, reason: str | None = None, saturated: bool | None = None) -> dict:
     """The summary of a run (``reason``: why it stopped early, None if it did not) and its spectra;
-    ``saturated``: the run went on until its limit cycle (UntilLimitCycle), whose amplitude is that of the
-    last window (not that at the detector's onset)."""
+    ``saturated``: None for a run of a given duration (a limit cycle where a detector found one); True for a run
+    until its limit cycle (UntilLimitCycle) that reached it, whose amplitude is that of the last window (not that
+    at the detector's onset); False for one that did not: a detector's steady windows early in the run (a
+    plateau of the response to the start) do not make it a limit cycle, its envelope classifies it."""
     td = scenario.time_domain
     v0 = scenario.contact.rolling_speed_m_s
     wheel = radiating_wheel(scenario)          # a third-party wheel FMU's own modes, labelled
@@ -135,9 +137,7 @@ def analyse_run(scenario, names, t, y, detectors, reason: str | None = None, sat
             f, a = amplitude_spectrum(t, _signal(names, y, ref), last, win)
             spectra[ref] = (f, a)
             if body == "wheel":
-                # the dominant line above 20 Hz: below lie the rigid-body (suspension) modes and the
-                # slow wander of an intermittent response, not squeal
-                band = f >= 20.0
+                band = f >= SQUEAL_FROM_HZ                  # the dominant line of the squeal band
                 k = int(np.flatnonzero(band)[np.argmax(a[band])]) if band.any() else 0
                 peaks[d] = (float(f[k]), float(a[k]))
     dom_dir = max(peaks, key=lambda d: peaks[d][1]) if peaks else None
@@ -170,14 +170,14 @@ def analyse_run(scenario, names, t, y, detectors, reason: str | None = None, sat
     lc = {d.signal.split(".")[-1]: d.summary() for d in detectors}
     lat = next((d for d in detectors if d.signal == "wheel.velocity_lateral"), detectors[0])
     hist = np.array([h[1] for h in lat.history]) if lat.history else np.zeros(0)
-    reached = saturated or any(d.onset_s is not None for d in detectors)
+    reached = bool(saturated) or (saturated is None and any(d.onset_s is not None for d in detectors))
     resp = classify_response(hist, lat.window, reached, diverged=diverged(reason))
     response, growth, stable = resp.kind, resp.growth_rate_per_s, resp.stable
     amp = None
     if dom_dir is not None:
         det = next((d for d in detectors if d.signal == f"wheel.{VEL[dom_dir]}"), None)
         if det is not None:
-            amp = det.history[-1][2] if saturated and det.history else det.summary()["amplitude"]
+            amp = det.history[-1][2] if saturated is not None and det.history else det.summary()["amplitude"]
     return {"dominant_frequency_hz": dom_f, "dominant_direction": dom_dir,
             "dominant_mode": wheel.labels[i_mode] if i_mode is not None else None,
             "dominant_wheel_mode_id": wheel.mode_ids[i_mode] if i_mode is not None else None,
@@ -355,13 +355,14 @@ def run_length(scenario, duration: float | None = None, until: str | None = None
 def level_source(summary: dict, detectors, until: UntilLimitCycle | None, last_s: float) -> str:
     """What the levels of a run (the spectra, RMS values and SPL of its last ``last_s``) are of: "limit cycle
     (onset t = ... s)", "still growing at t = ... s (... 1/s)", "decaying at t = ... s", ..."""
-    t1 = summary["simulated_s"]
+    skipped = (summary.get("start") or {}).get("skipped_s", 0.0)     # times in the pulse run's clock
+    t1 = summary["simulated_s"] + skipped
     kind, growth = summary.get("response"), summary.get("growth_rate_per_s")
     if until is not None and until.stopped == LIMIT_CYCLE_REACHED:
         if until.modulation is not None:
             return (f"limit cycle, modulated: peaks within {100 * until.modulation:.0f} % of their mean, steady on "
-                    f"average (onset t = {until.onset_s:.3g} s)")
-        return f"limit cycle (onset t = {until.onset_s:.3g} s)"
+                    f"average (onset t = {until.onset_s + skipped:.3g} s)")
+        return f"limit cycle (onset t = {until.onset_s + skipped:.3g} s)"
     if until is not None and until.stopped == VIBRATION_DIED_OUT:
         return f"decaying (died out at t = {t1:.3g} s)"
     short = (f"; no limit cycle within max_duration_s = {summary['max_duration_s']:g} s"
@@ -369,13 +370,10 @@ def level_source(summary: dict, detectors, until: UntilLimitCycle | None, last_s
     if kind == "limit cycle":
         dom = summary.get("dominant_direction")
         onsets = [d.onset_s for d in detectors if d.onset_s is not None and (dom is None or d.signal.endswith(dom))]
-        onset = min(onsets or [d.onset_s for d in detectors if d.onset_s is not None])
-        if until is not None:
-            return (f"not steady at t = {t1:.3g} s (steady over {detectors[0].windows} windows from t = "
-                    f"{onset:.3g} s, not over the last {until.hold_s:g} s){short}")
+        onset = min(onsets or [d.onset_s for d in detectors if d.onset_s is not None]) + skipped
         if onset > t1 - last_s + 1e-9:
             return (f"limit cycle from t = {onset:.3g} s, partly still growing: the levels are of the last "
-                    f"{last_s:g} s, from t = {max(t1 - last_s, 0.0):.3g} s")
+                    f"{last_s:g} s, from t = {max(t1 - last_s, skipped):.3g} s")
         return f"limit cycle (onset t = {onset:.3g} s)"
     if kind == "growing":
         return f"still growing at t = {t1:.3g} s" + (f" ({growth:.3g} 1/s)" if growth is not None else "") + short
@@ -424,9 +422,7 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: 
     reason = None
     try:
         res.write_text("connections.txt", system.connection_table() + "\n")
-        dist = td.disturbance
-        pulses = [ForcePulse(dist.target, dist.value, dist.start_s, dist.duration_s)]
-        system.resolve(dist.target, "input")
+        system.resolve(td.disturbance.target, "input")
         lc = td.limit_cycle
         detectors = [LimitCycleDetector(f"wheel.{VEL[d]}", lc.window_s, lc.windows, lc.tolerance,
                                         min_rms=1e-7) for d in DIRS]
@@ -441,7 +437,9 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: 
         if os.environ.get(TEST_SIGNAL_ENV, "").startswith("integration:"):
             observers.append(_SignalAtHalfTime())
         try:
-            _, stats = integrate(system, scenario, system.initial_states(), duration, observers, pulses)
+            x0, pulses, summary["start"] = start_state(system, scenario, duration)
+            _, stats = integrate(system, scenario, x0, duration - summary["start"].get("skipped_s", 0.0), observers,
+                                 pulses)
             reason = stats.reason
             if stop is not None and reason == stop.stopped:     # saturated or died out: complete
                 reason = None
@@ -468,7 +466,7 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: 
         res.write_npz("time_histories.npz", t=t, y=y, names=np.array(names))
         if len(t) > 8:
             s, spectra = analyse_run(scenario, names, t, y, detectors, reason,
-                                     saturated=stop is not None and stop.stopped == LIMIT_CYCLE_REACHED)
+                                     saturated=None if stop is None else stop.stopped == LIMIT_CYCLE_REACHED)
             summary.update(s)
             if stop is not None:     # where the run until its limit cycle found it steady (None: it did not)
                 summary["limit_cycle"].update({"saturated_from_s": stop.onset_s, "saturated_signal": stop.signal,

@@ -21,12 +21,15 @@ CRITERION_TEXT = "a time-domain run squeals when it does not decay and its SPL a
 
 
 def run_squeals(spl_dba: float | None, decays: bool | None,
-                threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA) -> bool | None:
+                threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA, response: str | None = None) -> bool | None:
     """A time-domain run squeals: it does not decay (its ``stable`` classification) and its A-weighted SPL
-    exceeds ``threshold_dba``; None without an SPL."""
+    exceeds ``threshold_dba``; None without an SPL, and None for a run whose ``response`` is "growing" below the
+    threshold: it ended before its vibration saturated, so that its level is no answer either way."""
     if spl_dba is None:
         return None
-    return bool(spl_dba > threshold_dba and not decays)
+    if spl_dba > threshold_dba and not decays:
+        return True
+    return None if response == "growing" else False
 
 
 def squeals(row: dict, threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA) -> bool | None:
@@ -35,7 +38,7 @@ def squeals(row: dict, threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA) -> b
     if row.get("status") != "complete":
         return None
     if row.get("run.spl_dba") is not None:
-        return run_squeals(row["run.spl_dba"], row.get("run.stable"), threshold_dba)
+        return run_squeals(row["run.spl_dba"], row.get("run.stable"), threshold_dba, row.get("run.response"))
     if row.get("stability.nyquist_unstable_count") is not None:
         return bool(row["stability.nyquist_unstable_count"] > 0)
     return None
@@ -52,12 +55,12 @@ def run_verdict(summary: dict, threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_D
     """The verdict of a time-domain run's summary: {squeal: True / False / None, text, criterion}."""
     s = summary
     spl, decays, response = s.get("spl_dba"), s.get("stable"), s.get("response")
-    squeal = run_squeals(spl, decays, threshold_dba)
+    squeal = run_squeals(spl, decays, threshold_dba, response)
     receiver = receiver_text(s.get("sound") or {})
     level_from = s.get("level_from") or response or "not analysed"
     if response == "diverged":
         squeal, text = None, f"no verdict: the run {level_from} (a divergence, not a level)"
-    elif squeal is None:
+    elif spl is None:
         text = "no verdict: the run is too short to give a sound level"
     elif squeal:
         text = "SQUEAL: " + squeal_text(s["dominant_frequency_hz"], s.get("dominant_mode"),
@@ -67,8 +70,8 @@ def run_verdict(summary: dict, threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_D
     elif decays:
         text = "no squeal: the vibration decays (stable)"
     elif response == "growing":
-        text = (f"no squeal yet: {level_from}, {spl:.1f} dB(A) {receiver}, below the {threshold_dba:g} dB(A) "
-                "threshold (a run until its limit cycle, --until limit_cycle, tells)")
+        text = (f"no verdict yet: {level_from}, {spl:.1f} dB(A) {receiver}, below the {threshold_dba:g} dB(A) "
+                "threshold so far (a longer run tells: --until limit_cycle, or a longer time_domain.max_duration_s)")
     else:
         text = (f"no squeal: the vibration does not decay ({level_from}) but stays at {spl:.1f} dB(A) {receiver}, "
                 f"not above the {threshold_dba:g} dB(A) threshold")
@@ -114,6 +117,9 @@ def case_verdict(row: dict, threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA)
     sq = squeals(row, threshold_dba)
     spl = row.get("run.spl_dba")
     if sq is None:
+        if spl is not None and row.get("run.response") == "growing":
+            return {"squeal": "?", **empty, "why": f"still growing at the run's end, {spl:.0f} dB(A), below "
+                                                   f"{threshold_dba:g} so far"}
         return {"squeal": "?", **empty, "why": "no time-domain level"}
     if spl is None:                                 # frequency domain only
         why = f"{row['stability.nyquist_unstable_count']} unstable closed-loop poles"

@@ -49,6 +49,11 @@ SQUEAL = Section({
                                      doc="skip a contact's time domain where the frequency domain finds no unstable "
                                          "mode (recorded in its row as skipped, with why); its verdict is then the "
                                          "frequency domain's, no squeal (a network study's default: docs/network.md)"),
+    "run_start": Field("str", default="pulse", choices=("pulse", "after_linear_growth"),
+                       doc="how each contact's time domain starts (time_domain.start): pulse, the thesis' force "
+                           "pulse; after_linear_growth, that pulse run from where its linear growth has brought "
+                           "the first unstable mode to 5 % of the steady sliding (a network study's default: "
+                           "docs/network.md)"),
     "set": Section({}, open=True, doc="overrides PATH: VALUE on every contact case (fields of a contact "
                                       "scenario, e.g. time_domain.duration_s)"),
 }, doc="the squeal model of each contact (Section 7.3.1)")

@@ -52,6 +52,11 @@ NETWORK_SQUEAL = Section({
                                        doc="skip a contact's time domain where the frequency domain finds no "
                                            "unstable mode (recorded as skipped, with why); the verdict is then "
                                            "the frequency domain's: no squeal"),
+    "run_start": replace(SQUEAL.fields["run_start"], default="after_linear_growth",
+                         doc="how each contact's time domain starts: after_linear_growth (default for a network), the "
+                             "pulse run from where its linear growth has brought the first unstable mode to 5 % of "
+                             "the steady sliding, which skips seconds of linear growth; pulse, the thesis' force "
+                             "pulse at t = 0 (cosim/analyses/run_start.py)"),
 }, doc="the squeal model of each contact (the bogie study's, Section 7.3.1)")
 
 NETWORK_SCHEMA = Section({

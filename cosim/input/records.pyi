@@ -345,6 +345,15 @@ class ContactSettingsTimeDomain:
     """fmu: the FMUs (built into the user's cache folder); native: the native blocks (the fast path); or per block,
     e.g. {wheel: fmu, rail: native, contact: native} (a third-party wheel FMU with our fast rail and contact)
     """
+    start: str
+    """pulse: the steady state kicked by the disturbance pulse (the thesis' runs); after_linear_growth: that pulse
+    run started where its linear growth has brought the first unstable mode to start_sliding_fraction of the
+    steady sliding, the state from the linearised loop (a network study's default; cosim/analyses/run_start.py)
+    """
+    start_sliding_fraction: float
+    """start: after_linear_growth: the sliding-velocity amplitude the first unstable mode has at the start, a
+    fraction of the steady |gamma0| V0 (at most a half: inside the linear range of the creep curve)
+    """
     disturbance: ContactSettingsTimeDomainDisturbance
     """a short force pulse that starts the self-excited vibration from the steady state"""
     initial_conditions: tuple[ContactSettingsTimeDomainInitialConditions, ...]
@@ -558,6 +567,11 @@ class BogieStudyFieldsSqueal:
     skipped, with why); its verdict is then the frequency domain's, no squeal (a network study's default:
     docs/network.md)
     """
+    run_start: str
+    """how each contact's time domain starts (time_domain.start): pulse, the thesis' force pulse;
+    after_linear_growth, that pulse run from where its linear growth has brought the first unstable mode to 5 %
+    of the steady sliding (a network study's default: docs/network.md)
+    """
     set: dict[str, Any]
     """overrides PATH: VALUE on every contact case (fields of a contact scenario, e.g. time_domain.duration_s)"""
     def as_dict(self) -> dict[str, Any]: ...
@@ -695,6 +709,11 @@ class NetworkFieldsSqueal:
     skip_stable_time_domain: bool
     """skip a contact's time domain where the frequency domain finds no unstable mode (recorded as skipped, with
     why); the verdict is then the frequency domain's: no squeal
+    """
+    run_start: str
+    """how each contact's time domain starts: after_linear_growth (default for a network), the pulse run from where
+    its linear growth has brought the first unstable mode to 5 % of the steady sliding, which skips seconds of
+    linear growth; pulse, the thesis' force pulse at t = 0 (cosim/analyses/run_start.py)
     """
     set: dict[str, Any]
     """overrides PATH: VALUE on every contact case (fields of a contact scenario, e.g. time_domain.duration_s)"""

@@ -185,6 +185,15 @@ CONTACT_SCHEMA = Section({
                         doc="fmu: the FMUs (built into the user's cache folder); native: the native blocks (the fast "
                             "path); or per block, e.g. {wheel: fmu, rail: native, contact: native} (a third-party "
                             "wheel FMU with our fast rail and contact)"),
+        "start": Field("str", default="pulse", choices=("pulse", "after_linear_growth"),
+                       doc="pulse: the steady state kicked by the disturbance pulse (the thesis' runs); "
+                           "after_linear_growth: that pulse run started where its linear growth has brought the "
+                           "first unstable mode to start_sliding_fraction of the steady sliding, the state from the "
+                           "linearised loop (a network study's default; cosim/analyses/run_start.py)"),
+        "start_sliding_fraction": Field("float", default=0.05, minimum=1e-6, maximum=0.5,
+                                        doc="start: after_linear_growth: the sliding-velocity amplitude the first "
+                                            "unstable mode has at the start, a fraction of the steady |gamma0| V0 "
+                                            "(at most a half: inside the linear range of the creep curve)"),
         "disturbance": Section({
             "target": Field("str", default="wheel.force_lateral", doc="input that receives the force pulse"),
             "value": Field("float", default=100.0, minimum=-1e6, maximum=1e6, unit="N",

@@ -139,7 +139,9 @@ def plan(study: BogieStudy, curvings: dict, out_dir) -> tuple[list, list]:
                                          if v.frictions is None or any(abs(mu - f) < 1e-12 for f in v.frictions)]
             for name, extra in variants:
                 case_id = f"{cid}_{contact}" + ("" if name == "base" else f"_{name}")
-                cases.append({"id": case_id, "base": str(path), "set": study_run_settings({**sq.set, **extra})})
+                start = {} if sq.run_start == "pulse" else {"time_domain.start": sq.run_start}
+                cases.append({"id": case_id, "base": str(path),
+                              "set": study_run_settings({**start, **sq.set, **extra})})
                 meta.append({**base, "id": case_id, "variant": name, "scenario": str(path)})
     return cases, meta
 

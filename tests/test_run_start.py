@@ -1,0 +1,67 @@
+"""A run started after its linear growth (time_domain.start: after_linear_growth, cosim/analyses/run_start.py).
+
+The pulse run of a weakly unstable wheel spends seconds of simulated time in linear growth, which the
+linearised loop predicts. Started where that growth has brought its first unstable mode to 5 % of the steady
+sliding, the run must be the pulse run without those seconds: the same limit cycle (frequency, level), the same
+verdict, and far less simulated time. The linearisation it starts from is the time-domain loop's own (central
+differences through the blocks): its unstable roots must be the frequency domain's closed-loop roots, an
+independent path (the analytic loop of cosim/frequency/closed_loop.py).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from cosim.analyses.run_start import unstable_modes
+from cosim.analyses.stability import run_stability
+from cosim.analyses.time_domain import build_system, run_time_domain
+from cosim.input.scenario import Scenario
+
+from .conftest import REPO
+
+SLOW_CASE = REPO / "tests" / "data" / "scenarios" / "slow_growth_R150_two_point.yaml"
+MULTI_MODE_CASE = REPO / "tests" / "data" / "scenarios" / "modulated_limit_cycle_R120.yaml"
+
+
+@pytest.mark.parametrize("case", [MULTI_MODE_CASE, SLOW_CASE], ids=["R120 one patch", "R150 two patches"])
+def test_the_time_domain_loop_linearised_has_the_frequency_domain_s_unstable_roots(tmp_path, case):
+    sc = Scenario.load(case)
+    system = build_system(sc, "native")[0]
+    lam, _, unstable = unstable_modes(system.linearize(system.initial_states()))
+    time_domain = sorted((lam[k].imag / (2 * np.pi), lam[k].real) for k in unstable)
+    s = run_stability(sc, tmp_path / "stability", plots=False, outputs="summary")
+    frequency_domain = sorted((r["frequency_hz"], r["real_per_s"]) for r in s["roots"]["full"])
+    assert len(time_domain) == len(frequency_domain) >= 1
+    for (f_t, s_t), (f_f, s_f) in zip(time_domain, frequency_domain, strict=True):
+        assert f_t == pytest.approx(f_f, rel=1e-4)
+        assert s_t == pytest.approx(s_f, rel=2e-3, abs=0.02)
+
+
+def _run(tmp_path, name, **settings):
+    sc = Scenario.load(SLOW_CASE, overrides={f"time_domain.{k}": v for k, v in settings.items()})
+    run_time_domain(sc, tmp_path / name, quiet=True, plots=False, outputs="summary", write_sound=False,
+                    until="limit_cycle", max_duration=4.0)
+    return json.loads((tmp_path / name / "summary.json").read_text())
+
+
+def test_a_run_after_its_linear_growth_is_the_pulse_run_without_it(tmp_path):
+    pulse = _run(tmp_path, "pulse")
+    skipped = _run(tmp_path, "skipped", start="after_linear_growth")
+    assert pulse["start"]["kind"] == "pulse" and pulse["limit_cycle"]["saturated_from_s"] > 1.5
+    start = skipped["start"]
+    assert start["kind"] == "after_linear_growth" and start["reached_target"]
+    assert [round(m["frequency_hz"]) for m in start["modes"]] == [1972]
+    # the skipped time is the linear growth from the pulse's amplitude to 5 % of the steady sliding
+    m = start["modes"][0]
+    grown = m["sliding_amplitude_after_pulse_m_s"] * np.exp(m["growth_rate_per_s"] * (start["skipped_s"] - 1e-4))
+    assert grown == pytest.approx(start["sliding_target_m_s"], rel=1e-6) and start["skipped_s"] > 0.8
+    # the same limit cycle, sooner
+    for s in (pulse, skipped):
+        assert s["complete"] and s["level_from"].startswith("limit cycle") and s["verdict"]["squeal"] is True
+    assert skipped["dominant_frequency_hz"] == pytest.approx(pulse["dominant_frequency_hz"], abs=2.1)
+    assert skipped["dominant_mode"] == pulse["dominant_mode"] == "(4,0)"
+    assert skipped["spl_dba"] == pytest.approx(pulse["spl_dba"], abs=0.3)
+    assert skipped["simulated_s"] < pulse["simulated_s"] - 0.8
+    # the run and the skipped time make up no more than the pulse run's time
+    assert skipped["simulated_s"] + start["skipped_s"] <= pulse["simulated_s"] + 0.2
