@@ -324,58 +324,78 @@ def bench_sweep(cases_per_worker: int = 6) -> dict:
     return out
 
 
+def _network_figures(study, folder: Path, n: int, prefix: str) -> dict:
+    """One run of the line into ``folder`` on ``n`` workers: its figures, named ``prefix``_..."""
+    import csv
+    import json
+
+    from cosim.studies.network import run_network
+
+    t0 = time.perf_counter()
+    s = run_network(study, folder, workers=n, quiet=True)
+    wall = time.perf_counter() - t0
+    # {(wheel case, analysis folder): summary}: stability/, and run/ where the time domain ran
+    summaries = {(p.parent.parent.name, p.parent.name): json.loads(p.read_text())
+                 for p in (folder / "bogie" / "cases").glob("*/*/summary.json")}
+    cases = list(summaries.values())
+    out = {f"{prefix}_curves_per_min": s["n_curves"] / wall * 60.0, f"{prefix}_wall_s": wall,
+           f"{prefix}_curving_s": s["wall_time_s_curving"],
+           f"{prefix}_stability_case_s": sum(c.get("wall_time_s", 0.0) for c in cases
+                                             if c.get("analysis") == "stability"),
+           f"{prefix}_time_domain_case_s": sum(c.get("wall_time_s", 0.0) for c in cases
+                                               if c.get("analysis") != "stability"),
+           f"{prefix}_time_domain_simulated_s": sum(c.get("simulated_s", 0.0) for c in cases
+                                                    if c.get("analysis") != "stability")}
+    # per wheel case (issue 28's compact case: its stability, and its time domain where that finds an unstable
+    # mode, until the limit cycle): the mean, and the median of those with a time domain
+    per_case = {}
+    for (case, _analysis), c in summaries.items():
+        per_case[case] = per_case.get(case, 0.0) + c.get("wall_time_s", 0.0)
+    with_run = sorted(per_case[case] for case, analysis in summaries if analysis == "run")
+    out[f"{prefix}_compact_case_mean_s"] = sum(per_case.values()) / max(len(per_case), 1)
+    out[f"{prefix}_unstable_case_median_s"] = with_run[len(with_run) // 2] if with_run else None
+    out[f"{prefix}_folder_mb"] = sum(p.stat().st_size for p in folder.rglob("*") if p.is_file()) / 2 ** 20
+    with open(folder / "curves.csv", newline="") as fh:
+        curves = list(csv.DictReader(fh))
+    out[f"{prefix}_squeal_probability"] = {c["curve_id"]: float(c["squeal_probability"]) for c in curves
+                                           if float(c["squeal_probability"]) > 0}
+    out[f"{prefix}_unknown_probability"] = {c["curve_id"]: float(c["unknown_probability"]) for c in curves
+                                            if float(c["unknown_probability"]) > 0}
+    out["network_squealing_curves"] = s["n_squealing_curves"]
+    out["network_wheel_cases"] = s["n_wheel_cases"]
+    out["network_time_domain_skipped"] = s["n_time_domain_skipped"]
+    return out
+
+
 def bench_network(workers=(1, 2)) -> dict:
     """Issue 28 item 3: the shipped example line (scenarios/example_line.yaml: 20 curves x 1 speed x 3 friction
     states, the four wheels of the leading bogie: curving by Newton, stability, the time domain where the
     frequency domain finds an unstable mode) from an empty study folder on a local cluster of 1 and of 2
     single-threaded workers, through `cosim network`'s own run_network: curves per minute each, and the speed-up.
     Before both, one curving of the line builds its patch table into the user's cache (content-keyed), so that
-    neither run pays it. Also the time of the curvings, of the stability cases and of the time-domain cases
-    (their own wall times, summed over the cases) and the study folder's size. Only with `--only network`: about
-    half an hour on this 2-core machine."""
-    import json
+    neither run pays it; and one run on 1 worker with the thesis' pulse start of every time domain
+    (``squeal.run_start: pulse``, the ``pulse_1_worker`` figures), the before of the network's default start
+    after the linear growth, in the same bench. Also the time of the curvings, of the stability cases and of the
+    time-domain cases (their own wall times, summed over the cases), the study folder's size and the curves'
+    squeal (and unknown) probabilities. Only with `--only network`: about half an hour on this 2-core machine."""
     import tempfile
 
     from cosim.analyses.curving import run_curving
     from cosim.input.bogie import load_bogie_squeal
     from cosim.input.curving import load_curving
     from cosim.input.network import load_network
-    from cosim.studies.network import operating_cases, run_network, write_bogie_study
+    from cosim.studies.network import operating_cases, write_bogie_study
 
-    study = load_network(SCENARIO_DIR / "example_line.yaml")
+    path = SCENARIO_DIR / "example_line.yaml"
+    study = load_network(path)
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         bogie = load_bogie_squeal(write_bogie_study(study, operating_cases(study)[:1], Path(tmp) / "warm"))
         run_curving(load_curving(bogie.curve_paths[0]), Path(tmp) / "warm" / "curving")
+        out.update(_network_figures(load_network(path, {"squeal.run_start": "pulse"}), Path(tmp) / "pulse", 1,
+                                    "network_pulse_1_worker"))
         for n in workers:
-            folder = Path(tmp) / f"line_{n}"
-            t0 = time.perf_counter()
-            s = run_network(study, folder, workers=n, quiet=True)
-            wall = time.perf_counter() - t0
-            # {(wheel case, analysis folder): summary}: stability/, and run/ where the time domain ran
-            summaries = {(p.parent.parent.name, p.parent.name): json.loads(p.read_text())
-                         for p in (folder / "bogie" / "cases").glob("*/*/summary.json")}
-            cases = list(summaries.values())
-            out[f"network_{n}_worker_curves_per_min"] = s["n_curves"] / wall * 60.0
-            out[f"network_{n}_worker_wall_s"] = wall
-            out[f"network_{n}_worker_curving_s"] = s["wall_time_s_curving"]
-            out[f"network_{n}_worker_stability_case_s"] = sum(c.get("wall_time_s", 0.0) for c in cases
-                                                               if c.get("analysis") == "stability")
-            out[f"network_{n}_worker_time_domain_case_s"] = sum(c.get("wall_time_s", 0.0) for c in cases
-                                                                 if c.get("analysis") != "stability")
-            # per wheel case (issue 28's compact case: its stability, and its time domain where that finds an
-            # unstable mode, until the limit cycle): the mean, and the median of those with a time domain
-            per_case = {}
-            for (case, _analysis), c in summaries.items():
-                per_case[case] = per_case.get(case, 0.0) + c.get("wall_time_s", 0.0)
-            with_run = sorted(per_case[case] for case, analysis in summaries if analysis == "run")
-            out[f"network_{n}_worker_compact_case_mean_s"] = sum(per_case.values()) / max(len(per_case), 1)
-            out[f"network_{n}_worker_unstable_case_median_s"] = (with_run[len(with_run) // 2] if with_run else None)
-            out[f"network_{n}_worker_folder_mb"] = sum(p.stat().st_size for p in folder.rglob("*")
-                                                       if p.is_file()) / 2 ** 20
-            out["network_squealing_curves"] = s["n_squealing_curves"]
-            out["network_wheel_cases"] = s["n_wheel_cases"]
-            out["network_time_domain_skipped"] = s["n_time_domain_skipped"]
+            out.update(_network_figures(study, Path(tmp) / f"line_{n}", n, f"network_{n}_worker"))
     if len(workers) == 2:
         out["network_speedup_2_workers"] = (out[f"network_{workers[1]}_worker_curves_per_min"]
                                             / out[f"network_{workers[0]}_worker_curves_per_min"])
