@@ -87,6 +87,9 @@ BOGIE_SQUEAL_SCHEMA = Section({
                                    "curving's Figures 3-17 and 3-20; false: each curving scenario's own solver "
                                    "(default Newton, well under a second: a network study's choice). The steady "
                                    "states are the same"),
+    "plots": Field("bool", default=True,
+                   doc="draw squeal_table.png, bogie_example.png and curving_comparison.png; false: the tables and "
+                       "the report without them (a network study's choice: it draws its own network.png)"),
     "contact_table": Field("str", nullable=True, default=None,
                            doc="a curving-results file (kind: curving_results, the layout of "
                                "components/data/thesis_curving_results.yaml) relative to this file; null: the "

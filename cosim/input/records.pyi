@@ -629,6 +629,10 @@ class BogieStudyFields:
     settling histories draw Figure 3-21 and each curving's Figures 3-17 and 3-20; false: each curving scenario's
     own solver (default Newton, well under a second: a network study's choice). The steady states are the same
     """
+    plots: bool
+    """draw squeal_table.png, bogie_example.png and curving_comparison.png; false: the tables and the report
+    without them (a network study's choice: it draws its own network.png)
+    """
     contact_table: str | None
     """a curving-results file (kind: curving_results, the layout of components/data/thesis_curving_results.yaml)
     relative to this file; null: the thesis' Tables 7-1/7-2 shipped with the package

@@ -210,9 +210,10 @@ def run_bogie_squeal(study: BogieStudy, out_dir, scheduler: str | None = None, w
     res.write_text("tables.md", md)
 
     res.write_text("table.html", cases_html(table, thr))
-    plot_squeal_tables(res, study, table)
-    plot_example(res, study, table, out)
-    plot_curving_comparison(res, study, curvings, out)
+    if study.plots:
+        plot_squeal_tables(res, study, table)
+        plot_example(res, study, table, out)
+        plot_curving_comparison(res, study, curvings, out)
     failed = [{"id": e["id"], "reason": e.get("reason")} for e in table if e.get("status") != "complete"]
     summary = {"analysis": "bogie_squeal", "title": study.title, "squeal_threshold_dBA": thr,
                "verdict": bogie_verdict(table, thr),

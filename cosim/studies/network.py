@@ -122,6 +122,7 @@ def write_bogie_study(study: NetworkStudy, cases: list[dict], out: Path) -> Path
              "frictions": sorted({f.mu0 for f in study.frictions}),
              "contacts": list(study.contacts), "contact_model": study.contact_model,
              "curving_histories": False,           # the curves' own solver: Newton
+             "plots": False,                       # its own network.png: the bogie plots are serial client time
              # the network's squeal section is the bogie study's (its defaults aside): every field passed on
              "squeal": {k: dict(getattr(sq, k)) if k == "set" else getattr(sq, k) for k in SQUEAL.fields}}
     path = out / "bogie_study.yaml"
