@@ -65,3 +65,24 @@ def test_a_run_after_its_linear_growth_is_the_pulse_run_without_it(tmp_path):
     assert skipped["simulated_s"] < pulse["simulated_s"] - 0.8
     # the run and the skipped time make up no more than the pulse run's time
     assert skipped["simulated_s"] + start["skipped_s"] <= pulse["simulated_s"] + 0.2
+
+
+def test_a_run_whose_start_could_not_skip_its_whole_linear_growth_is_still_growing():
+    """A mode growing at 0.36 1/s from a pulse's 1.4e-5 m/s does not reach 5 % of the sliding within 10 s: the run
+    starts at 9.5 s and its 0.5 s are too short to measure the growth (its envelope looks sustained). The
+    linearised loop's rate says it is still growing: no verdict below the threshold, as the 10 s pulse run."""
+    from cosim.analyses.run_start import still_linear
+    from cosim.analyses.verdict import run_squeals
+
+    start = {"kind": "after_linear_growth", "skipped_s": 9.5, "reached_target": False,
+             "modes": [{"frequency_hz": 72.6, "growth_rate_per_s": 0.36}]}
+    run = {"start": start, "response": "sustained", "stable": False, "growth_rate_per_s": -0.03, "spl_dba": 5.4,
+           "limit_cycle": {"reached": False}}
+    changed = {**run, **still_linear(run)}
+    assert changed["response"] == "growing" and changed["growth_rate_per_s"] == 0.36
+    assert run_squeals(changed["spl_dba"], changed["stable"], 80.0, changed["response"]) is None
+    # a run that decayed, or saturated below the target all the same, keeps its own answer; so does a full start
+    for other in ({"response": "decaying", "stable": True},
+                  {"limit_cycle": {"reached": True}, "response": "limit cycle"},
+                  {"start": {**start, "reached_target": True}}):
+        assert still_linear({**run, **other}) == {}

@@ -131,4 +131,17 @@ def start_state(system, scenario, duration: float) -> tuple[np.ndarray, list, di
                    "reached_target": bool(wait >= float(min(waits))), "modes": modes}
 
 
-__all__ = ["UNSTABLE_RELATIVE_TOLERANCE", "unstable_modes", "start_state"]
+def still_linear(summary: dict) -> dict:
+    """The response of a run whose start could not skip the whole linear growth (``reached_target`` false: its
+    first unstable mode still below the target at the latest start, ``max_duration_s`` - ``last_s``), unless it
+    decayed, diverged or saturated all the same: "growing" at the linearised loop's rate, which its last
+    ``last_s`` are too short to measure (the pulse run, 10 s long, measures it). {} for every other run."""
+    start = summary.get("start") or {}
+    if start.get("reached_target") is not False or summary.get("response") in ("decaying", "diverged") or \
+            (summary.get("limit_cycle") or {}).get("reached"):         # a limit cycle below the target: kept
+        return {}
+    return {"response": "growing", "stable": False,
+            "growth_rate_per_s": max(m["growth_rate_per_s"] for m in start["modes"])}
+
+
+__all__ = ["UNSTABLE_RELATIVE_TOLERANCE", "unstable_modes", "start_state", "still_linear"]

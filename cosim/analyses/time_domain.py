@@ -24,7 +24,7 @@ from components.interface import contact_block_name, patch_suffix
 from components.io.errors import InputError
 from cosim.analyses.acoustics import band_plot, loudest_stretch, sound_files, stretch_level_dba, wheel_sound
 from cosim.analyses.response import DIED_OUT, classify_response
-from cosim.analyses.run_start import start_state
+from cosim.analyses.run_start import start_state, still_linear
 from cosim.analyses.spectra import SQUEAL_FROM_HZ, amplitude_spectrum
 from cosim.analyses.stability import radiating_wheel
 from cosim.analyses.verdict import DEFAULT_SQUEAL_THRESHOLD_DBA, run_verdict
@@ -468,6 +468,7 @@ def run_time_domain(scenario, out_dir, *, duration: float | None = None, until: 
             s, spectra = analyse_run(scenario, names, t, y, detectors, reason,
                                      saturated=None if stop is None else stop.stopped == LIMIT_CYCLE_REACHED)
             summary.update(s)
+            summary.update(still_linear(summary))
             if stop is not None:     # where the run until its limit cycle found it steady (None: it did not)
                 summary["limit_cycle"].update({"saturated_from_s": stop.onset_s, "saturated_signal": stop.signal,
                                                "modulation": stop.modulation})
