@@ -54,8 +54,8 @@ def test_the_example_compares_the_class158_wheel_with_one_damped_ten_times(tmp_p
     for w in (base, damped):
         unstable_hz = [float(m.split()[1]) for m in w["unstable_modes"]]
         assert min(abs(w["dominant_frequency_hz"] - f) for f in unstable_hz) < LINE_AT_UNSTABLE_HZ
-        # a growing run squeals above 80 dB(A); below it, it has no answer yet (its level is not saturated)
-        assert w["squeals"] is (True if w["spl_dba"] > 80.0 else None)
+        # a growing run squeals above 80 dB(A); below it, it does not, or has no answer yet
+        assert (w["squeals"] is True) == (w["spl_dba"] > 80.0)
         assert w["level_from"].startswith("still growing")   # 0.2 s: the run says its level is not saturated
         assert w["verdict"] in r.stdout
 

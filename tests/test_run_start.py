@@ -72,7 +72,7 @@ def test_a_run_whose_start_could_not_skip_its_whole_linear_growth_is_still_growi
     starts at 9.5 s and its 0.5 s are too short to measure the growth (its envelope looks sustained). The
     linearised loop's rate says it is still growing: no verdict below the threshold, as the 10 s pulse run."""
     from cosim.analyses.run_start import still_linear
-    from cosim.analyses.verdict import run_squeals
+    from cosim.analyses.verdict import run_verdict
 
     start = {"kind": "after_linear_growth", "skipped_s": 9.5, "reached_target": False,
              "modes": [{"frequency_hz": 72.6, "growth_rate_per_s": 0.36}]}
@@ -80,7 +80,9 @@ def test_a_run_whose_start_could_not_skip_its_whole_linear_growth_is_still_growi
            "limit_cycle": {"reached": False}}
     changed = {**run, **still_linear(run)}
     assert changed["response"] == "growing" and changed["growth_rate_per_s"] == 0.36
-    assert run_squeals(changed["spl_dba"], changed["stable"], 80.0, changed["response"]) is None
+    # 5.4 dB(A) growing at 0.36 1/s: no squeal within another 10 s; at 72 dB(A), still open
+    assert run_verdict({**changed, "max_duration_s": 10.0})["squeal"] is False
+    assert run_verdict({**changed, "max_duration_s": 10.0, "spl_dba": 72.0})["squeal"] is None
     # a run that decayed, or saturated below the target all the same, keeps its own answer; so does a full start
     for other in ({"response": "decaying", "stable": True},
                   {"limit_cycle": {"reached": True}, "response": "limit cycle"},

@@ -75,7 +75,7 @@ def test_the_row_of_each_analysis_has_its_columns_in_order(fake_analyses):
         ("stability.max_gain_hz", 1234.5), ("stability.max_gain", 3.25), ("stability.max_gain_mode", "(0,3) axial"),
         ("run.dominant_frequency_hz", 1500.0), ("run.dominant_mode", "(0,3) axial"), ("run.stable", False),
         ("run.dominant_direction", "lateral"), ("run.response", "limit cycle"), ("run.limit_cycle", True),
-        ("run.spl_dba", 95.5),
+        ("run.spl_dba", 95.5), ("run.undecided", False),
         ("mitigate.threshold", 4.25), ("mitigate.stable_side", "above"), ("mitigate.current_value", 1.0),
         ("mitigate.current_stable", False), ("mitigate.never_stable", False), ("mitigate.n_boundaries", 2),
         ("mitigate.last_unstable_mode", "(0,2) axial"), ("mitigate.last_unstable_hz", 512.0),
@@ -113,7 +113,7 @@ def test_missing_fields_are_empty_cells_and_quiet_cases_lose_their_sounds(fake_a
         ("mitigate.squeals_over_range", None), ("mitigate.creepages", None),
         ("run.dominant_frequency_hz", 800.0), ("run.dominant_mode", None), ("run.stable", True),
         ("run.dominant_direction", None), ("run.response", None), ("run.limit_cycle", None),
-        ("run.spl_dba", 62.0)]
+        ("run.spl_dba", 62.0), ("run.undecided", False)]
     assert calls["mitigate"] == ("Scenario", "mitigate", ("damping",), {"value_range": None, "confirm": True,
                                                                         "quiet": True, "squeal_threshold_dba": 80.0})
     assert calls["run"][3] == {"quiet": True, "outputs": "full", "write_sound": True, "squeal_threshold_dba": 80.0}

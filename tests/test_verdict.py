@@ -48,6 +48,8 @@ def test_a_squealing_run_says_frequency_mode_direction_level_and_receiver():
     ({"stable": True, "response": "decaying"}, "no squeal: the vibration decays (stable)"),
     ({"spl_dba": 47.0, "response": "growing", "level_from": "still growing at t = 0.3 s"},
      "no verdict yet: still growing at t = 0.3 s, 47.0 dB(A)"),
+    ({"spl_dba": 47.0, "response": "growing", "level_from": "still growing at t = 0.3 s", "growth_rate_per_s": 2.0,
+      "duration_s": 0.3}, "no squeal: still growing at t = 0.3 s, but at 47.0 dB(A)"),
     ({"spl_dba": 47.0, "response": "intermittent", "level_from": "intermittent, not steady, at t = 1 s"},
      "no squeal: the vibration does not decay (intermittent, not steady, at t = 1 s) but stays at 47.0 dB(A)"),
     ({"response": "diverged", "level_from": "diverged at t = 0.1 s"}, "no verdict: the run diverged at t = 0.1 s"),
@@ -59,19 +61,26 @@ def test_a_run_that_does_not_squeal_says_why(changes, start):
 
 
 def test_a_run_still_growing_below_the_threshold_has_no_verdict_yet():
-    """A run that ended before its vibration saturated, below the threshold: neither squeal nor quiet, in the
-    run's verdict, in a study's row (whose network probability counts it as unknown) and in its table."""
+    """A run that ended before its vibration saturated, below the threshold, growing fast enough to pass it within
+    another run's length: neither squeal nor quiet, in the run's verdict, in a study's row (whose network
+    probability counts it as unknown) and in its table. One too weak to pass it at that growth does not squeal."""
     from cosim.analyses.verdict import case_verdict
 
-    growing = {**SQUEALING, "spl_dba": 72.3, "response": "growing",
+    growing = {**SQUEALING, "spl_dba": 72.3, "response": "growing", "growth_rate_per_s": 0.51, "max_duration_s": 10.0,
                "level_from": "still growing at t = 10 s (0.51 1/s); no limit cycle within max_duration_s = 10 s"}
-    assert run_verdict(growing)["squeal"] is None
-    row = {"status": "complete", "run.spl_dba": 72.3, "run.stable": False, "run.response": "growing"}
+    v = run_verdict(growing)
+    assert v["squeal"] is None and v["undecided"] and v["text"].startswith("no verdict yet")
+    row = {"status": "complete", "run.spl_dba": 72.3, "run.stable": False, "run.response": "growing",
+           "run.undecided": True}
     assert squeals(row) is None
     assert case_verdict(row)["squeal"] == "?" and "still growing" in case_verdict(row)["why"]
-    # the same level of a run that has stopped growing is an answer: no squeal
-    assert squeals({**row, "run.response": "sustained"}) is False
-    # and a growing run already above the threshold squeals
+    # 5 dB(A) growing at 0.36 1/s gains 31 dB in another 10 s: far below 80 dB(A), no squeal
+    weak = run_verdict({**growing, "spl_dba": 5.4, "growth_rate_per_s": 0.36})
+    assert weak["squeal"] is False and not weak["undecided"] and weak["text"].startswith("no squeal")
+    # a growth rate not known: undecided
+    assert run_verdict({**growing, "growth_rate_per_s": None})["squeal"] is None
+    # the same level of a run that has stopped growing is an answer: no squeal; above the threshold it squeals
+    assert squeals({**row, "run.response": "sustained", "run.undecided": False}) is False
     assert squeals({**row, "run.spl_dba": 85.0}) is True
 
 

@@ -280,6 +280,15 @@ def read_text_file(path: str | Path) -> str:
     return text
 
 
+#: PyYAML's safe dumper with libyaml's emitter where PyYAML has it (the same text, five times faster)
+_FAST_SAFE_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+def safe_dump_text(data: Any, **options) -> str:
+    """``yaml.safe_dump(data, **options)``, through libyaml's emitter where available: the same text."""
+    return yaml.dump(data, Dumper=_FAST_SAFE_DUMPER, **options)
+
+
 def dump_yaml(data: Any) -> str:
     """YAML text with floats that PyYAML reads back as floats (1.0e+05, not 1e5)."""
 
@@ -304,4 +313,4 @@ def dump_yaml(data: Any) -> str:
 
 __all__ = ["MAX_FILE_BYTES", "MAX_TEXT_CHARS", "MAX_SET_VALUE_CHARS", "MAX_NODES", "MAX_ALIAS_NODES", "MAX_DEPTH",
            "MAX_INT_CHARS", "format_path", "YamlDocument", "read_yaml_text", "read_yaml_value", "check_regular_file",
-           "read_yaml", "dump_yaml"]
+           "read_yaml", "safe_dump_text", "dump_yaml"]

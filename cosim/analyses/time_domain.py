@@ -583,7 +583,7 @@ def summary_row(summary: dict) -> dict:
             "dominant_mode": summary.get("dominant_mode"), "stable": summary.get("stable"),
             "dominant_direction": summary.get("dominant_direction"), "response": summary.get("response"),
             "limit_cycle": summary.get("limit_cycle", {}).get("reached"),
-            "spl_dba": summary.get("spl_dba")}
+            "spl_dba": summary.get("spl_dba"), "undecided": (summary.get("verdict") or {}).get("undecided", False)}
 
 
 __all__ = ["DIRS", "VEL", "MAX_SAMPLES", "MAX_STEPS", "RunFailed", "build_system", "scenario_fmu_paths",

@@ -13,6 +13,8 @@ the console, report.html and a user's script read one answer.
 
 from __future__ import annotations
 
+import math
+
 from cosim.input.bogie import DEFAULT_SQUEAL_THRESHOLD_DBA
 from cosim.output.report import receiver_text
 
@@ -20,25 +22,40 @@ from cosim.output.report import receiver_text
 CRITERION_TEXT = "a time-domain run squeals when it does not decay and its SPL at the receiver exceeds {thr:g} dB(A)"
 
 
+def undecided(spl_dba: float | None, response: str | None, growth_rate_per_s: float | None, horizon_s: float | None,
+              threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA) -> bool:
+    """A run still growing at its end, below the threshold, that would pass it if it went on growing as fast for
+    another ``horizon_s`` (its own length, ``max_duration_s`` or ``duration_s``): its level is no answer either way.
+    The linear growth bounds the growth of a self-excited mode (the friction's saturation only slows it), so one
+    that would stay below the threshold even so does not squeal within twice the run's horizon. A growth rate or a
+    horizon not known: undecided."""
+    if response != "growing" or spl_dba is None or spl_dba > threshold_dba:
+        return False
+    if growth_rate_per_s is None or horizon_s is None:
+        return True
+    return spl_dba + 20.0 * math.log10(math.e) * max(growth_rate_per_s, 0.0) * horizon_s > threshold_dba
+
+
 def run_squeals(spl_dba: float | None, decays: bool | None,
-                threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA, response: str | None = None) -> bool | None:
+                threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA, still_open: bool = False) -> bool | None:
     """A time-domain run squeals: it does not decay (its ``stable`` classification) and its A-weighted SPL
-    exceeds ``threshold_dba``; None without an SPL, and None for a run whose ``response`` is "growing" below the
-    threshold: it ended before its vibration saturated, so that its level is no answer either way."""
+    exceeds ``threshold_dba``; None without an SPL, and None for a run ``still_open`` below the threshold (one
+    still growing that may pass it: ``undecided``)."""
     if spl_dba is None:
         return None
     if spl_dba > threshold_dba and not decays:
         return True
-    return None if response == "growing" else False
+    return None if still_open else False
 
 
 def squeals(row: dict, threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA) -> bool | None:
     """True / False for a complete case (a results row with ``run.spl_dba``, ``run.stable`` or
-    ``stability.nyquist_unstable_count``), None when it is not complete or has neither."""
+    ``stability.nyquist_unstable_count``), None when it is not complete or has neither, or its run is
+    ``run.undecided`` (still growing below the threshold, fast enough to pass it)."""
     if row.get("status") != "complete":
         return None
     if row.get("run.spl_dba") is not None:
-        return run_squeals(row["run.spl_dba"], row.get("run.stable"), threshold_dba, row.get("run.response"))
+        return run_squeals(row["run.spl_dba"], row.get("run.stable"), threshold_dba, bool(row.get("run.undecided")))
     if row.get("stability.nyquist_unstable_count") is not None:
         return bool(row["stability.nyquist_unstable_count"] > 0)
     return None
@@ -55,7 +72,9 @@ def run_verdict(summary: dict, threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_D
     """The verdict of a time-domain run's summary: {squeal: True / False / None, text, criterion}."""
     s = summary
     spl, decays, response = s.get("spl_dba"), s.get("stable"), s.get("response")
-    squeal = run_squeals(spl, decays, threshold_dba, response)
+    horizon = s.get("max_duration_s") or s.get("duration_s")
+    open_ = undecided(spl, response, s.get("growth_rate_per_s"), horizon, threshold_dba)
+    squeal = run_squeals(spl, decays, threshold_dba, open_)
     receiver = receiver_text(s.get("sound") or {})
     level_from = s.get("level_from") or response or "not analysed"
     if response == "diverged":
@@ -69,13 +88,17 @@ def run_verdict(summary: dict, threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_D
             text += f"; {level_from}"
     elif decays:
         text = "no squeal: the vibration decays (stable)"
-    elif response == "growing":
+    elif open_:
         text = (f"no verdict yet: {level_from}, {spl:.1f} dB(A) {receiver}, below the {threshold_dba:g} dB(A) "
                 "threshold so far (a longer run tells: --until limit_cycle, or a longer time_domain.max_duration_s)")
+    elif response == "growing":
+        text = (f"no squeal: {level_from}, but at {spl:.1f} dB(A) {receiver}: growing as fast for another "
+                f"{horizon:g} s it would stay below the {threshold_dba:g} dB(A) threshold")
     else:
         text = (f"no squeal: the vibration does not decay ({level_from}) but stays at {spl:.1f} dB(A) {receiver}, "
                 f"not above the {threshold_dba:g} dB(A) threshold")
-    return {"squeal": squeal, "text": text, "criterion": CRITERION_TEXT.format(thr=threshold_dba)}
+    return {"squeal": squeal, "text": text, "criterion": CRITERION_TEXT.format(thr=threshold_dba),
+            "undecided": bool(open_)}
 
 
 def _mode(entry: dict) -> str:
@@ -117,7 +140,7 @@ def case_verdict(row: dict, threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA)
     sq = squeals(row, threshold_dba)
     spl = row.get("run.spl_dba")
     if sq is None:
-        if spl is not None and row.get("run.response") == "growing":
+        if spl is not None and row.get("run.undecided"):
             return {"squeal": "?", **empty, "why": f"still growing at the run's end, {spl:.0f} dB(A), below "
                                                    f"{threshold_dba:g} so far"}
         return {"squeal": "?", **empty, "why": "no time-domain level"}
@@ -137,5 +160,5 @@ def case_verdict(row: dict, threshold_dba: float = DEFAULT_SQUEAL_THRESHOLD_DBA)
                                             f"not above {threshold_dba:g}"}
 
 
-__all__ = ["DEFAULT_SQUEAL_THRESHOLD_DBA", "CRITERION_TEXT", "run_squeals", "squeals", "squeal_text", "run_verdict",
-           "stability_verdict", "case_verdict"]
+__all__ = ["DEFAULT_SQUEAL_THRESHOLD_DBA", "CRITERION_TEXT", "undecided", "run_squeals", "squeals", "squeal_text",
+           "run_verdict", "stability_verdict", "case_verdict"]

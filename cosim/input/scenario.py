@@ -12,14 +12,12 @@ from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
-import yaml
-
 from components.contact import ContactModel, FallingFriction
 from components.contact.hertz import hertz_stiffness_from_ellipse
 from components.curving.vehicle import CONTACTS
 from components.io.errors import InputError, short_repr
 from components.io.schema import Field, ListOf, Section, record_class, typed, validate
-from components.io.yamlio import YamlDocument, read_yaml, read_yaml_text
+from components.io.yamlio import YamlDocument, read_yaml, read_yaml_text, safe_dump_text
 from components.structures.modal import ModalStructure
 from components.structures.wheel import prepare_wheel
 from cosim.input.blocks import BLOCK_KINDS, BLOCK_ROLES, block_kinds, describe_blocks
@@ -365,7 +363,7 @@ class Scenario:
                     raise doc.error(("contact", "second_patch"), f"a second patch needs the {body} definition: "
                                     f"{body}.fmu names an FMU, which has one contact point")
         definitions = read_definitions(doc, data, path.parent, known)
-        sc = cls(data, path, yaml.safe_dump(doc.data, sort_keys=False), doc, definitions)
+        sc = cls(data, path, safe_dump_text(doc.data, sort_keys=False), doc, definitions)
         for i in range(len(sc.patches())):
             sc.contact_model(i)              # the contact's own checks
         return sc

@@ -25,10 +25,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from components.curving.vehicle import find_contacts
 from components.curving.wheelset import STEEL_POISSON, STEEL_SHEAR_MODULUS
+from components.io.yamlio import safe_dump_text
 from cosim.analyses.time_domain import study_run_settings
 from cosim.input.bogie import BogieStudy
 from cosim.input.curving import load_curving
@@ -128,7 +128,7 @@ def plan(study: BogieStudy, curvings: dict, out_dir) -> tuple[list, list]:
                 curving=None if s.get("tabulated") else {"scenario": str(cpath), "overrides": curving_overrides(study),
                                                          "contact": contact}, second_patch=second)
             path = scen_dir / f"{cid}_{contact}.yaml"
-            text = HEADER + yaml.safe_dump(doc, sort_keys=False)
+            text = HEADER + safe_dump_text(doc, sort_keys=False)
             if not path.exists() or path.read_text() != text:
                 path.write_text(text)      # a changed file makes its cases run again (their key)
             base["squeal_creepages"] = doc["contact"]["creepages"]

@@ -49,6 +49,7 @@ from pathlib import Path
 
 from components.io.errors import InputError
 from components.io.shipped import DATA_DIR
+from components.io.yamlio import safe_dump_text
 from components.structures.definitions import resolve_definition_path
 from cosim.input.scenario import Scenario
 from cosim.version import __version__
@@ -314,9 +315,8 @@ def run_scenario_task(task: ScenarioTask, blobs: dict) -> dict:
             for field, path in local.items():
                 body, name = field.split(".")
                 data[body][name] = str(path)
-            import yaml
 
-            sc = Scenario.from_text(yaml.safe_dump(data, sort_keys=False), task.name, base_dir=work)
+            sc = Scenario.from_text(safe_dump_text(data, sort_keys=False), task.name, base_dir=work)
             row = {"status": "complete", "reason": None,
                    **run_analyses(sc, work, task.analyses, task.outputs, task.options)}
         except Exception as exc:  # noqa: BLE001 - a failing case is a row with its reason, the study goes on
@@ -387,11 +387,20 @@ class Job:
     blobs: dict | None = None          # {sha256: bytes} of the files it needs (scattered once)
 
 
+#: a local cluster shares the machine's cores with its client: no statistical profiler in the workers (a stack
+#: sample every 10 ms), no GIL sampling every 1 ms, the system monitor every 2 s rather than 0.5 s (the dashboard's
+#: graphs are coarser). A cluster of the user's (``--scheduler``) keeps its own settings.
+LOCAL_CLUSTER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.system-monitor.gil.enabled":
+                        False, "distributed.admin.system-monitor.interval": "2s"}
+
+
 @contextmanager
 def dask_client(scheduler: str | None = None, workers: int | None = None, n_tasks: int | None = None,
                 quiet: bool = True):
     """A Dask client: on ``scheduler``, or on a local cluster of single-threaded worker processes (one per
-    core, no more than ``n_tasks``) that is stopped afterwards. Prints the dashboard's address."""
+    core, no more than ``n_tasks``, with LOCAL_CLUSTER_CONFIG) that is stopped afterwards. Prints the dashboard's
+    address."""
+    import dask
     from dask.distributed import Client, LocalCluster
 
     cluster = None
@@ -399,8 +408,9 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, n_task
         client = Client(scheduler)
     else:
         n = workers or max(1, min(os.cpu_count() or 1, n_tasks or os.cpu_count() or 1))
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
-        client = Client(cluster)
+        with dask.config.set(LOCAL_CLUSTER_CONFIG):        # the workers take a copy of it
+            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
+            client = Client(cluster)
     if not quiet:
         n_workers = len(client.scheduler_info().get("workers", {}))
         print(f"Dask: {client.scheduler.address} with {n_workers} worker(s); dashboard {client.dashboard_link}",
@@ -530,5 +540,6 @@ def execute(cases: list, base_path, out_dir, analyses, scheduler: str | None = N
 __all__ = ["FILE_FIELDS", "DONE", "content_key", "sha256", "shipped_data_key", "package_key", "CaseAnalysis",
            "CASE_ANALYSES", "register_case_analysis", "keep_squealing_sounds", "case_analysis", "ScenarioTask",
            "scenario_task", "run_analyses", "run_scenario_task", "folder_as_data", "case_workspace", "completed",
-           "write_case", "Job", "dask_client", "StudyProgress", "split_completed", "run_jobs", "scenario_jobs",
+           "write_case", "Job", "LOCAL_CLUSTER_CONFIG", "dask_client", "StudyProgress", "split_completed", "run_jobs",
+           "scenario_jobs",
            "execute"]

@@ -34,8 +34,7 @@ import math
 import time
 from pathlib import Path
 
-import yaml
-
+from components.io.yamlio import safe_dump_text
 from cosim.analyses.verdict import CRITERION_TEXT, case_verdict
 from cosim.input.bogie import SQUEAL, load_bogie_squeal
 from cosim.input.curving import curving_document
@@ -115,7 +114,7 @@ def write_bogie_study(study: NetworkStudy, cases: list[dict], out: Path) -> Path
         doc = curving_document(fields, source=f"{study.file} (curves {study.curves_file})")
         doc["title"] = (f"{study.vehicle.parameters}, R {c.radius_m:g} m, cant {c.cant_deg:g} deg, "
                         f"{case['speed_m_s']:g} m/s, 1:{c.rail_inclination:g}")
-        _write(folder / f"{name}.yaml", HEADER + yaml.safe_dump(doc, sort_keys=False))
+        _write(folder / f"{name}.yaml", HEADER + safe_dump_text(doc, sort_keys=False))
     sq = study.squeal
     bogie = {"title": f"{study.title}: the bogie squeal cases", "source": study.source, "kind": "bogie_squeal",
              "curves": [f"curves/{n}.yaml" for n in names],
@@ -126,7 +125,7 @@ def write_bogie_study(study: NetworkStudy, cases: list[dict], out: Path) -> Path
              # the network's squeal section is the bogie study's (its defaults aside): every field passed on
              "squeal": {k: dict(getattr(sq, k)) if k == "set" else getattr(sq, k) for k in SQUEAL.fields}}
     path = out / "bogie_study.yaml"
-    _write(path, HEADER + yaml.safe_dump(bogie, sort_keys=False))
+    _write(path, HEADER + safe_dump_text(bogie, sort_keys=False))
     return path
 
 
