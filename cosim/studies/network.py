@@ -345,6 +345,7 @@ def run_network(study: NetworkStudy, out_dir, scheduler: str | None = None, work
                "squeal_threshold_dBA": study.squeal.squeal_threshold_dBA, "contact_model": study.contact_model,
                "n_curves": len(study.line_curves), "n_operating_cases": len(cases), "n_curvings": n_curvings,
                "n_wheel_cases": len(rows), "n_failed": len(failed), "n_time_domain_skipped": skipped,
+               "n_undecided": sum(1 for r in rows if r["status"] == "complete" and r["squeal"] is None),
                "n_squealing_curves": sum(1 for c in curves if c["squeal_probability"] > 0),
                "radius_thresholds": radius_thresholds(study, rows),
                "curves": curves, "bogie_study": "bogie/summary.json",
@@ -367,7 +368,8 @@ def summary_text(s: dict, out) -> str:
                      + ("-" if loud is None else f"{loud:g} m") + ", smallest quiet radius above it "
                      + ("-" if quiet is None else f"{quiet:g} m"))
     lines.append(f"{s['n_operating_cases']} operating cases, {s['n_wheel_cases']} wheel cases "
-                 f"({s['n_time_domain_skipped']} time domains skipped as stable, {s['n_failed']} without a verdict); "
+                 f"({s['n_time_domain_skipped']} time domains skipped as stable, {s['n_failed']} failed, "
+                 f"{s['n_undecided']} still growing below the threshold without a verdict); "
                  f"curves.csv, cases.csv, network.png, report.html in {out}")
     return "\n".join(lines)
 
