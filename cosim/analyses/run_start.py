@@ -101,7 +101,13 @@ def start_state(system, scenario, duration: float) -> tuple[np.ndarray, list, di
                                              "Hz up (a slow drift of a rigid mode is no squeal): started at the "
                                              "pulse"}
     xp, t_pulse = _pulse_state(system, a, x0, dist)
-    c = solve(vec, xp.astype(complex))                  # modal coordinates of the state after the pulse
+    try:
+        c = solve(vec, xp.astype(complex))              # modal coordinates of the state after the pulse
+    except np.linalg.LinAlgError:
+        c = np.full(len(lam), np.nan)
+    if not np.all(np.isfinite(c[unstable])):            # a defective eigenbasis (e.g. a double rigid-body root)
+        return x0, pulse, {**record, "why": "the linearised loop's modes are no basis of its states (a defective "
+                                             "eigenvalue): started at the pulse"}
     v0 = scenario.contact.rolling_speed_m_s
     g1, g2, _ = scenario.steady_creepages(0)
     target = td.start_sliding_fraction * float(np.hypot(g1, g2)) * v0
