@@ -36,10 +36,8 @@ from scipy.linalg import expm, solve
 
 from components.interface import contact_block_name
 from cosim.analyses.spectra import SQUEAL_FROM_HZ
+from cosim.frequency.nyquist import unstable_mask
 from cosim.master.manipulators import ForcePulse
-
-#: an eigenvalue of the linearised loop is unstable above this relative real part (as the frequency domain's count)
-UNSTABLE_RELATIVE_TOLERANCE = 1e-9
 
 
 def _sliding(system, scenario, x: np.ndarray) -> np.ndarray:
@@ -57,11 +55,11 @@ def _sliding(system, scenario, x: np.ndarray) -> np.ndarray:
 
 
 def unstable_modes(a: np.ndarray, from_hz: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """All eigenvalues and eigenvectors of ``a``, and the indices of the unstable ones (Re > 0; one of each
-    complex pair: Im >= 0) of at least ``from_hz``, fastest growing first."""
+    """All eigenvalues and eigenvectors of ``a``, and the indices of the unstable ones (the frequency domain's
+    criterion, cosim.frequency.nyquist.unstable_mask; one of each complex pair: Im >= 0) of at least ``from_hz``,
+    fastest growing first."""
     lam, vec = np.linalg.eig(a)
-    idx = np.flatnonzero((lam.real > UNSTABLE_RELATIVE_TOLERANCE * np.maximum(np.abs(lam), 1.0)) & (lam.imag >= 0)
-                         & (lam.imag >= 2 * np.pi * from_hz))
+    idx = np.flatnonzero(unstable_mask(lam) & (lam.imag >= 0) & (lam.imag >= 2 * np.pi * from_hz))
     return lam, vec, idx[np.argsort(-lam.real[idx])]
 
 
@@ -150,4 +148,4 @@ def still_linear(summary: dict) -> dict:
             "growth_rate_per_s": max(m["growth_rate_per_s"] for m in start["modes"])}
 
 
-__all__ = ["UNSTABLE_RELATIVE_TOLERANCE", "unstable_modes", "start_state", "still_linear"]
+__all__ = ["unstable_modes", "start_state", "still_linear"]

@@ -243,11 +243,15 @@ def analyse(blocks: LoopBlocks, frequency_range_hz=(0.0, 5000.0), density: float
                                     "n_frequencies": int(len(f))})
 
 
+def unstable_mask(lam: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Which closed-loop roots are unstable: a real part above ``tol`` of their modulus (at least 1 1/s)."""
+    lam = np.asarray(lam)
+    return lam.real > tol * np.maximum(np.abs(lam), 1.0)
+
+
 def unstable_roots(blocks, lam: np.ndarray, tol: float = 1e-9) -> list[dict]:
     out = []
-    for z in lam:
-        if z.imag < 0 or not z.real > tol * max(abs(z), 1.0):
-            continue
+    for z in np.asarray(lam)[unstable_mask(lam, tol) & (np.asarray(lam).imag >= 0)]:
         fhz = z.imag / (2 * np.pi)
         label, mid = _mode_of(blocks, fhz)
         out.append({"frequency_hz": float(fhz), "real_per_s": float(z.real), "mode": label, "wheel_mode_id": mid})
@@ -257,8 +261,9 @@ def unstable_roots(blocks, lam: np.ndarray, tol: float = 1e-9) -> list[dict]:
 
 def count_unstable(lam: np.ndarray, tol: float = 1e-9) -> int:
     """Unstable closed-loop poles, counting each complex pair twice and real ones once."""
-    return int(np.sum(lam.real > tol * np.maximum(np.abs(lam), 1.0)))
+    return int(np.sum(unstable_mask(lam, tol)))
 
 
 __all__ = ["TYPICAL_SQRT_AB_M", "MAX_PERMUTED_LOCI", "track_eigenloci", "real_axis_crossings", "max_modulus_crossings",
-           "nyquist_unstable_count", "StabilityResult", "analyse", "unstable_roots", "count_unstable"]
+           "nyquist_unstable_count", "StabilityResult", "analyse", "unstable_mask", "unstable_roots",
+           "count_unstable"]

@@ -91,6 +91,7 @@ def plan(study: BogieStudy, curvings: dict, out_dir) -> tuple[list, list]:
 
     Returns (cases for executor.execute, meta per case)."""
     sq = study.squeal
+    start = {} if sq.run_start == "pulse" else {"time_domain.start": sq.run_start}    # every case's run start
     cases, meta = [], []
     scen_dir = Path(out_dir) / "scenarios"
     scen_dir.mkdir(parents=True, exist_ok=True)
@@ -139,7 +140,6 @@ def plan(study: BogieStudy, curvings: dict, out_dir) -> tuple[list, list]:
                                          if v.frictions is None or any(abs(mu - f) < 1e-12 for f in v.frictions)]
             for name, extra in variants:
                 case_id = f"{cid}_{contact}" + ("" if name == "base" else f"_{name}")
-                start = {} if sq.run_start == "pulse" else {"time_domain.start": sq.run_start}
                 cases.append({"id": case_id, "base": str(path),
                               "set": study_run_settings({**start, **sq.set, **extra})})
                 meta.append({**base, "id": case_id, "variant": name, "scenario": str(path)})

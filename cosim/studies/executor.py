@@ -315,7 +315,6 @@ def run_scenario_task(task: ScenarioTask, blobs: dict) -> dict:
             for field, path in local.items():
                 body, name = field.split(".")
                 data[body][name] = str(path)
-
             sc = Scenario.from_text(safe_dump_text(data, sort_keys=False), task.name, base_dir=work)
             row = {"status": "complete", "reason": None,
                    **run_analyses(sc, work, task.analyses, task.outputs, task.options)}
