@@ -38,24 +38,41 @@ def test_the_time_domain_loop_linearised_has_the_frequency_domain_s_unstable_roo
         assert s_t == pytest.approx(s_f, rel=2e-3, abs=0.02)
 
 
-def _run(tmp_path, name, **settings):
+def _run(tmp_path, name, outputs="summary", **settings):
     sc = Scenario.load(SLOW_CASE, overrides={f"time_domain.{k}": v for k, v in settings.items()})
-    run_time_domain(sc, tmp_path / name, quiet=True, plots=False, outputs="summary", write_sound=False,
+    run_time_domain(sc, tmp_path / name, quiet=True, plots=False, outputs=outputs, write_sound=False,
                     until="limit_cycle", max_duration=4.0)
     return json.loads((tmp_path / name / "summary.json").read_text())
 
 
+def _sliding_amplitude(folder, t_at: float, half_window_s: float = 0.005) -> float:
+    """The largest sliding-velocity amplitude (half peak-to-peak, m/s) over the patches and directions 1, 2 of a
+    recorded run about ``t_at``."""
+    sc = Scenario.load(SLOW_CASE)
+    d = np.load(folder / "time_histories.npz", allow_pickle=True)
+    t, y, names = d["t"], d["y"], list(d["names"])
+    near = np.abs(t - t_at) <= half_window_s
+    amp = 0.0
+    for k, block in enumerate(("contact", "contact_patch2")):
+        for i, direction in enumerate(("longitudinal", "lateral")):
+            v = sc.contact.rolling_speed_m_s * (y[near, names.index(f"{block}.creepage_{direction}")]
+                                                - sc.steady_creepages(k)[i])
+            amp = max(amp, 0.5 * float(np.ptp(v)))
+    return amp
+
+
 def test_a_run_after_its_linear_growth_is_the_pulse_run_without_it(tmp_path):
-    pulse = _run(tmp_path, "pulse")
+    pulse = _run(tmp_path, "pulse", outputs="compact")
     skipped = _run(tmp_path, "skipped", start="after_linear_growth")
     assert pulse["start"]["kind"] == "pulse" and pulse["limit_cycle"]["saturated_from_s"] > 1.5
     start = skipped["start"]
     assert start["kind"] == "after_linear_growth" and start["reached_target"]
     assert [round(m["frequency_hz"]) for m in start["modes"]] == [1972]
-    # the skipped time is the linear growth from the pulse's amplitude to 5 % of the steady sliding
-    m = start["modes"][0]
-    grown = m["sliding_amplitude_after_pulse_m_s"] * np.exp(m["growth_rate_per_s"] * (start["skipped_s"] - 1e-4))
-    assert grown == pytest.approx(start["sliding_target_m_s"], rel=1e-6) and start["skipped_s"] > 0.8
+    # the linearised loop's prediction against the (non-linear) pulse run itself: at the skipped time its sliding
+    # has grown to the target, 5 % of the steady sliding (8.5 mm/s; 8.4 mm/s recorded)
+    assert start["skipped_s"] > 0.8
+    assert _sliding_amplitude(tmp_path / "pulse", start["skipped_s"]) == pytest.approx(start["sliding_target_m_s"],
+                                                                                        rel=0.1)
     # the same limit cycle, sooner
     for s in (pulse, skipped):
         assert s["complete"] and s["level_from"].startswith("limit cycle") and s["verdict"]["squeal"] is True
